@@ -1,0 +1,134 @@
+"""The ``isana`` command line.
+
+Each subcommand lives in its own module under :mod:`isana.commands` and registers itself
+through ``register(subparsers)``. Those modules import only the standard library at top
+level, so ``isana --help`` stays fast; heavy imports happen inside their ``run`` functions.
+
+Exit status: 0 success, 2 bad input or usage (one line on stderr), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from collections.abc import Sequence
+
+from isana.errors import IsanaError
+
+__all__ = ["COMMAND_MODULES", "IsanaArgumentParser", "main"]
+
+#: subcommand name -> module that registers it (kept in CONTRACT.md order).
+COMMAND_MODULES: dict[str, str] = {
+    "tui": "isana.commands.tui",
+    "demo": "isana.commands.demo",
+    "map": "isana.commands.map",
+    "align": "isana.commands.align",
+    "localize": "isana.commands.localize",
+    "detect": "isana.commands.detect",
+    "track": "isana.commands.track",
+    "plan": "isana.commands.plan",
+    "speak": "isana.commands.speak",
+    "asr": "isana.commands.asr",
+    "replay": "isana.commands.replay",
+    "sim": "isana.commands.sim",
+    "import": "isana.commands.import_",
+    "review": "isana.commands.review",
+}
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_BAD_INPUT = 2
+
+
+class _UsageExit(Exception):
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+
+class IsanaArgumentParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors become one line on stderr and exit 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageExit(f"{self.prog}: {message} (see '{self.prog} --help')")
+
+
+def build_parser() -> IsanaArgumentParser:
+    """The full parser with every available subcommand registered."""
+    parser = IsanaArgumentParser(
+        prog="isana",
+        description=(
+            "ISANA console: rehearse and walk indoor routes by voice and keys. "
+            "Without a subcommand, opens the trainer on the demo building."
+        ),
+    )
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=IsanaArgumentParser)
+    for module_name in COMMAND_MODULES.values():
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as err:
+            if err.name != module_name:
+                raise
+            continue  # a subcommand whose module is not part of this build
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(args_list)
+        if args.version:
+            from isana import __version__
+
+            print(__version__)
+            return EXIT_OK
+        if args.command is None:
+            args = parser.parse_args(["tui", *args_list])
+        return int(args.func(args) or 0)
+    except _UsageExit as err:
+        print(err.message, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except IsanaError as err:
+        print(f"isana: {_one_line(str(err))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("isana: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_OK
+    except SystemExit as err:  # argparse --help and friends
+        code = err.code
+        return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
+    except Exception as err:  # last resort: a traceback is a bug, say so in one line
+        if os.environ.get("ISANA_DEBUG"):
+            raise
+        print(
+            f"isana: internal error: {type(err).__name__}: {_one_line(str(err))} "
+            "(this is a bug; rerun with ISANA_DEBUG=1 for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _silence_stdout() -> None:
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except OSError:
+        pass
+
+
+def entry_point() -> None:
+    """Console-script entry: exit with :func:`main`'s status."""
+    sys.exit(main())

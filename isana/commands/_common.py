@@ -1,0 +1,118 @@
+"""Small helpers shared by command modules (standard library only)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import Any
+
+from isana.errors import InputFileError, UsageError
+
+__all__ = [
+    "dump_json",
+    "existing_file",
+    "parse_float_list",
+    "parse_int_list",
+    "print_json",
+    "read_jsonl",
+    "to_jsonable",
+]
+
+
+def to_jsonable(value: Any, digits: int = 6) -> Any:
+    """Plain JSON values: numpy scalars and arrays converted, floats rounded, NaN refused."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return int(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"non-finite number {value!r} cannot be written as JSON")
+        rounded = round(value, digits)
+        return 0.0 if rounded == 0 else rounded
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v, digits) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v, digits) for v in value]
+    tolist = getattr(value, "tolist", None)
+    if tolist is not None:  # numpy scalar or array
+        return to_jsonable(tolist(), digits)
+    if hasattr(value, "__float__"):
+        return to_jsonable(float(value), digits)
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
+
+
+def dump_json(value: Any, digits: int = 6) -> str:
+    """One compact JSON line."""
+    return json.dumps(to_jsonable(value, digits), separators=(",", ":"), allow_nan=False)
+
+
+def print_json(value: Any, digits: int = 6) -> None:
+    """Print one JSON line on stdout and flush it."""
+    sys.stdout.write(dump_json(value, digits) + "\n")
+    sys.stdout.flush()
+
+
+def existing_file(path: str | Path, what: str = "file") -> Path:
+    """The path, or UsageError naming it when it does not exist or is not a file."""
+    p = Path(path)
+    if not p.exists():
+        raise UsageError(f"{p}: no such {what}; check the path")
+    if not p.is_file():
+        raise UsageError(f"{p}: is not a file (expected a {what})")
+    return p
+
+
+def read_jsonl(path: str | Path, what: str = "JSON-lines file") -> Iterator[tuple[int, dict[str, Any]]]:
+    """(line number, object) for each non-blank line; InputFileError names the bad line."""
+    p = existing_file(path, what)
+    try:
+        with p.open("r", encoding="utf-8") as fh:
+            for lineno, line in enumerate(fh, 1):
+                if not line.strip():
+                    continue
+                try:
+                    obj = json.loads(line)
+                except json.JSONDecodeError as err:
+                    raise InputFileError(
+                        f"{p}:{lineno}: not valid JSON ({err.msg}); expected one JSON object per line"
+                    ) from None
+                if not isinstance(obj, dict):
+                    raise InputFileError(
+                        f"{p}:{lineno}: expected a JSON object, found {type(obj).__name__}"
+                    )
+                yield lineno, obj
+    except UnicodeDecodeError:
+        raise InputFileError(f"{p}: not UTF-8 text; expected a {what}") from None
+
+
+def parse_float_list(text: str, n: int | None = None, what: str = "value") -> list[float]:
+    """``"1.5,2"`` -> [1.5, 2.0]; UsageError when malformed or of the wrong length."""
+    try:
+        values = [float(part) for part in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{what} {text!r}: expected comma-separated numbers") from None
+    if n is not None and len(values) != n:
+        raise UsageError(f"{what} {text!r}: expected {n} comma-separated numbers")
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{what} {text!r}: numbers must be finite")
+    return values
+
+
+def parse_int_list(text: str, what: str = "value") -> list[int]:
+    """``"1,6"`` -> [1, 6]; UsageError when malformed."""
+    try:
+        return [int(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise UsageError(f"{what} {text!r}: expected comma-separated whole numbers") from None
+
+
+def iter_nonempty(lines: Iterable[str]) -> Iterator[str]:
+    """Lines with content, stripped."""
+    for line in lines:
+        s = line.strip()
+        if s:
+            yield s

@@ -1,0 +1,253 @@
+"""Frozen values passed between the stages of the pipeline.
+
+Units and frames are in the field names (see ``docs/ARCHITECTURE.md``):
+
+* map frame: metres, x east, y north, yaw counter-clockwise from +x, plus ``level``;
+* user frame (obstacles): gravity aligned, origin on the floor under the camera,
+  ``x_m`` right, ``z_m`` forward, heights ``bottom_m``/``top_m`` above the floor;
+* time: integer ``stamp_ns`` inside the engine.
+
+Arrays inside frozen dataclasses are not copied; treat them as read-only.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
+
+if TYPE_CHECKING:
+    import numpy as np
+
+__all__ = [
+    "NS_PER_S",
+    "Announcement",
+    "Command",
+    "DepthFrame",
+    "Event",
+    "Frame",
+    "HapticCue",
+    "Intrinsics",
+    "Obstacle",
+    "Pose",
+    "Priority",
+    "Route",
+    "Track",
+    "Waypoint",
+    "ns_from_s",
+    "s_from_ns",
+]
+
+NS_PER_S = 1_000_000_000
+
+
+def ns_from_s(t_s: float) -> int:
+    """Seconds (float) to integer nanoseconds, rounded to the nearest nanosecond."""
+    return round(t_s * NS_PER_S)
+
+
+def s_from_ns(stamp_ns: int) -> float:
+    """Integer nanoseconds to seconds."""
+    return stamp_ns / NS_PER_S
+
+
+class Priority(enum.IntEnum):
+    """Speech priorities; a larger value interrupts a smaller one."""
+
+    INFO = 0
+    LOCATION = 1
+    GUIDANCE = 2
+    WARNING = 3
+    CRITICAL = 4
+
+    @classmethod
+    def parse(cls, name: str) -> Priority:
+        """The priority named ``name`` (case-insensitive), e.g. ``"warning"``."""
+        try:
+            return cls[name.strip().upper()]
+        except KeyError:
+            names = ", ".join(p.name.lower() for p in sorted(cls, reverse=True))
+            raise ValueError(f"unknown priority {name!r}; expected one of {names}") from None
+
+    @property
+    def label(self) -> str:
+        """The lower-case name used in files and JSON."""
+        return self.name.lower()
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """Where the user (the camera's floor point) is, in the map frame."""
+
+    x_m: float
+    y_m: float
+    yaw_rad: float = 0.0
+    level: int = 0
+    stamp_ns: int = 0
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+
+    def distance_to(self, x_m: float, y_m: float) -> float:
+        """Planar distance to a map point, metres."""
+        return math.hypot(x_m - self.x_m, y_m - self.y_m)
+
+
+@dataclass(frozen=True, slots=True)
+class Intrinsics:
+    """Pinhole intrinsics of a depth camera, in pixels."""
+
+    width_px: int
+    height_px: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class DepthFrame:
+    """One depth image; ``depth`` is 16-bit integers times ``depth_scale_m`` or float metres."""
+
+    stamp_ns: int
+    depth: np.ndarray
+    intrinsics: Intrinsics
+    depth_scale_m: float = 0.001
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Frame:
+    """What a source delivers at one instant: depth and/or pose."""
+
+    stamp_ns: int
+    depth: DepthFrame | None = None
+    pose: Pose | None = None
+    battery_fraction: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    """An obstacle box in the user frame; ``map_x_m``/``map_y_m`` once the pose is known."""
+
+    x_m: float
+    z_m: float
+    width_m: float
+    length_m: float
+    bottom_m: float
+    top_m: float
+    head_level: bool
+    stamp_ns: int = 0
+    map_x_m: float | None = None
+    map_y_m: float | None = None
+
+    @property
+    def range_m(self) -> float:
+        """Planar distance from the user to the footprint centre."""
+        return math.hypot(self.x_m, self.z_m)
+
+    @property
+    def bearing_rad(self) -> float:
+        """Bearing of the footprint centre, positive to the right of straight ahead."""
+        return math.atan2(self.x_m, self.z_m)
+
+
+@dataclass(frozen=True, slots=True)
+class Track:
+    """A tracked obstacle in a fixed world frame (the map frame in the pipeline)."""
+
+    track_id: int
+    confirmed: bool
+    x_m: float
+    y_m: float
+    vx_mps: float
+    vy_mps: float
+    width_m: float
+    length_m: float
+    stamp_ns: int = 0
+    hits: int = 1
+    misses: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class Waypoint:
+    """A point of a route in the map frame."""
+
+    x_m: float
+    y_m: float
+    level: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class Route:
+    """A planned route: cognitive waypoints (start first, goal last) and its words."""
+
+    waypoints: tuple[Waypoint, ...]
+    length_m: float
+    turns: int
+    levels: tuple[int, ...] = ()
+    instructions: tuple[str, ...] = ()
+    reason: Literal["start", "replan", "reroute"] = "start"
+    destination: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """An input from the user: a key of the SmartCane emulation or a voice intent.
+
+    ``action`` is one of the grammar's actions (``navigate``, ``where_am_i``,
+    ``whats_around``, ``how_far``, ``repeat``, ``stop``, ``cancel``, ``confirm``,
+    ``reset``, ``louder``, ``quieter``, ``help``) or a key action of the trainer
+    (``step_forward``, ``turn_left``, ``select``, ...).
+    """
+
+    action: str
+    source: Literal["key", "voice", "script", "text"] = "key"
+    stamp_ns: int = 0
+    destination: str | None = None
+    key: str | None = None
+    value: int | None = None
+    text: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Announcement:
+    """Something to say: one path for everything the user must know."""
+
+    text: str
+    priority: Priority
+    key: str | None = None
+    ttl_s: float | None = None
+    stamp_ns: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class HapticCue:
+    """The two vibration motors as a heading cue.
+
+    ``side`` is the side to turn toward (``none`` inside the tolerance); ``intensity`` in
+    [0, 1] falls as the heading error shrinks.
+    """
+
+    side: Literal["left", "right", "none"]
+    intensity: float
+    heading_error_rad: float = 0.0
+
+    def as_text(self, width: int = 10) -> str:
+        """A text bar a screen reader can read, e.g. ``"turn left  ######...."``."""
+        if self.side == "none":
+            return "on heading"
+        filled = max(1, round(self.intensity * width))
+        return f"turn {self.side} {'#' * filled}{'.' * (width - filled)} {self.intensity:.0%}"
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """Something that happened at ``stamp_ns``; ``data`` holds the log record's fields.
+
+    ``kind`` is a session-log record type (``pose``, ``route``, ``tracks``, ``alert``,
+    ``announce``, ``command``, ``arrived``, ``place``, ...).
+    """
+
+    kind: str
+    stamp_ns: int
+    data: dict[str, Any] = field(default_factory=dict)

@@ -1,0 +1,52 @@
+"""Shared fixtures: the real data folder, the repository root, a fresh CLI runner."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED_DATA = Path(os.environ.get("ISANA_SHARED_DATA", REPO.parent / "shared" / "data"))
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    """The repository root."""
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """``../shared/data``: real public data; the test skips with a reason when absent."""
+    if not SHARED_DATA.is_dir():
+        pytest.skip(f"real test data not found at {SHARED_DATA} (set ISANA_SHARED_DATA)")
+    return SHARED_DATA
+
+
+def run_isana(*args: str, stdin: str | None = None, timeout: float = 120, cwd: Path | None = None,
+              env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m isana ARGS`` as a user would; returns the completed process."""
+    full_env = dict(os.environ)
+    full_env.pop("ISANA_DEBUG", None)
+    if env:
+        full_env.update(env)
+    return subprocess.run(
+        [sys.executable, "-m", "isana", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd or REPO,
+        env=full_env,
+        check=False,
+    )
+
+
+@pytest.fixture
+def isana_cli():
+    """The :func:`run_isana` helper as a fixture."""
+    return run_isana
