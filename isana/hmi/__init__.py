@@ -1,0 +1,1 @@
+"""Human-machine interface at the edge: speech synthesis and speech recognition backends."""

@@ -1,0 +1,1 @@
+"""Speech recognition backends behind one small protocol, chosen by name."""

@@ -1,0 +1,1 @@
+"""Speech synthesis backends behind one small protocol, chosen by name."""

@@ -1,0 +1,1 @@
+"""Frame sources: bag replay, the simulator and live cameras behind one protocol."""

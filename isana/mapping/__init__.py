@@ -1,0 +1,1 @@
+"""CAD floor plan to semantic map: grids, rooms, doors, hallways, topology, POIs (pure)."""

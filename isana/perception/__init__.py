@@ -1,0 +1,1 @@
+"""Depth to obstacles: points, de-skew, voxels, time-stamped maps, components, VFH (pure)."""

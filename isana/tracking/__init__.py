@@ -1,0 +1,1 @@
+"""The TSM Kalman filter per obstacle, association and track lifecycle (pure)."""
