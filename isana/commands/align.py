@@ -1,0 +1,98 @@
+"""``isana align CONTROL.csv``: fit the odometry-to-map transform from control points."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from isana.commands._common import existing_file, print_json
+from isana.errors import AlignmentError, MapError
+
+NAME = "align"
+
+
+def register(sub: Any) -> None:
+    """Add the ``align`` subcommand."""
+    p = sub.add_parser(
+        NAME,
+        help="fit the odometry-to-map transform from control points",
+        description=(
+            "Fit map = R(theta) · src + t to control points (CSV header x_src,y_src,x_map,y_map; "
+            "source = the odometry / area-description frame) by least squares with the SVD "
+            "solution, and report the residual of every point. Warnings go to stderr."
+        ),
+    )
+    p.add_argument("control", metavar="CONTROL.csv", help="control points: x_src,y_src,x_map,y_map")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--save", metavar="MAP.json",
+                   help='store the alignment in this map file under the key "alignment"')
+    p.add_argument("--scale", action="store_true",
+                   help="also fit a scale factor (for sources whose scale drifts)")
+    p.add_argument("--outlier-m", type=float, metavar="M",
+                   help="flag points whose residual exceeds M metres (default: a robust rule)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Fit, report, and optionally save into a map file."""
+    from isana.io.control_points import read_control_points
+    from isana.localization.align import align_control_points
+
+    path = existing_file(args.control, "control-point file")
+    points = read_control_points(path)
+    try:
+        alignment = align_control_points(points, allow_scale=args.scale, outlier_m=args.outlier_m)
+    except AlignmentError as err:
+        raise AlignmentError(f"{path}: {err}") from None
+    for warning in alignment.warnings:
+        print(f"isana: warning: {path}: {warning}", file=sys.stderr)
+    if args.save:
+        save_alignment(Path(args.save), alignment.as_dict(), source=str(path))
+        print(f"isana: saved the alignment in {args.save}", file=sys.stderr)
+    if args.json:
+        print_json(alignment.as_dict(), digits=12)
+        return 0
+    print(f"{alignment.n} control points from {path}")
+    print(f"rotation  {math.degrees(alignment.theta_rad):.3f} degrees ({alignment.theta_rad:.6f} rad)")
+    print(f"translation  x {alignment.tx_m:.3f} m, y {alignment.ty_m:.3f} m")
+    if args.scale:
+        print(f"scale  {alignment.scale:.6f}")
+    print(f"RMS residual  {alignment.rms_m:.3f} m")
+    for i, (pt, res) in enumerate(zip(points, alignment.residuals_m), 1):
+        mark = "  outlier" if (i - 1) in alignment.outliers else ""
+        label = f" {pt.label}" if pt.label else ""
+        print(f"point {i}{label}: residual {res:.3f} m{mark}")
+    return 0
+
+
+def save_alignment(map_path: Path, record: dict[str, Any], source: str) -> None:
+    """Load the map JSON, set its top-level ``"alignment"``, write it back atomically."""
+    if not map_path.is_file():
+        raise MapError(f"{map_path}: no such map file; build one with 'isana map build' first")
+    try:
+        text = map_path.read_text(encoding="utf-8")
+        data = json.loads(text)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise MapError(f"{map_path}: not a readable map JSON ({err}); expected a file written by "
+                       "'isana map build'") from None
+    if not isinstance(data, dict):
+        raise MapError(f"{map_path}: expected a JSON object at the top level of a map file")
+    from isana.commands._common import to_jsonable
+
+    saved = dict(record)
+    saved["source"] = source
+    data["alignment"] = to_jsonable(saved, digits=9)
+    indent = 2 if text.lstrip().startswith("{\n") or "\n  " in text[:200] else None
+    tmp = map_path.with_name(map_path.name + ".tmp")
+    try:
+        with tmp.open("w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=indent, separators=None if indent else (",", ":"))
+            fh.write("\n")
+        os.replace(tmp, map_path)
+    except OSError as err:
+        raise MapError(f"{map_path}: cannot write the map file ({err.strerror})") from None

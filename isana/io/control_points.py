@@ -1,0 +1,140 @@
+"""Control-point CSV files: ``x_src,y_src,x_map,y_map`` (+ optional ``label``, ``level``).
+
+The source frame is the odometry / area-description frame; the map frame is the semantic map's.
+A sighted helper records points during a session (:func:`append_control_point`), and
+``isana align`` / ``isana replay --align`` read them back (:func:`read_control_points`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+from isana.errors import AlignmentError, InputFileError
+from isana.localization.align import Alignment, ControlPoint, align_control_points
+
+__all__ = [
+    "COLUMNS",
+    "alignment_from_csv",
+    "append_control_point",
+    "read_control_points",
+    "write_control_points",
+]
+
+#: the required columns, in the order written
+COLUMNS = ("x_src", "y_src", "x_map", "y_map")
+_OPTIONAL = ("label", "level")
+
+
+def read_control_points(path: str | Path) -> list[ControlPoint]:
+    """The control points of a CSV file; :class:`InputFileError` names the bad line.
+
+    Blank lines and lines starting with ``#`` are skipped; extra columns are ignored.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(f"{p}: no such control-point file; expected a CSV with header "
+                             f"{','.join(COLUMNS)}")
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputFileError(f"{p}: not UTF-8 text; expected a CSV with header {','.join(COLUMNS)}") \
+            from None
+    lines = [(n, line) for n, line in enumerate(text.splitlines(), 1)
+             if line.strip() and not line.lstrip().startswith("#")]
+    if not lines:
+        raise InputFileError(f"{p}: empty control-point file; expected a header {','.join(COLUMNS)} "
+                             "and one line per point")
+    header_no, header_line = lines[0]
+    header = [h.strip().lower() for h in next(csv.reader([header_line]))]
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise InputFileError(f"{p}:{header_no}: header {','.join(header)!s} lacks column(s) "
+                             f"{', '.join(missing)}; expected {','.join(COLUMNS)}")
+    index = {name: header.index(name) for name in (*COLUMNS, *_OPTIONAL) if name in header}
+    points: list[ControlPoint] = []
+    for lineno, line in lines[1:]:
+        row = next(csv.reader([line]))
+        if len(row) < len(header):
+            row = row + [""] * (len(header) - len(row))
+        values: list[float] = []
+        for name in COLUMNS:
+            cell = row[index[name]].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise InputFileError(f"{p}:{lineno}: {name} {cell!r} is not a number; expected "
+                                     f"{','.join(COLUMNS)} in metres") from None
+            if not math.isfinite(value):
+                raise InputFileError(f"{p}:{lineno}: {name} must be finite, found {cell!r}")
+            values.append(value)
+        label = row[index["label"]].strip() if "label" in index else ""
+        level: int | None = None
+        if "level" in index and row[index["level"]].strip():
+            cell = row[index["level"]].strip()
+            try:
+                level = int(cell)
+            except ValueError:
+                raise InputFileError(f"{p}:{lineno}: level {cell!r} is not a whole number") from None
+        points.append(ControlPoint(values[0], values[1], values[2], values[3], label, level))
+    return points
+
+
+def _format_rows(points: Iterable[ControlPoint], with_header: bool) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    if with_header:
+        writer.writerow([*COLUMNS, *_OPTIONAL])
+    for pt in points:
+        writer.writerow([repr(float(pt.x_src)), repr(float(pt.y_src)), repr(float(pt.x_map)),
+                         repr(float(pt.y_map)), pt.label, "" if pt.level is None else pt.level])
+    return buf.getvalue()
+
+
+def write_control_points(path: str | Path, points: Iterable[ControlPoint]) -> Path:
+    """Write a control-point CSV (header + one line per point), replacing the file atomically."""
+    p = Path(path)
+    tmp = p.with_name(p.name + ".tmp")
+    try:
+        tmp.write_text(_format_rows(points, True), encoding="utf-8")
+        os.replace(tmp, p)
+    except OSError as err:
+        raise InputFileError(f"{p}: cannot write control points ({err.strerror})") from None
+    return p
+
+
+def append_control_point(path: str | Path, point: ControlPoint) -> Path:
+    """Append one recorded point, creating the file with its header when it does not exist.
+
+    The line is flushed before returning so a crash later in the session keeps it.
+    """
+    p = Path(path)
+    try:
+        new = not p.exists() or p.stat().st_size == 0
+        if not new:
+            with p.open("r", encoding="utf-8-sig") as fh:
+                first = fh.readline().strip().lower()
+            missing = [c for c in COLUMNS if c not in first.split(",")]
+            if missing:
+                raise InputFileError(f"{p}: not a control-point file (header {first!r} lacks "
+                                     f"{', '.join(missing)}); choose another file")
+        with p.open("a", encoding="utf-8", newline="") as fh:
+            fh.write(_format_rows([point], new))
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as err:
+        raise InputFileError(f"{p}: cannot append the control point ({err.strerror})") from None
+    return p
+
+
+def alignment_from_csv(path: str | Path, *, allow_scale: bool = False) -> Alignment:
+    """Read a control-point CSV and fit the alignment (what ``replay --align`` needs)."""
+    points = read_control_points(path)
+    try:
+        return align_control_points(points, allow_scale=allow_scale)
+    except AlignmentError as err:
+        raise AlignmentError(f"{Path(path)}: {err}") from None
