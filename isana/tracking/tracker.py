@@ -1,0 +1,290 @@
+"""Multi-obstacle tracking: association, track lifecycle and prediction around the TSM-KF.
+
+Each :meth:`Tracker.update` takes the detections of one frame, ``(x_m, y_m, width_m, length_m)``
+in a fixed world frame (the map frame in the pipeline), and its stamp:
+
+1. every live track is predicted to the stamp (Δt from the previous stamp, eq. (10));
+2. association: a detection may go to a track only inside both gates, the Mahalanobis gate on the
+   position innovation (``d² ≤ gate_chi2`` with the innovation covariance ``Σ̂_pp + R_pp``) and
+   the metric gate (centre distance ≤ ``gate_distance_m``, so a long-coasting track with a wide
+   covariance cannot grab a far detection). A pair that is alone in its row and column of the gate
+   matrix is the unambiguous nearest neighbour of the paper's section 7.2 and is taken directly;
+   the ambiguous rest is solved optimally (``scipy.optimize.linear_sum_assignment``) on the
+   negative log-likelihood ``d² + ln det S``, maximising the number of gated pairs first;
+3. matched tracks are corrected (eqs. (13), (16)); the others coast on their prediction;
+4. lifecycle: a track is *tentative* until ``confirm_hits`` detections, then *confirmed*. A
+   tentative track is deleted after more than ``max_misses_tentative`` consecutive misses, a
+   confirmed one after more than ``max_misses_confirmed``. Every unmatched detection starts a
+   tentative track with a fresh id (ids only grow, never reused) while fewer than ``max_tracks``
+   are live; at the cap a coasting track (most misses first) makes room, else the birth is refused.
+
+Same input, same output: no randomness, no clock, ties broken by array order.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from isana.errors import UsageError
+from isana.tracking import kalman
+from isana.tracking.kalman import KalmanSettings
+from isana.tracking.prediction import PredictedTrack
+from isana.types import NS_PER_S, Track
+
+__all__ = ["Tracker", "TrackerSettings"]
+
+_FORBIDDEN = 1.0e9
+
+
+@dataclass(frozen=True, slots=True)
+class TrackerSettings:
+    """How tracks are associated, confirmed and let go; defaults tuned on ETH/UCY pedestrians.
+
+    ``kalman``: the filter's noise (:class:`~isana.tracking.kalman.KalmanSettings`).
+    ``gate_chi2``: Mahalanobis² gate on the 2-D position innovation (13.8 = χ²₂ at 99.9 %).
+    ``gate_distance_m``: metric gate on the centre distance, metres.
+    ``confirm_hits``: detections needed before a track is reported ``confirmed``.
+    ``max_misses_tentative`` / ``max_misses_confirmed``: consecutive missed frames a tentative /
+    confirmed track coasts through before it is deleted.
+    ``max_tracks``: hard cap on live tracks (bounded memory and time in hour-long sessions).
+    ``max_step_s``: a prediction longer than this (a gap between frames, or :meth:`Tracker.predict`
+    at a horizon) is taken in equal sub-steps no longer than it, so the white-acceleration noise
+    accumulates as it would frame by frame instead of as one constant acceleration over the gap.
+    """
+
+    kalman: KalmanSettings = field(default_factory=KalmanSettings)
+    gate_chi2: float = 13.8
+    gate_distance_m: float = 1.5
+    confirm_hits: int = 3
+    max_misses_tentative: int = 2
+    max_misses_confirmed: int = 4
+    max_tracks: int = 100
+    max_step_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("gate_chi2", "gate_distance_m", "max_step_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise UsageError(f"TrackerSettings.{name}={value!r}: must be a finite number > 0")
+        if self.confirm_hits < 1:
+            raise UsageError(f"TrackerSettings.confirm_hits={self.confirm_hits!r}: must be at least 1")
+        for name in ("max_misses_tentative", "max_misses_confirmed"):
+            if getattr(self, name) < 0:
+                raise UsageError(f"TrackerSettings.{name}={getattr(self, name)!r}: must be 0 or more")
+        if self.max_tracks < 1:
+            raise UsageError(f"TrackerSettings.max_tracks={self.max_tracks!r}: must be at least 1")
+
+
+class Tracker:
+    """Live obstacle tracks from successive frames of detections (one TSM-KF per track, batched)."""
+
+    def __init__(self, settings: TrackerSettings | None = None) -> None:
+        self.settings = settings or TrackerSettings()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every track and the last stamp; ids start again at 1."""
+        self._x = np.zeros((0, kalman.STATE_SIZE))
+        self._P = np.zeros((0, kalman.STATE_SIZE, kalman.STATE_SIZE))
+        self._ids = np.zeros(0, dtype=np.int64)
+        self._hits = np.zeros(0, dtype=np.int64)
+        self._misses = np.zeros(0, dtype=np.int64)
+        self._confirmed = np.zeros(0, dtype=bool)
+        self._next_id = 1
+        self._stamp_ns: int | None = None
+        self._tracks: tuple[Track, ...] = ()
+
+    @property
+    def tracks(self) -> tuple[Track, ...]:
+        """Every live track after the last update (tentative and coasting ones too), by id."""
+        return self._tracks
+
+    @property
+    def stamp_ns(self) -> int | None:
+        """Stamp of the last update, or None before the first."""
+        return self._stamp_ns
+
+    def copy(self) -> Tracker:
+        """An independent tracker in the same state (for what-if prediction or snapshots)."""
+        other = Tracker(self.settings)
+        other._x, other._P = self._x.copy(), self._P.copy()
+        other._ids, other._hits = self._ids.copy(), self._hits.copy()
+        other._misses, other._confirmed = self._misses.copy(), self._confirmed.copy()
+        other._next_id, other._stamp_ns, other._tracks = self._next_id, self._stamp_ns, self._tracks
+        return other
+
+    def update(
+        self, detections: Sequence[tuple[float, float, float, float]], stamp_ns: int
+    ) -> tuple[Track, ...]:
+        """Advance to ``stamp_ns`` with one frame's detections ``(x_m, y_m, width_m, length_m)``.
+
+        Returns every live track after the update, ordered by id. Raises UsageError for
+        non-finite values, negative sizes or a stamp earlier than the previous one.
+        """
+        Z = self._validated(detections)
+        stamp_ns = int(stamp_ns)
+        if self._stamp_ns is not None and stamp_ns < self._stamp_ns:
+            raise UsageError(
+                f"detections at stamp {stamp_ns} ns come before the previous frame's {self._stamp_ns} ns; "
+                "feed frames in time order"
+            )
+        ks = self.settings.kalman
+        if self._ids.size and self._stamp_ns is not None and stamp_ns > self._stamp_ns:
+            dt_s = (stamp_ns - self._stamp_ns) / NS_PER_S
+            self._x, self._P = self._propagated(self._x, self._P, dt_s)
+        self._stamp_ns = stamp_ns
+
+        rows, cols = self._associate(Z)
+        if rows.size:
+            self._x[rows], self._P[rows] = kalman.correct(self._x[rows], self._P[rows], Z[cols], ks)
+        missed = np.ones(self._ids.size, dtype=bool)
+        missed[rows] = False
+        self._hits[rows] += 1
+        self._misses[missed] += 1
+        self._misses[rows] = 0
+        self._confirmed |= self._hits >= self.settings.confirm_hits
+        allowed = np.where(
+            self._confirmed, self.settings.max_misses_confirmed, self.settings.max_misses_tentative
+        )
+        self._keep(self._misses <= allowed)
+
+        unmatched = np.ones(len(Z), dtype=bool)
+        unmatched[cols] = False
+        self._give_birth(Z[unmatched])
+        self._tracks = self._snapshot()
+        return self._tracks
+
+    def predict(self, horizon_s: float) -> tuple[PredictedTrack, ...]:
+        """Every live track propagated ``horizon_s`` seconds past the last update (position + covariance)."""
+        if not (math.isfinite(horizon_s) and horizon_s >= 0.0):
+            raise UsageError(f"prediction horizon {horizon_s!r} s: must be a finite number >= 0")
+        if not self._ids.size:
+            return ()
+        x, P = self._propagated(self._x, self._P, float(horizon_s))
+        stamp_ns = (self._stamp_ns or 0) + round(horizon_s * NS_PER_S)
+        return tuple(
+            PredictedTrack(
+                track_id=tid, confirmed=conf, horizon_s=float(horizon_s),
+                x_m=row[0], y_m=row[1], vx_mps=row[2], vy_mps=row[3],
+                width_m=max(row[4], 0.0), length_m=max(row[5], 0.0),
+                var_x_m2=cov[0], cov_xy_m2=cov[1], var_y_m2=cov[2], stamp_ns=stamp_ns,
+            )
+            for tid, conf, row, cov in zip(
+                self._ids.tolist(), self._confirmed.tolist(), x.tolist(),
+                np.stack([P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]], axis=1).tolist(),
+            )
+        )
+
+    def covariance(self, track_id: int) -> np.ndarray:
+        """The 8×8 state covariance Σ of one live track (a copy); KeyError when it is not live."""
+        where = np.flatnonzero(self._ids == track_id)
+        if not where.size:
+            raise KeyError(f"no live track with id {track_id}")
+        return self._P[where[0]].copy()
+
+    # -- internals -------------------------------------------------------------------------
+
+    def _propagated(self, x: np.ndarray, P: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        steps = max(1, math.ceil(dt_s / self.settings.max_step_s - 1e-9))
+        step_s = dt_s / steps
+        for _ in range(steps):
+            x, P = kalman.predict(x, P, step_s, self.settings.kalman)
+        return x, P
+
+    @staticmethod
+    def _validated(detections: Sequence[tuple[float, float, float, float]]) -> np.ndarray:
+        Z = np.asarray(detections, dtype=float)
+        if Z.size == 0:
+            return np.zeros((0, kalman.MEASUREMENT_SIZE))
+        if Z.ndim != 2 or Z.shape[1] != kalman.MEASUREMENT_SIZE:
+            raise UsageError(
+                f"detections of shape {Z.shape}: expected (x_m, y_m, width_m, length_m) per detection"
+            )
+        if not np.isfinite(Z).all():
+            raise UsageError("detections hold a non-finite number (NaN or infinity); drop those detections")
+        if (Z[:, 2:] < 0.0).any():
+            raise UsageError("a detection has a negative width_m or length_m; sizes must be >= 0")
+        return Z
+
+    def _associate(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(track rows, detection columns) of the accepted pairs."""
+        empty = np.zeros(0, dtype=np.int64)
+        if not self._ids.size or not len(Z):
+            return empty, empty
+        r2 = self.settings.kalman.position_m ** 2
+        a = self._P[:, 0, 0] + r2
+        b = self._P[:, 0, 1]
+        c = self._P[:, 1, 1] + r2
+        det = a * c - b * b
+        dx = Z[None, :, 0] - self._x[:, 0, None]
+        dy = Z[None, :, 1] - self._x[:, 1, None]
+        d2 = (c[:, None] * dx * dx - 2.0 * b[:, None] * dx * dy + a[:, None] * dy * dy) / det[:, None]
+        ok = (d2 <= self.settings.gate_chi2) & (dx * dx + dy * dy <= self.settings.gate_distance_m ** 2)
+        row_n = ok.sum(axis=1)
+        col_n = ok.sum(axis=0)
+        single = ok & (row_n[:, None] == 1) & (col_n[None, :] == 1)
+        rows, cols = np.nonzero(single)
+        amb_rows = np.flatnonzero((row_n > 0) & ~single.any(axis=1))
+        if amb_rows.size:
+            amb_cols = np.flatnonzero(ok[amb_rows].any(axis=0))
+            sub_ok = ok[np.ix_(amb_rows, amb_cols)]
+            cost = d2[np.ix_(amb_rows, amb_cols)] + np.log(det[amb_rows])[:, None]
+            cost = np.where(sub_ok, cost, _FORBIDDEN)
+            sr, sc = linear_sum_assignment(cost)
+            good = sub_ok[sr, sc]
+            rows = np.concatenate([rows, amb_rows[sr[good]]])
+            cols = np.concatenate([cols, amb_cols[sc[good]]])
+        return rows.astype(np.int64), cols.astype(np.int64)
+
+    def _keep(self, keep: np.ndarray) -> None:
+        if keep.all():
+            return
+        self._x, self._P = self._x[keep], self._P[keep]
+        self._ids, self._hits = self._ids[keep], self._hits[keep]
+        self._misses, self._confirmed = self._misses[keep], self._confirmed[keep]
+
+    def _give_birth(self, Z: np.ndarray) -> None:
+        if not len(Z):
+            return
+        room = self.settings.max_tracks - self._ids.size
+        if room < len(Z):
+            coasting = np.flatnonzero(self._misses > 0)
+            if coasting.size:
+                # most misses first, tentative before confirmed, older id first on ties
+                order = np.lexsort((self._ids[coasting], self._confirmed[coasting], -self._misses[coasting]))
+                evict = coasting[order[: len(Z) - room]]
+                keep = np.ones(self._ids.size, dtype=bool)
+                keep[evict] = False
+                self._keep(keep)
+                room = self.settings.max_tracks - self._ids.size
+            Z = Z[:room]
+            if not len(Z):
+                return
+        x0, P0 = kalman.initial_state(Z, self.settings.kalman)
+        n = len(Z)
+        self._x = np.concatenate([self._x, x0])
+        self._P = np.concatenate([self._P, P0])
+        self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + n, dtype=np.int64)])
+        self._next_id += n
+        self._hits = np.concatenate([self._hits, np.ones(n, dtype=np.int64)])
+        self._misses = np.concatenate([self._misses, np.zeros(n, dtype=np.int64)])
+        self._confirmed = np.concatenate([self._confirmed, np.full(n, self.settings.confirm_hits <= 1)])
+
+    def _snapshot(self) -> tuple[Track, ...]:
+        stamp_ns = self._stamp_ns or 0
+        return tuple(
+            Track(
+                track_id=tid, confirmed=conf, x_m=row[0], y_m=row[1], vx_mps=row[2], vy_mps=row[3],
+                width_m=max(row[4], 0.0), length_m=max(row[5], 0.0), stamp_ns=stamp_ns,
+                hits=hits, misses=misses,
+            )
+            for tid, conf, row, hits, misses in zip(
+                self._ids.tolist(), self._confirmed.tolist(), self._x.tolist(),
+                self._hits.tolist(), self._misses.tolist(),
+            )
+        )
