@@ -1,0 +1,429 @@
+"""The priority speech queue: what is said, when, and how each utterance ends.
+
+Pure policy on an injected clock (the paper's section 6.2 multi-priority announcements, with
+CaBot's PriorityQueueTTS and Soundscape's callout rules): the caller passes ``now_s`` to every
+call, so headless replay on a simulated clock is deterministic and an interactive app passes
+wall time. The queue drives a :class:`Voice` (``isana.hmi.tts`` backends fit it) but never
+imports one.
+
+Rules:
+
+* priorities critical > warning > guidance > location > info; a strictly higher priority
+  interrupts the utterance in progress (it is not resumed), equal or lower waits;
+* within a priority, first in, first out;
+* a queued message is replaced by a newer one with the same ``key`` and the same or a higher
+  priority (a lower one never displaces a higher one);
+* a queued message whose ``ttl_s`` has passed when it would start ends ``expired``;
+* verbosity (0 terse, 1 normal, 2 chatty) and per-key rate limits decide at offer time what is
+  said at all (``dropped``); critical and warning messages are never filtered by verbosity;
+* every utterance ends in exactly one of finished, interrupted, replaced, expired, dropped.
+
+Timing: when the voice reports a duration for a text (:meth:`Voice.duration_s`, the silent
+backend's words-per-minute model) the queue computes start and end times exactly on the
+caller's clock; otherwise it asks :meth:`Voice.is_speaking` whenever :meth:`SpeechQueue.advance`
+is called and records the end at that call's ``now_s``.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Literal, Protocol, runtime_checkable
+
+from isana.types import Announcement, Priority
+
+__all__ = [
+    "DEFAULT_VERBOSITY_FLOOR",
+    "END_STATES",
+    "EndState",
+    "QueueSettings",
+    "SpeechQueue",
+    "UtteranceRecord",
+    "Voice",
+    "estimate_duration_s",
+]
+
+EndState = Literal["finished", "interrupted", "replaced", "expired", "dropped"]
+
+#: every end state an utterance can have, in the order of CONTRACT.md.
+END_STATES: tuple[EndState, ...] = ("finished", "interrupted", "replaced", "expired", "dropped")
+
+#: lowest verbosity level at which a priority is said when the caller does not say otherwise.
+DEFAULT_VERBOSITY_FLOOR: Mapping[Priority, int] = {
+    Priority.CRITICAL: 0,
+    Priority.WARNING: 0,
+    Priority.GUIDANCE: 0,
+    Priority.LOCATION: 1,
+    Priority.INFO: 1,
+}
+
+#: priorities that verbosity never silences (safety first).
+_NEVER_FILTERED = frozenset({Priority.CRITICAL, Priority.WARNING})
+
+
+def estimate_duration_s(text: str, words_per_minute: float = 170.0, lead_s: float = 0.4) -> float:
+    """Seconds a voice takes for ``text``: ``lead_s`` plus 60/wpm per whitespace-separated word.
+
+    The ``silent`` backend's deterministic model (CONTRACT.md ``isana speak``).
+    """
+    if words_per_minute <= 0:
+        raise ValueError(f"words_per_minute must be positive, got {words_per_minute}")
+    return lead_s + len(text.split()) * 60.0 / words_per_minute
+
+
+@runtime_checkable
+class Voice(Protocol):
+    """What the queue needs of a speech backend (``isana.hmi.tts.SpeechBackend`` fits).
+
+    ``duration_s`` may be absent or return ``None``: the queue then polls ``is_speaking``.
+    """
+
+    def say(self, text: str) -> None:
+        """Start speaking ``text`` at once (the queue never calls it while speaking)."""
+
+    def stop(self) -> None:
+        """Cut the utterance in progress, now."""
+
+    def is_speaking(self) -> bool:
+        """Whether the last ``say`` is still being heard."""
+
+
+@dataclass(frozen=True, slots=True)
+class UtteranceRecord:
+    """One offered announcement and how it ended; times are seconds on the caller's clock.
+
+    ``start_t``/``end_t`` bound what was actually spoken (both ``None`` when nothing was);
+    ``closed_t`` is when the end state was settled (the replacing offer, the would-be start
+    of an expired message, the filtering offer of a dropped one, or ``end_t``).
+    ``seq`` numbers offers in the order they were made, from 0.
+    """
+
+    text: str
+    priority: Priority
+    key: str | None
+    queued_t: float
+    start_t: float | None
+    end_t: float | None
+    end: EndState
+    seq: int
+    closed_t: float
+    reason: str = ""
+    requested: bool = False
+
+    def as_json(self) -> dict[str, object]:
+        """The CONTRACT.md ``isana speak`` line (plus ``key``, ``closed_t`` and ``reason``)."""
+        return {
+            "text": self.text,
+            "priority": self.priority.label,
+            "queued_t": self.queued_t,
+            "start_t": self.start_t,
+            "end_t": self.end_t,
+            "end": self.end,
+            "key": self.key,
+            "closed_t": self.closed_t,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class QueueSettings:
+    """What is said at all: verbosity (0 terse, 1 normal, 2 chatty) and rate limits.
+
+    ``rate_limits_s`` maps a key or a glob pattern over keys (``"distance:*"``) to the least
+    number of seconds between two accepted messages of one key; the first matching pattern in
+    insertion order wins and keys without a match are not limited. ``verbosity_floor`` is the
+    lowest level at which each priority is said when an offer gives no ``min_verbosity``.
+    ``None`` for ``verbosity`` turns filtering off altogether (``isana speak`` without
+    ``--verbosity``).
+    """
+
+    verbosity: int | None = 1
+    rate_limits_s: Mapping[str, float] = field(default_factory=dict)
+    verbosity_floor: Mapping[Priority, int] = field(default_factory=lambda: dict(DEFAULT_VERBOSITY_FLOOR))
+
+    def __post_init__(self) -> None:
+        if self.verbosity is not None and self.verbosity not in (0, 1, 2):
+            raise ValueError(f"verbosity must be 0, 1 or 2, got {self.verbosity!r}")
+        for pattern, limit_s in self.rate_limits_s.items():
+            if not (isinstance(limit_s, (int, float)) and math.isfinite(limit_s) and limit_s >= 0):
+                raise ValueError(f"rate limit for key {pattern!r} must be seconds >= 0, got {limit_s!r}")
+
+    def rate_limit_for(self, key: str | None) -> float:
+        """Seconds between two accepted messages with ``key`` (0 = not limited)."""
+        if key is None:
+            return 0.0
+        if key in self.rate_limits_s:
+            return float(self.rate_limits_s[key])
+        for pattern, limit_s in self.rate_limits_s.items():
+            if fnmatch.fnmatchcase(key, pattern):
+                return float(limit_s)
+        return 0.0
+
+
+@dataclass(slots=True)
+class _Pending:
+    """A message inside the queue (mutable bookkeeping, never handed out)."""
+
+    seq: int
+    text: str
+    priority: Priority
+    key: str | None
+    queued_t: float
+    deadline_t: float | None
+    requested: bool
+    start_t: float | None = None
+    duration_s: float | None = None
+
+    def close(self, end: EndState, closed_t: float, *, end_t: float | None = None,
+              reason: str = "") -> UtteranceRecord:
+        return UtteranceRecord(
+            text=self.text,
+            priority=self.priority,
+            key=self.key,
+            queued_t=self.queued_t,
+            start_t=self.start_t,
+            end_t=end_t if self.start_t is not None else None,
+            end=end,
+            seq=self.seq,
+            closed_t=closed_t,
+            reason=reason,
+            requested=self.requested,
+        )
+
+
+class SpeechQueue:
+    """Priority speech queue in front of one :class:`Voice`.
+
+    Every call takes ``now_s`` (seconds on the caller's clock, never decreasing). Records of
+    utterances that have ended are collected and handed out by :meth:`advance` (and
+    :meth:`flush`), each exactly once.
+    """
+
+    def __init__(self, voice: Voice, settings: QueueSettings | None = None) -> None:
+        self._voice = voice
+        self._settings = settings or QueueSettings()
+        self._queue: list[_Pending] = []
+        self._current: _Pending | None = None
+        self._done: list[UtteranceRecord] = []
+        self._now_s = -math.inf
+        self._seq = 0
+        self._last_accepted_s: dict[str, float] = {}
+        self._last_guidance: _Pending | None = None
+
+    # -- settings ----------------------------------------------------------------------------
+
+    @property
+    def settings(self) -> QueueSettings:
+        """The settings in force."""
+        return self._settings
+
+    def configure(self, settings: QueueSettings) -> None:
+        """Replace the settings; they apply to later offers."""
+        self._settings = settings
+
+    def set_verbosity(self, level: int) -> int:
+        """Set verbosity (clamped to 0..2, as the +/- keys do); returns the level in force."""
+        level = max(0, min(2, int(level)))
+        self._settings = replace(self._settings, verbosity=level)
+        return level
+
+    # -- state -------------------------------------------------------------------------------
+
+    @property
+    def speaking(self) -> Announcement | None:
+        """What is being spoken now (as of the last call), or ``None``."""
+        cur = self._current
+        if cur is None:
+            return None
+        return Announcement(text=cur.text, priority=cur.priority, key=cur.key)
+
+    @property
+    def pending(self) -> int:
+        """How many messages wait (not counting the one being spoken)."""
+        return len(self._queue)
+
+    @property
+    def idle(self) -> bool:
+        """Nothing speaking and nothing waiting."""
+        return self._current is None and not self._queue
+
+    def next_change_s(self) -> float | None:
+        """When the utterance in progress ends on a simulated voice, or ``None`` if unknown."""
+        cur = self._current
+        if cur is None or cur.duration_s is None or cur.start_t is None:
+            return None
+        return cur.start_t + cur.duration_s
+
+    # -- the calls ---------------------------------------------------------------------------
+
+    def offer(self, announcement: Announcement, now_s: float, *, min_verbosity: int | None = None,
+              requested: bool = False) -> int:
+        """Offer an announcement at ``now_s``; returns its ``seq``.
+
+        ``requested`` marks an answer to the user (a key or a voice query): verbosity and rate
+        limits never filter it. ``min_verbosity`` overrides the priority's verbosity floor.
+        """
+        self._tick(now_s)
+        ttl_s = announcement.ttl_s
+        if ttl_s is not None and not (math.isfinite(ttl_s) and ttl_s >= 0):
+            raise ValueError(f"ttl_s must be seconds >= 0, got {ttl_s!r}")
+        item = _Pending(
+            seq=self._seq,
+            text=announcement.text,
+            priority=Priority(announcement.priority),
+            key=announcement.key,
+            queued_t=now_s,
+            deadline_t=None if ttl_s is None else now_s + ttl_s,
+            requested=requested,
+        )
+        self._seq += 1
+        reason = "" if requested else self._filter_reason(item, min_verbosity)
+        if reason:
+            self._done.append(item.close("dropped", now_s, reason=reason))
+            return item.seq
+        if item.key is not None:
+            self._last_accepted_s[item.key] = now_s
+            kept = []
+            for old in self._queue:
+                if old.key == item.key and item.priority >= old.priority:
+                    self._done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
+                else:
+                    kept.append(old)
+            self._queue = kept
+        self._queue.append(item)
+        cur = self._current
+        if cur is not None and item.priority > cur.priority:
+            self._voice.stop()
+            self._done.append(cur.close("interrupted", now_s, end_t=now_s,
+                                        reason=f"higher priority #{item.seq}"))
+            self._current = None
+        self._start_next(now_s)
+        return item.seq
+
+    def advance(self, now_s: float) -> list[UtteranceRecord]:
+        """Bring the queue to ``now_s`` and hand out every record that ended by then."""
+        self._tick(now_s)
+        done, self._done = self._done, []
+        return done
+
+    def withdraw(self, key: str, now_s: float) -> int:
+        """Drop queued messages with ``key`` (their subject is no longer true); returns how many.
+
+        The utterance in progress is left to finish.
+        """
+        self._tick(now_s)
+        kept = []
+        for item in self._queue:
+            if item.key == key:
+                self._done.append(item.close("dropped", now_s, reason="no longer true"))
+            else:
+                kept.append(item)
+        removed = len(self._queue) - len(kept)
+        self._queue = kept
+        return removed
+
+    def repeat_last_guidance(self, now_s: float) -> int | None:
+        """Speak the last guidance that was started again, as a new requested message.
+
+        Returns its ``seq``, or ``None`` when no guidance has been spoken yet.
+        """
+        self._tick(now_s)
+        last = self._last_guidance
+        if last is None:
+            return None
+        again = Announcement(text=last.text, priority=Priority.GUIDANCE, key="repeat")
+        return self.offer(again, now_s, requested=True)
+
+    def flush(self, now_s: float) -> list[UtteranceRecord]:
+        """End everything at ``now_s`` (session end, or "stop"): cut, drop, hand out all records."""
+        self._tick(now_s)
+        cur = self._current
+        if cur is not None:
+            self._voice.stop()
+            self._done.append(cur.close("interrupted", now_s, end_t=now_s, reason="flushed"))
+            self._current = None
+        for item in self._queue:
+            self._done.append(item.close("dropped", now_s, reason="flushed"))
+        self._queue = []
+        done, self._done = self._done, []
+        return done
+
+    def drain(self, now_s: float) -> list[UtteranceRecord]:
+        """On a simulated voice, let everything queued be spoken; returns every record.
+
+        Raises ``RuntimeError`` on a voice without durations (poll :meth:`advance` instead).
+        """
+        self._tick(now_s)
+        while self._current is not None:
+            end_s = self.next_change_s()
+            if end_s is None:
+                raise RuntimeError("drain needs a voice that reports durations; call advance() instead")
+            self._tick(max(end_s, self._now_s))
+        done, self._done = self._done, []
+        return done
+
+    # -- internals ---------------------------------------------------------------------------
+
+    def _filter_reason(self, item: _Pending, min_verbosity: int | None) -> str:
+        settings = self._settings
+        if settings.verbosity is not None and item.priority not in _NEVER_FILTERED:
+            floor = settings.verbosity_floor.get(item.priority, 0) if min_verbosity is None else min_verbosity
+            if settings.verbosity < floor:
+                return f"verbosity {settings.verbosity} < {floor}"
+        limit_s = settings.rate_limit_for(item.key)
+        if limit_s > 0 and item.key is not None:
+            last_s = self._last_accepted_s.get(item.key)
+            if last_s is not None and item.queued_t - last_s < limit_s:
+                return f"rate limit {limit_s:g} s for key {item.key!r}"
+        return ""
+
+    def _tick(self, now_s: float) -> None:
+        """Settle every end that happened by ``now_s`` (simulated ends at their exact times)."""
+        if not math.isfinite(now_s):
+            raise ValueError(f"now_s must be a finite number of seconds, got {now_s!r}")
+        if now_s < self._now_s:
+            raise ValueError(f"time went backwards: now_s={now_s} after {self._now_s}")
+        while True:
+            cur = self._current
+            if cur is None:
+                self._start_next(now_s)
+                if self._current is None:
+                    break
+                continue
+            assert cur.start_t is not None
+            if cur.duration_s is not None:
+                end_s = cur.start_t + cur.duration_s
+                if end_s > now_s:
+                    break
+            elif self._voice.is_speaking():
+                break
+            else:
+                end_s = now_s
+            self._done.append(cur.close("finished", end_s, end_t=end_s))
+            self._current = None
+            self._start_next(end_s)
+            if self._current is None:
+                break
+        self._now_s = now_s
+
+    def _start_next(self, at_s: float) -> None:
+        """Start the best waiting message at ``at_s`` if nothing is speaking."""
+        if self._current is not None:
+            return
+        while self._queue:
+            best = max(self._queue, key=lambda p: (p.priority, -p.seq))
+            self._queue.remove(best)
+            if best.deadline_t is not None and at_s > best.deadline_t:
+                ttl_s = best.deadline_t - best.queued_t
+                self._done.append(best.close("expired", at_s, reason=f"ttl {ttl_s:g} s passed"))
+                continue
+            best.start_t = at_s
+            duration = getattr(self._voice, "duration_s", None)
+            best.duration_s = duration(best.text) if callable(duration) else None
+            self._current = best
+            if best.priority == Priority.GUIDANCE:
+                self._last_guidance = best
+            self._voice.say(best.text)
+            return

@@ -1,0 +1,58 @@
+"""The ``silent`` backend: records what it is asked to say; durations from words per minute."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from isana.guidance.speech_queue import estimate_duration_s
+from isana.hmi.tts.profile import VoiceProfile
+
+__all__ = ["SilentSpeech"]
+
+
+@dataclass(slots=True)
+class SilentSpeech:
+    """A deterministic voice for tests, CI and ``--no-speech``.
+
+    Each utterance lasts ``lead_s`` + 60/``rate_wpm`` s per whitespace-separated word
+    (0.4 s + 60/170 s by default); the queue reads that through :meth:`duration_s` and runs
+    it on the caller's clock. ``said`` and ``stops`` record every call.
+    """
+
+    profile: VoiceProfile | None = None
+    lead_s: float = 0.4
+    name: str = "silent"
+
+    def __post_init__(self) -> None:
+        self.said: list[str] = []
+        self.stops = 0
+        self.closed = False
+        self._speaking = False
+
+    @property
+    def rate_wpm(self) -> float:
+        """Words per minute of the timing model."""
+        return self.profile.rate_wpm if self.profile is not None else 170.0
+
+    def duration_s(self, text: str) -> float:
+        """How long ``text`` takes on this voice, seconds."""
+        return estimate_duration_s(text, self.rate_wpm, self.lead_s)
+
+    def say(self, text: str) -> None:
+        """Record ``text``."""
+        self.said.append(text)
+        self._speaking = True
+
+    def stop(self) -> None:
+        """Record a stop."""
+        self.stops += 1
+        self._speaking = False
+
+    def is_speaking(self) -> bool:
+        """Whether a ``say`` has not been stopped (the clock lives in the queue)."""
+        return self._speaking
+
+    def close(self) -> None:
+        """Nothing to release."""
+        self._speaking = False
+        self.closed = True
