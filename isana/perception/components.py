@@ -1,0 +1,97 @@
+"""Connected components of the horizontal TSM → obstacle boxes (the paper's Algorithm 2).
+
+OpenCV labels the occupied cells of the top view (8-connected). Each component's voxels give
+its height span; a component whose voxels leave a vertical gap of ``split_gap_layers`` empty
+layers or more (a sign hanging above a table) becomes one obstacle per stack, so a head-level
+obstacle is not hidden by what stands under it. Components with too few points or voxels are
+noise and are dropped (small-blob removal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from isana.perception.occupancy import VoxelGrid
+from isana.types import Obstacle
+
+__all__ = [
+    "BoxRules",
+    "label_obstacles",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class BoxRules:
+    """What makes a blob an obstacle and when it is head level."""
+
+    min_points: int
+    min_voxels: int
+    split_gap_layers: int
+    head_low_m: float
+    head_high_m: float
+
+
+def _layer_runs(profile: np.ndarray, min_gap: int) -> list[tuple[int, int]]:
+    """Runs (first, last) of occupied layers, merging runs separated by fewer than ``min_gap``."""
+    layers = np.flatnonzero(profile)
+    if layers.size == 0:
+        return []
+    runs: list[tuple[int, int]] = []
+    start = prev = int(layers[0])
+    for layer in layers[1:].tolist():
+        if layer - prev - 1 >= min_gap:
+            runs.append((start, prev))
+            start = layer
+        prev = layer
+    runs.append((start, prev))
+    return runs
+
+
+def label_obstacles(occupied: np.ndarray, counts: np.ndarray, grid: VoxelGrid, rules: BoxRules,
+                    stamp_ns: int = 0) -> tuple[list[Obstacle], np.ndarray]:
+    """Obstacles (nearest first) and the voxels kept for them, from occupied voxels ``[iy, iz, ix]``.
+
+    ``counts`` holds the points per voxel (same shape). The returned mask marks the voxels
+    that belong to a reported obstacle: the denoised grid the maps are drawn from.
+    """
+    top_view = occupied.any(axis=0).view(np.uint8)
+    kept = np.zeros(occupied.shape, dtype=bool)
+    if not top_view.any():
+        return [], kept
+    n_labels, labels, stats, _ = cv2.connectedComponentsWithStats(top_view, connectivity=8)
+    cell = grid.cell_m
+    found: list[tuple[float, Obstacle]] = []
+    for label in range(1, n_labels):
+        c0, r0, w, h = (int(v) for v in stats[label, :4])
+        block = labels[r0:r0 + h, c0:c0 + w] == label
+        rows, cols = np.nonzero(block)
+        vox = occupied[:, r0:r0 + h, c0:c0 + w][:, block]  # (ny, cells)
+        pts = counts[:, r0:r0 + h, c0:c0 + w][:, block]
+        for first, last in _layer_runs(vox.any(axis=1), rules.split_gap_layers):
+            run_vox = vox[first:last + 1]
+            in_run = run_vox.any(axis=0)
+            n_points = int(pts[first:last + 1][run_vox].sum())
+            if n_points < rules.min_points or int(run_vox.sum()) < rules.min_voxels:
+                continue
+            rr, cc = rows[in_run], cols[in_run]
+            kept[first:last + 1, r0 + rr, c0 + cc] = run_vox[:, in_run]
+            cmin, cmax = int(cc.min()) + c0, int(cc.max()) + c0
+            rmin, rmax = int(rr.min()) + r0, int(rr.max()) + r0
+            bottom = 0.0 if first == 0 else grid.y0_m + first * cell
+            top = grid.y0_m + (grid.ny * cell if last == grid.ny - 1 else (last + 0.5) * cell)
+            obstacle = Obstacle(
+                x_m=grid.x0_m + (cmin + cmax + 1) * 0.5 * cell,
+                z_m=grid.z0_m + (rmin + rmax + 1) * 0.5 * cell,
+                width_m=(cmax - cmin + 1) * cell,
+                length_m=(rmax - rmin + 1) * cell,
+                bottom_m=bottom,
+                top_m=top,
+                head_level=rules.head_low_m - 1e-9 <= bottom < rules.head_high_m,
+                stamp_ns=stamp_ns,
+            )
+            found.append((obstacle.range_m, obstacle))
+    found.sort(key=lambda item: (item[0], item[1].x_m))
+    return [obstacle for _, obstacle in found], kept

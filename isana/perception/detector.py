@@ -1,0 +1,413 @@
+"""Depth image → obstacles: the paper's section 5.1 in one pass over the pixels.
+
+Per frame: back-project every pixel with the intrinsics, de-skew by roll and pitch into the
+gravity-aligned user frame (x right, height up, z forward, origin on the floor under the
+camera), refine the floor plane, count points per voxel, keep voxels with enough points,
+project them onto the horizontal (top) and vertical (front) time-stamped maps, label the
+top view's connected components into obstacle boxes and build the VFH of free directions.
+
+Speed: the pixels are never turned into a point list. Each pixel's voxel index is computed
+with a handful of whole-image float32 operations (the rotation is folded into two per-image
+ray tables, the depth scale and voxel size into the coefficients), and one ``bincount``
+makes the voxel grid; everything after that costs what the grid costs, not the point count.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import cv2
+import numpy as np
+
+from isana.errors import DepthError, UsageError
+from isana.geometry import user_to_map
+from isana.perception.components import BoxRules, label_obstacles
+from isana.perception.deskew import camera_to_user_rotation
+from isana.perception.floor import NO_FLOOR, FloorFit, fit_floor
+from isana.perception.occupancy import OccupancyMap, VoxelGrid
+from isana.perception.vfh import PolarHistogram, VfhModel
+from isana.types import Intrinsics, Obstacle, Pose
+
+__all__ = [
+    "Detection",
+    "DetectionSettings",
+    "ObstacleDetector",
+    "obstacles_in_map_frame",
+]
+
+_FLOOR_STRIDE = 8  # floor refinement looks at every 8th pixel in each direction
+_MAX_FLAT_BINS = 1 << 24  # voxel indices are exact in float32 below this
+
+
+@dataclass(frozen=True, slots=True)
+class DetectionSettings:
+    """How depth becomes obstacles. Distances in metres, angles in degrees.
+
+    Geometry:
+        camera_height_m: height of the camera's optical centre above the floor.
+        max_range_m: obstacles farther than this (planar distance) are ignored.
+        min_range_m: points closer than this ahead of the camera (the wearer's own body,
+            the cane) are ignored; must be above 0 (invalid pixels map to 0).
+        max_height_m: points higher than this are overhead (ceilings, door lintels), not
+            obstacles; a reported ``top_m`` never exceeds it.
+        floor_clearance_m: points lower than this are floor; it is also the lowest
+            obstacle height seen (a box resting on the floor reports ``bottom_m`` 0).
+    Grid and denoise:
+        voxel_m: edge of the cubic voxels and of the map cells. The paper: the cost is set
+            by this granularity, not by the number of points.
+        min_points_per_voxel: a voxel with fewer points is noise.
+        min_obstacle_points, min_obstacle_voxels: a blob with fewer points or voxels is
+            dropped (small-blob removal).
+        split_gap_m: a vertical gap at least this tall splits one footprint into two
+            obstacles (a sign hanging above a table).
+        pixel_stride: use every n-th pixel in each direction (1 = all).
+    Floor:
+        refine_floor: fit the floor near height 0 and subtract it (see ``perception.floor``).
+        floor_band_m, max_floor_tilt_deg, max_floor_offset_m: which points may be floor,
+            and the largest correction accepted.
+    Head level (a long cane misses it):
+        head_low_m, head_high_m: nothing below ``head_low_m`` and something below
+            ``head_high_m``.
+    VFH:
+        vfh_sector_deg: sector width (must divide 90).
+        vfh_range_m: obstacles within this planar distance weigh on the histogram.
+        user_radius_m: half the walker's width; obstacles are widened by it.
+        vfh_threshold: a seen sector with at most this cost is free (0 = nothing within
+            ``vfh_range_m`` comes within ``user_radius_m`` of that direction).
+    """
+
+    camera_height_m: float = 1.2
+    max_range_m: float = 5.0
+    min_range_m: float = 0.2
+    max_height_m: float = 2.0
+    floor_clearance_m: float = 0.1
+    voxel_m: float = 0.1
+    min_points_per_voxel: int = 4
+    min_obstacle_points: int = 40
+    min_obstacle_voxels: int = 2
+    split_gap_m: float = 0.3
+    pixel_stride: int = 1
+    refine_floor: bool = True
+    floor_band_m: float = 0.15
+    max_floor_tilt_deg: float = 6.0
+    max_floor_offset_m: float = 0.25
+    head_low_m: float = 1.0
+    head_high_m: float = 2.0
+    vfh_sector_deg: float = 5.0
+    vfh_range_m: float = 3.0
+    user_radius_m: float = 0.3
+    vfh_threshold: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive = ("camera_height_m", "max_range_m", "min_range_m", "voxel_m", "max_height_m", "vfh_range_m",
+                    "vfh_sector_deg", "floor_band_m")
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise UsageError(f"detection setting {name}={value!r}: must be a positive number")
+        for name in ("floor_clearance_m", "split_gap_m", "user_radius_m",
+                     "vfh_threshold", "max_floor_tilt_deg", "max_floor_offset_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise UsageError(f"detection setting {name}={value!r}: must be a number >= 0")
+        if self.min_range_m >= self.max_range_m:
+            raise UsageError(f"detection settings: min_range_m {self.min_range_m} must be below "
+                             f"max_range_m {self.max_range_m}")
+        if self.floor_clearance_m >= self.max_height_m:
+            raise UsageError(f"detection settings: floor_clearance_m {self.floor_clearance_m} must be "
+                             f"below max_height_m {self.max_height_m}")
+        for name in ("min_points_per_voxel", "min_obstacle_points", "min_obstacle_voxels", "pixel_stride"):
+            if int(getattr(self, name)) < 1:
+                raise UsageError(f"detection setting {name}={getattr(self, name)!r}: must be at least 1")
+        if abs(90.0 / self.vfh_sector_deg - round(90.0 / self.vfh_sector_deg)) > 1e-6:
+            raise UsageError(f"detection setting vfh_sector_deg={self.vfh_sector_deg}: must divide 90")
+        grid = self.grid
+        if (grid.nz + 2) * (grid.nx + 2) * (grid.ny + 2) >= _MAX_FLAT_BINS:
+            raise UsageError(f"detection settings: voxel_m={self.voxel_m} makes a grid of "
+                             f"{grid.nz}×{grid.nx}×{grid.ny} voxels; use a coarser voxel or a shorter range")
+
+    @property
+    def grid(self) -> VoxelGrid:
+        """The voxel grid these settings describe."""
+        return VoxelGrid.covering(self.voxel_m, self.max_range_m, self.min_range_m,
+                                  self.floor_clearance_m, self.max_height_m)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Detection:
+    """What one depth frame shows: obstacles, free directions and the two TSMs.
+
+    ``obstacles`` are nearest first, in the user frame. ``free_directions_deg`` are the
+    centres of the free VFH sectors, left to right (positive = right of straight ahead).
+    ``horizontal``/``vertical`` are the time-stamped top and front views: ``counts`` are the
+    points per cell above the floor clearance before denoising, ``occupied`` the cells of the
+    reported obstacles. ``valid_fraction`` is the share of pixels that held a depth at all;
+    a frame with none is ``blank`` (nothing seen, so nothing free either).
+    """
+
+    stamp_ns: int
+    obstacles: tuple[Obstacle, ...]
+    free_directions_deg: tuple[float, ...]
+    histogram: PolarHistogram
+    horizontal: OccupancyMap
+    vertical: OccupancyMap
+    floor: FloorFit = NO_FLOOR
+    valid_fraction: float = 0.0
+    camera_height_m: float = 0.0
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+
+    @property
+    def blank(self) -> bool:
+        """True when no pixel held a usable depth."""
+        return self.valid_fraction <= 0.0
+
+    def as_json(self, frame: str | None = None) -> dict[str, Any]:
+        """The ``isana detect`` record (CONTRACT.md) for this detection."""
+        record: dict[str, Any] = {} if frame is None else {"frame": frame}
+        record["obstacles"] = [
+            {"x_m": o.x_m, "z_m": o.z_m, "width_m": o.width_m, "length_m": o.length_m,
+             "bottom_m": o.bottom_m, "top_m": o.top_m, "head_level": o.head_level}
+            for o in self.obstacles
+        ]
+        record["free_directions_deg"] = list(self.free_directions_deg)
+        return record
+
+
+@dataclass(slots=True)
+class _Rays:
+    """Per-intrinsics tables: normalised image coordinates of every (strided) pixel."""
+
+    a: np.ndarray  # (u - cx) / fx, float32, image shaped
+    b: np.ndarray  # (v - cy) / fy
+    border_a: np.ndarray
+    border_b: np.ndarray
+    floor_a: np.ndarray  # sub-sampled for the floor fit, float64
+    floor_b: np.ndarray
+    work: list[np.ndarray] = field(default_factory=list)
+
+
+def _rays_for(intrinsics: Intrinsics, stride: int) -> _Rays:
+    u = np.arange(0, intrinsics.width_px, stride, dtype=np.float64)
+    v = np.arange(0, intrinsics.height_px, stride, dtype=np.float64)
+    a_u = (u - intrinsics.cx) / intrinsics.fx
+    b_v = (v - intrinsics.cy) / intrinsics.fy
+    a = np.ascontiguousarray(np.broadcast_to(a_u.astype(np.float32)[None, :], (v.size, u.size)))
+    b = np.ascontiguousarray(np.broadcast_to(b_v.astype(np.float32)[:, None], (v.size, u.size)))
+    border_a = np.concatenate([a_u, a_u, np.full(v.size, a_u[0]), np.full(v.size, a_u[-1])])
+    border_b = np.concatenate([np.full(u.size, b_v[0]), np.full(u.size, b_v[-1]), b_v, b_v])
+    fa = a[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
+    fb = b[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
+    work = [np.empty((v.size, u.size), np.float32) for _ in range(4)]
+    return _Rays(a, b, border_a, border_b, fa, fb, work)
+
+
+def check_depth_array(depth: np.ndarray, intrinsics: Intrinsics, source: str = "depth image") -> None:
+    """DepthError unless ``depth`` is a 2-D integer or float image of the intrinsics' size."""
+    if not isinstance(depth, np.ndarray):
+        raise DepthError(f"{source}: expected a numpy array, found {type(depth).__name__}")
+    if depth.ndim != 2:
+        shape = "×".join(str(s) for s in depth.shape)
+        raise DepthError(f"{source}: expected a single-channel depth image, found an array of shape "
+                         f"{shape}; pass one depth channel (16-bit millimetres or 32-bit float metres)")
+    if depth.dtype.kind not in "uif" or depth.dtype == np.bool_:
+        raise DepthError(f"{source}: depth of type {depth.dtype} is not a number image")
+    height, width = depth.shape
+    if (width, height) != (intrinsics.width_px, intrinsics.height_px):
+        raise DepthError(f"{source}: image is {width}×{height} but the intrinsics are for "
+                         f"{intrinsics.width_px}×{intrinsics.height_px}; use the camera's own intrinsics")
+
+
+class ObstacleDetector:
+    """Turns depth frames into :class:`Detection` values; keep one per depth stream.
+
+    It caches ray tables and work buffers per image size, so it is cheap to call per frame
+    but not safe to share between threads.
+    """
+
+    def __init__(self, settings: DetectionSettings | None = None) -> None:
+        self._settings = settings or DetectionSettings()
+        s = self._settings
+        self._grid = s.grid
+        g = self._grid
+        self._rules = BoxRules(
+            min_points=int(s.min_obstacle_points),
+            min_voxels=int(s.min_obstacle_voxels),
+            split_gap_layers=max(1, math.ceil(s.split_gap_m / s.voxel_m - 1e-9)),
+            head_low_m=s.head_low_m,
+            head_high_m=s.head_high_m,
+        )
+        xx, zz = np.meshgrid(g.x_centres_m(), g.z_centres_m())
+        self._in_range = (np.hypot(xx, zz) <= s.max_range_m)[None, :, :]
+        self._vfh = VfhModel(cell_m=g.cell_m, x0_m=g.x0_m, z0_m=g.z0_m, nx=g.nx, nz=g.nz,
+                             sector_deg=s.vfh_sector_deg, range_m=min(s.vfh_range_m, s.max_range_m),
+                             radius_m=s.user_radius_m, threshold=s.vfh_threshold)
+        half = round(90.0 / s.vfh_sector_deg)
+        sector = np.floor(np.degrees(np.arctan2(xx, zz)) / s.vfh_sector_deg + 0.5).astype(int) + half
+        self._cell_sector = np.where(self._in_range[0], sector, 2 * half + 1).ravel()
+        self._n_sectors = 2 * half + 1
+        self._rays: dict[tuple[Any, ...], _Rays] = {}
+
+    @property
+    def settings(self) -> DetectionSettings:
+        """The settings this detector was built with."""
+        return self._settings
+
+    @property
+    def grid(self) -> VoxelGrid:
+        """The voxel grid in use."""
+        return self._grid
+
+    def _rays_for(self, intrinsics: Intrinsics) -> _Rays:
+        key = (intrinsics, self._settings.pixel_stride)
+        rays = self._rays.get(key)
+        if rays is None:
+            if len(self._rays) > 8:
+                self._rays.clear()
+            rays = self._rays[key] = _rays_for(intrinsics, self._settings.pixel_stride)
+        return rays
+
+    def count_voxels(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
+                     roll_rad: float = 0.0, pitch_rad: float = 0.0,
+                     camera_height_m: float | None = None) -> tuple[np.ndarray, FloorFit, float]:
+        """Points per cell, the floor fit and the valid-pixel share of one frame.
+
+        The counts are ``[iy, iz, ix]`` with one padding cell on every side: padding rows and
+        columns 0 and -1 along z and x hold points outside the grid, layer 0 the floor (below
+        the clearance) and layer -1 what is overhead. The inner block is the voxel grid.
+        """
+        s = self._settings
+        check_depth_array(depth, intrinsics)
+        if not (math.isfinite(depth_scale_m) and depth_scale_m > 0):
+            raise DepthError(f"depth scale {depth_scale_m!r} must be a positive number of metres per unit")
+        for name, angle in (("roll_rad", roll_rad), ("pitch_rad", pitch_rad)):
+            if not math.isfinite(angle):
+                raise DepthError(f"camera {name} {angle!r} is not a finite angle")
+        height_m = s.camera_height_m if camera_height_m is None else float(camera_height_m)
+        if not (math.isfinite(height_m) and height_m > 0):
+            raise DepthError(f"camera height {height_m!r} m must be a positive number")
+        rays = self._rays_for(intrinsics)
+        stride = s.pixel_stride
+        img = depth[::stride, ::stride] if stride > 1 else depth
+        d32, tmp, acc, coeff = rays.work
+        if img.dtype.kind == "f":
+            np.copyto(d32, img, casting="unsafe")
+            np.nan_to_num(d32, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+            np.clip(d32, 0.0, 1.0e4, out=d32)
+            scale = 1.0
+        else:
+            np.copyto(d32, img, casting="unsafe")
+            scale = float(depth_scale_m)
+        rot = camera_to_user_rotation(roll_rad, pitch_rad)
+        floor = NO_FLOOR
+        if s.refine_floor:
+            floor = self._fit_floor(d32, rays, rot, scale, height_m)
+            if floor.applied:
+                rot = rot.copy()
+                rot[1] = rot[1] - floor.slope_x * rot[0] - floor.slope_z * rot[2]
+                height_m -= floor.offset_m
+        g = self._grid
+        k = scale / g.cell_m
+        # (row of the rotation, offset so that cell i of the grid is index i+1, cells, stride)
+        sz, sy = g.nx + 2, (g.nz + 2) * (g.nx + 2)
+        axes = ((1, (height_m - g.y0_m) / g.cell_m + 1.0, g.ny, sy),
+                (2, -g.z0_m / g.cell_m + 1.0, g.nz, sz),
+                (0, -g.x0_m / g.cell_m + 1.0, g.nx, 1))
+        for i, (row, offset, n, step) in enumerate(axes):
+            cv2.addWeighted(rays.a, rot[row, 0] * k, rays.b, rot[row, 1] * k, rot[row, 2] * k, dst=coeff)
+            cv2.multiply(d32, coeff, dst=tmp)
+            np.add(tmp, offset, out=tmp)
+            cv2.threshold(tmp, 1.0, 0.0, cv2.THRESH_TOZERO, dst=tmp)  # below the grid: padding 0
+            cv2.threshold(tmp, n + 1.0, 0.0, cv2.THRESH_TRUNC, dst=tmp)  # above: padding n+1
+            np.floor(tmp, out=tmp)
+            if i == 0:
+                np.multiply(tmp, float(step), out=acc)
+            else:
+                cv2.scaleAdd(tmp, float(step), acc, dst=acc)
+        flat = acc.astype(np.intp).ravel()
+        n_bins = (g.ny + 2) * (g.nz + 2) * (g.nx + 2)
+        counts = np.bincount(flat, minlength=n_bins).reshape(g.ny + 2, g.nz + 2, g.nx + 2)
+        # A zero (invalid) pixel maps to x = z = 0, height = the camera's: a padding bin before
+        # min_range_m that no real point reaches. Its count is the number of invalid pixels.
+        zero_bin = [min(max(math.floor(offset), 0), n + 1) for _, offset, n, _ in axes]
+        zero_bin[1] = 0
+        n_invalid = int(counts[tuple(zero_bin)])
+        counts[tuple(zero_bin)] = 0
+        n_valid = d32.size - n_invalid
+        return counts, floor, n_valid / d32.size
+
+    def _fit_floor(self, d32: np.ndarray, rays: _Rays, rot: np.ndarray, scale: float,
+                   height_m: float) -> FloorFit:
+        s = self._settings
+        sub = d32[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64) * scale
+        ok = (sub > 0) & (sub <= s.max_range_m * 1.5)
+        dm, a, b = sub[ok], rays.floor_a[ok], rays.floor_b[ok]
+        x = dm * (rot[0, 0] * a + rot[0, 1] * b + rot[0, 2])
+        y = dm * (rot[1, 0] * a + rot[1, 1] * b + rot[1, 2]) + height_m
+        z = dm * (rot[2, 0] * a + rot[2, 1] * b + rot[2, 2])
+        near = z <= s.max_range_m
+        return fit_floor(x[near], y[near], z[near], band_m=s.floor_band_m,
+                         max_tilt_deg=s.max_floor_tilt_deg, max_offset_m=s.max_floor_offset_m,
+                         min_points=max(30, 150 // (s.pixel_stride ** 2)))
+
+    def detect(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
+               roll_rad: float = 0.0, pitch_rad: float = 0.0, stamp_ns: int = 0,
+               camera_height_m: float | None = None) -> Detection:
+        """Obstacles, free directions and TSMs of one depth image.
+
+        ``depth``: 2-D, ``intrinsics.height_px × width_px``; unsigned integers times
+        ``depth_scale_m`` (16UC1 millimetres: 0.001) or floats in metres (32FC1; the scale is
+        then ignored). Zero, NaN, inf and anything beyond the range are ignored.
+        ``pitch_rad`` > 0 = camera tilted **down** toward the floor; ``roll_rad`` > 0 = camera
+        turned clockwise about its optical axis as the wearer sees it (right side lower); see
+        :mod:`isana.perception.deskew`. ``camera_height_m`` overrides the setting for this frame.
+        Raises :class:`~isana.errors.DepthError` for an unusable image.
+        """
+        s = self._settings
+        g = self._grid
+        padded, floor, valid_fraction = self.count_voxels(
+            depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad, pitch_rad=pitch_rad,
+            camera_height_m=camera_height_m)
+        counts = padded[1:-1, 1:-1, 1:-1]
+        occupied = counts >= s.min_points_per_voxel
+        occupied &= self._in_range
+        obstacles, kept = label_obstacles(occupied, counts, g, self._rules, stamp_ns)
+        horizontal = OccupancyMap(stamp_ns, "horizontal", counts.sum(axis=0), kept.any(axis=0),
+                                  g.cell_m, g.x0_m, g.z0_m)
+        vertical = OccupancyMap(stamp_ns, "vertical", counts.sum(axis=1), kept.any(axis=1),
+                                g.cell_m, g.x0_m, g.y0_m)
+        seen_cells = padded[:, 1:-1, 1:-1].sum(axis=0).ravel() > 0
+        seen_sectors = np.bincount(self._cell_sector[seen_cells], minlength=self._n_sectors + 1)
+        rays = self._rays_for(intrinsics)
+        rot = camera_to_user_rotation(roll_rad, pitch_rad)
+        ray_x = rot[0, 0] * rays.border_a + rot[0, 1] * rays.border_b + rot[0, 2]
+        ray_z = rot[2, 0] * rays.border_a + rot[2, 1] * rays.border_b + rot[2, 2]
+        fov = self._vfh.field_of_view_deg(ray_x, ray_z)
+        histogram = self._vfh.histogram(horizontal, fov)
+        histogram = replace(histogram, seen=histogram.seen & (seen_sectors[:self._n_sectors] > 0),
+                            free=histogram.free & (seen_sectors[:self._n_sectors] > 0))
+        return Detection(
+            stamp_ns=stamp_ns,
+            obstacles=tuple(obstacles),
+            free_directions_deg=histogram.free_directions_deg,
+            histogram=histogram,
+            horizontal=horizontal,
+            vertical=vertical,
+            floor=floor,
+            valid_fraction=valid_fraction,
+            camera_height_m=s.camera_height_m if camera_height_m is None else float(camera_height_m),
+            roll_rad=roll_rad,
+            pitch_rad=pitch_rad,
+        )
+
+
+def obstacles_in_map_frame(obstacles: tuple[Obstacle, ...] | list[Obstacle],
+                           pose: Pose) -> tuple[Obstacle, ...]:
+    """The obstacles with ``map_x_m``/``map_y_m`` filled from the user's pose (footprint centres)."""
+    placed = []
+    for obstacle in obstacles:
+        map_x, map_y = user_to_map(pose, obstacle.x_m, obstacle.z_m)
+        placed.append(replace(obstacle, map_x_m=map_x, map_y_m=map_y))
+    return tuple(placed)
