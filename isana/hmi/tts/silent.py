@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from isana.guidance.speech_queue import estimate_duration_s
 from isana.hmi.tts.profile import VoiceProfile
 
 __all__ = ["SilentSpeech"]
 
 
-@dataclass(slots=True)
 class SilentSpeech:
     """A deterministic voice for tests, CI and ``--no-speech``.
 
@@ -19,11 +16,11 @@ class SilentSpeech:
     it on the caller's clock. ``said`` and ``stops`` record every call.
     """
 
-    profile: VoiceProfile | None = None
-    lead_s: float = 0.4
-    name: str = "silent"
+    name = "silent"
 
-    def __post_init__(self) -> None:
+    def __init__(self, profile: VoiceProfile | None = None, lead_s: float = 0.4) -> None:
+        self.profile = profile
+        self.lead_s = lead_s
         self.said: list[str] = []
         self.stops = 0
         self.closed = False
