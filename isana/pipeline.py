@@ -1,0 +1,526 @@
+"""The one pipeline: ``Engine.step(state, frame, commands) -> (state, events)``.
+
+Stages run in order on every frame: localize (place) → perceive (obstacles, on depth frames) →
+track (TSM-KF in the map frame) → plan (A*, re-plan when blocked or off route) → guide
+(announcements, haptic cue). Commands (keys, voice) are handled first, at the frame's stamp.
+
+The engine touches no clock, file or device: time is the frame's ``stamp_ns``. Stage objects
+(tracker, place tracker, route guide) keep their own deterministic memory between steps; the
+returned :class:`EngineState` is a frozen snapshot for screens and tests. Events carry the
+session-log records (``pose``, ``route``, ``tracks``, ``alert``, ``command``, ``arrived``,
+``place``) and the announcements to speak (kind ``say``, ``data["announcement"]``) plus a few
+requests to the speech sink (``repeat``, ``volume``, ``verbosity``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
+
+from isana.geometry import bearing_to_clock, heading_error_rad
+from isana.guidance.navigator import (
+    DESTINATIONS_PER_PAGE,
+    Mode,
+    NavigatorSettings,
+    phrase,
+    phrase_list,
+    say,
+)
+from isana.types import (
+    Announcement,
+    Command,
+    Event,
+    Frame,
+    HapticCue,
+    Obstacle,
+    Pose,
+    Priority,
+    Route,
+    Track,
+    Waypoint,
+    s_from_ns,
+)
+
+if TYPE_CHECKING:
+    from isana.mapping.model import SemanticMap
+    from isana.mapping.places import PlaceRef
+
+__all__ = ["Engine", "EngineSettings", "EngineState"]
+
+
+@dataclass(frozen=True, slots=True)
+class EngineSettings:
+    """Settings of every stage; ``None`` means the stage's own defaults."""
+
+    navigator: NavigatorSettings = field(default_factory=NavigatorSettings)
+    detection: Any = None
+    tracker: Any = None
+    planner: Any = None
+    guide: Any = None
+    place: Any = None
+    haptic: Any = None
+    #: run obstacle detection on depth frames (off for pose-only replays)
+    perceive: bool = True
+    #: verbosity 0 terse, 1 normal, 2 chatty (the speech sink applies it too)
+    verbosity: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class EngineState:
+    """What the engine knows after a step: a snapshot for screens, tests and the next step."""
+
+    stamp_ns: int = 0
+    mode: Mode = "idle"
+    pose: Pose | None = None
+    place_text: str | None = None
+    destination: PlaceRef | None = None
+    route: Route | None = None
+    selection: int | None = None
+    page: int = 0
+    obstacles: tuple[Obstacle, ...] = ()
+    tracks: tuple[Track, ...] = ()
+    haptic: HapticCue | None = None
+    arrived: bool = False
+    heading_ref_rad: float | None = None
+    last_pose_ns: int | None = None
+    localization_lost: bool = False
+    battery_warned: bool = False
+    frames: int = 0
+    depth_frames: int = 0
+    replans: int = 0
+    free_directions_deg: tuple[float, ...] = ()
+
+
+class Engine:
+    """Runs the stages on one building; deterministic for the same frames and commands."""
+
+    def __init__(self, smap: SemanticMap, settings: EngineSettings | None = None) -> None:
+        from isana.localization.place import PlaceSettings, PlaceTracker
+        from isana.mapping.places import destinations
+        from isana.planning.planner import PlannerSettings, RoutePlanner
+
+        self.smap = smap
+        self.settings = settings or EngineSettings()
+        self.language = self.settings.navigator.language
+        self.places = PlaceTracker(smap, self.settings.place or PlaceSettings())
+        self.planner = RoutePlanner(smap, self.settings.planner or PlannerSettings())
+        self.destinations: list[PlaceRef] = destinations(smap)
+        self._detector: Any = None
+        self._tracker: Any = None
+        self._guide: Any = None
+        self._policy: Any = None
+        self._last_alert_ns: dict[str, int] = {}
+
+    # -- stage objects created on first use (perception pulls in OpenCV) ------------------
+    @property
+    def detector(self) -> Any:
+        """The obstacle detector (created on the first depth frame)."""
+        if self._detector is None:
+            from isana.perception.detector import DetectionSettings, ObstacleDetector
+
+            self._detector = ObstacleDetector(self.settings.detection or DetectionSettings())
+        return self._detector
+
+    @property
+    def tracker(self) -> Any:
+        """The multi-obstacle tracker in the map frame."""
+        if self._tracker is None:
+            from isana.tracking.tracker import Tracker, TrackerSettings
+
+            self._tracker = Tracker(self.settings.tracker or TrackerSettings())
+        return self._tracker
+
+    def initial_state(self, pose: Pose | None = None, stamp_ns: int = 0) -> EngineState:
+        """The state before the first frame: Idle, optionally at a known pose."""
+        return EngineState(stamp_ns=stamp_ns, pose=pose,
+                           last_pose_ns=stamp_ns if pose is not None else None)
+
+    def destination_page(self, page: int) -> list[tuple[int, PlaceRef]]:
+        """The keypad's numbered destinations on one page: [(digit, place), ...]."""
+        start = page * DESTINATIONS_PER_PAGE
+        chunk = self.destinations[start:start + DESTINATIONS_PER_PAGE]
+        return [(i + 1, p) for i, p in enumerate(chunk)]
+
+    @property
+    def pages(self) -> int:
+        """How many keypad pages the destination list fills."""
+        return max(1, math.ceil(len(self.destinations) / DESTINATIONS_PER_PAGE))
+
+    # -- the step -----------------------------------------------------------------------
+    def step(self, state: EngineState, frame: Frame | None,
+             commands: Sequence[Command] = ()) -> tuple[EngineState, list[Event]]:
+        """Advance the engine by one frame (or by commands alone when ``frame`` is None)."""
+        events: list[Event] = []
+        now_ns = frame.stamp_ns if frame is not None else state.stamp_ns
+        for cmd in commands:
+            now_ns = max(now_ns, cmd.stamp_ns)
+        state = replace(state, stamp_ns=now_ns)
+        if frame is not None:
+            state = self._localize(state, frame, events)
+        for cmd in commands:
+            state = self._handle_command(state, cmd, events)
+        if frame is not None:
+            state = replace(state, frames=state.frames + 1)
+            state = self._perceive_and_track(state, frame, events)
+            state = self._plan(state, events)
+            state = self._guide_step(state, events)
+            state = self._system_alerts(state, frame, events)
+        return state, events
+
+    # -- localize -----------------------------------------------------------------------
+    def _localize(self, state: EngineState, frame: Frame, events: list[Event]) -> EngineState:
+        pose = frame.pose
+        if pose is None:
+            return state
+        pose = replace(pose, stamp_ns=frame.stamp_ns)
+        events.append(Event("pose", frame.stamp_ns, {
+            "x_m": pose.x_m, "y_m": pose.y_m, "yaw_rad": pose.yaw_rad, "level": pose.level}))
+        for ann in self.places.update(pose):
+            self._say(events, replace(ann, stamp_ns=frame.stamp_ns))
+        if state.localization_lost:
+            self._say(events, say(phrase("alerts.localization_back", self.language),
+                                  Priority.WARNING, frame.stamp_ns, key="localization"))
+        return replace(state, pose=pose, last_pose_ns=frame.stamp_ns, localization_lost=False)
+
+    # -- perceive and track -------------------------------------------------------------
+    def _perceive_and_track(self, state: EngineState, frame: Frame,
+                            events: list[Event]) -> EngineState:
+        if frame.depth is None or not self.settings.perceive or state.pose is None:
+            return state
+        from isana.perception.detector import obstacles_in_map_frame
+
+        depth = frame.depth
+        pose = state.pose
+        detection = self.detector.detect(
+            depth.depth, depth.intrinsics, depth_scale_m=depth.depth_scale_m,
+            roll_rad=pose.roll_rad, pitch_rad=pose.pitch_rad, stamp_ns=frame.stamp_ns)
+        obstacles = obstacles_in_map_frame(detection.obstacles, pose)
+        dets = [(o.map_x_m, o.map_y_m, o.width_m, o.length_m) for o in obstacles
+                if o.map_x_m is not None and o.map_y_m is not None]
+        tracks = tuple(self.tracker.update(dets, frame.stamp_ns))
+        events.append(Event("tracks", frame.stamp_ns, {
+            "obstacles": [{"x_m": o.x_m, "z_m": o.z_m, "width_m": o.width_m,
+                           "length_m": o.length_m, "bottom_m": o.bottom_m, "top_m": o.top_m,
+                           "head_level": o.head_level, "map_x_m": o.map_x_m,
+                           "map_y_m": o.map_y_m} for o in obstacles],
+            "tracks": [{"id": t.track_id, "confirmed": t.confirmed, "x_m": t.x_m, "y_m": t.y_m,
+                        "vx_mps": t.vx_mps, "vy_mps": t.vy_mps, "width_m": t.width_m,
+                        "length_m": t.length_m} for t in tracks],
+        }))
+        state = replace(state, obstacles=tuple(obstacles), tracks=tracks,
+                        depth_frames=state.depth_frames + 1,
+                        free_directions_deg=tuple(float(d) for d in detection.free_directions_deg))
+        self._obstacle_alerts(state, events)
+        return state
+
+    def _obstacle_alerts(self, state: EngineState, events: list[Event]) -> None:
+        nav = self.settings.navigator
+        now = state.stamp_ns
+        for obs in sorted(state.obstacles, key=lambda o: o.range_m):
+            near_edge_m = max(0.0, obs.z_m - obs.length_m / 2)
+            ahead = abs(obs.x_m) <= obs.width_m / 2 + 0.4
+            what = phrase("alerts.head_level" if obs.head_level else "alerts.obstacle", self.language)
+            if ahead and near_edge_m < nav.critical_range_m:
+                kind, priority = "obstacle_critical", Priority.CRITICAL
+            elif abs(math.degrees(obs.bearing_rad)) <= 45 and near_edge_m < nav.warning_range_m:
+                kind, priority = "obstacle_warning", Priority.WARNING
+            else:
+                continue
+            last = self._last_alert_ns.get(kind)
+            if last is not None and s_from_ns(now - last) < nav.alert_repeat_s:
+                return
+            self._last_alert_ns[kind] = now
+            distance = self._distance_words(near_edge_m)
+            text = phrase(f"alerts.{kind}", self.language, what=what, distance=distance,
+                          clock=bearing_to_clock(obs.bearing_rad))
+            events.append(Event("alert", now, {"kind": "head_level" if obs.head_level else kind,
+                                               "range_m": near_edge_m}))
+            self._say(events, say(text, priority, now, key="obstacle", ttl_s=2.0))
+            return
+
+    # -- plan ---------------------------------------------------------------------------
+    def _plan(self, state: EngineState, events: list[Event]) -> EngineState:
+        if state.mode != "navi" or state.route is None or state.pose is None or state.arrived:
+            return state
+        policy = self._replan_policy()
+        decision = policy.assess(state.route, state.pose, state.tracks,
+                                 self.tracker.predict(policy.horizon_s) if self._tracker else (),
+                                 state.stamp_ns)
+        if decision == "alert":
+            events.append(Event("alert", state.stamp_ns, {"kind": "route_blocked"}))
+            return state
+        if decision in ("replan", "reroute"):
+            blocked = [(t.x_m, t.y_m, max(t.width_m, t.length_m) / 2) for t in state.tracks
+                       if t.confirmed]
+            route = self._route_to(state, reason=decision, extra_blocked=blocked, events=events)
+            if route is None:
+                return state
+            key = "navi.replanned" if decision == "replan" else "navi.rerouted"
+            self._say(events, say(phrase(key, self.language), Priority.WARNING, state.stamp_ns,
+                                  key="route"))
+            return self._start_guide(replace(state, route=route, replans=state.replans + 1),
+                                     route, events, describe=False)
+        return state
+
+    def _replan_policy(self) -> Any:
+        if self._policy is None:
+            from isana.planning.replan import ReplanPolicy
+
+            self._policy = ReplanPolicy(self.planner)
+        return self._policy
+
+    def _route_to(self, state: EngineState, *, reason: str,
+                  extra_blocked: Sequence[tuple[float, float, float]] = (),
+                  events: list[Event]) -> Route | None:
+        from isana.errors import PlanningError
+
+        assert state.pose is not None and state.destination is not None
+        dest = state.destination
+        try:
+            route = self.planner.plan(
+                Waypoint(state.pose.x_m, state.pose.y_m, state.pose.level),
+                Waypoint(dest.x_m, dest.y_m, dest.level),
+                reason=reason, destination=dest.name, extra_blocked=extra_blocked)
+        except PlanningError as err:
+            self._say(events, say(phrase("navi.no_route", self.language, name=dest.name,
+                                         reason=str(err)), Priority.WARNING, state.stamp_ns))
+            return None
+        events.append(Event("route", state.stamp_ns, {
+            "waypoints": [{"x_m": w.x_m, "y_m": w.y_m, "level": w.level} for w in route.waypoints],
+            "length_m": route.length_m, "reason": reason, "turns": route.turns,
+            "destination": dest.name}))
+        return route
+
+    def _start_guide(self, state: EngineState, route: Route, events: list[Event], *,
+                     describe: bool) -> EngineState:
+        from isana.guidance.route_guide import GuideSettings, RouteGuide
+
+        self._guide = RouteGuide(route, self.settings.guide or GuideSettings())
+        if describe:
+            for ann in self._guide.describe():
+                self._say(events, replace(ann, stamp_ns=state.stamp_ns))
+        return state
+
+    # -- guide --------------------------------------------------------------------------
+    def _guide_step(self, state: EngineState, events: list[Event]) -> EngineState:
+        if state.mode != "navi" or self._guide is None or state.pose is None:
+            return replace(state, haptic=None)
+        for ann in self._guide.update(state.pose):
+            self._say(events, replace(ann, stamp_ns=state.stamp_ns))
+        cue = self._haptic(self._guide.heading_error_rad(state.pose))
+        state = replace(state, haptic=cue)
+        if self._guide.arrived:
+            dest = state.destination.name if state.destination else None
+            events.append(Event("arrived", state.stamp_ns, {"destination": dest}))
+            state = replace(state, mode="idle", arrived=True, haptic=None)
+            self._guide = None
+        return state
+
+    def _haptic(self, error_rad: float) -> HapticCue:
+        from isana.guidance.cane import HapticSettings, haptic_cue
+
+        return haptic_cue(error_rad, self.settings.haptic or HapticSettings())
+
+    # -- system alerts ------------------------------------------------------------------
+    def _system_alerts(self, state: EngineState, frame: Frame, events: list[Event]) -> EngineState:
+        nav = self.settings.navigator
+        if (state.mode == "navi" and not state.localization_lost and state.last_pose_ns is not None
+                and s_from_ns(frame.stamp_ns - state.last_pose_ns) > nav.localization_lost_s):
+            events.append(Event("alert", frame.stamp_ns, {"kind": "localization_lost"}))
+            self._say(events, say(phrase("alerts.localization_lost", self.language),
+                                  Priority.CRITICAL, frame.stamp_ns, key="localization"))
+            state = replace(state, localization_lost=True)
+        battery = frame.battery_fraction
+        if battery is not None:
+            if battery < nav.low_battery_fraction and not state.battery_warned:
+                events.append(Event("alert", frame.stamp_ns, {"kind": "low_battery",
+                                                              "battery_fraction": battery}))
+                self._say(events, say(phrase("alerts.low_battery", self.language,
+                                             percent=round(battery * 100)),
+                                      Priority.WARNING, frame.stamp_ns, key="battery"))
+                state = replace(state, battery_warned=True)
+            elif battery >= nav.low_battery_fraction + 0.05:
+                state = replace(state, battery_warned=False)
+        return state
+
+    def sensor_lost(self, state: EngineState, stamp_ns: int) -> tuple[EngineState, list[Event]]:
+        """The source stopped delivering frames: alert at once (called by the runner)."""
+        events = [Event("alert", stamp_ns, {"kind": "sensor_lost"})]
+        self._say(events, say(phrase("alerts.sensor_lost", self.language), Priority.CRITICAL,
+                              stamp_ns, key="sensor"))
+        return replace(state, stamp_ns=max(state.stamp_ns, stamp_ns)), events
+
+    # -- commands -----------------------------------------------------------------------
+    def _handle_command(self, state: EngineState, cmd: Command, events: list[Event]) -> EngineState:
+        now = state.stamp_ns
+        data: dict[str, Any] = {"source": cmd.source, "action": cmd.action}
+        if cmd.key is not None:
+            data["key"] = cmd.key
+        if cmd.destination is not None:
+            data["destination"] = cmd.destination
+        if cmd.value is not None:
+            data["value"] = cmd.value
+        events.append(Event("command", now, data))
+        lang = self.language
+        action = cmd.action
+        if action == "where_am_i":
+            text = self.places.describe(state.pose) if state.pose is not None else \
+                phrase("idle.no_pose", lang)
+            self._say(events, say(text, Priority.INFO, now, key="where"))
+        elif action == "whats_around":
+            self._say(events, say(self._around_text(state), Priority.INFO, now, key="around"))
+        elif action == "select":
+            return self._select(state, cmd.value, events)
+        elif action in ("confirm", "navigate"):
+            if action == "navigate" and cmd.destination is not None:
+                return self._navigate_to_name(state, cmd.destination, events)
+            if state.selection is None:
+                if state.mode == "idle":
+                    self._say(events, say(phrase("idle.nothing_selected", lang), Priority.INFO, now))
+                return state
+            page = self.destination_page(state.page)
+            place = dict(page).get(state.selection)
+            if place is None:
+                return state
+            return self._navigate(state, place, events)
+        elif action in ("reset", "cancel", "stop"):
+            if state.mode == "navi":
+                self._guide = None
+                self._say(events, say(phrase("navi.cancelled", lang), Priority.GUIDANCE, now,
+                                      key="mode"))
+                return replace(state, mode="idle", route=None, destination=None, selection=None,
+                               haptic=None)
+            if state.selection is not None:
+                self._say(events, say(phrase("idle.selection_cleared", lang), Priority.INFO, now))
+            return replace(state, selection=None)
+        elif action == "how_far":
+            if self._guide is not None and state.pose is not None:
+                text = self._guide.how_far_text(state.pose)
+            else:
+                text = phrase("navi.no_destination", lang)
+            self._say(events, say(text, Priority.INFO, now, key="how_far"))
+        elif action == "repeat":
+            if self._guide is not None:
+                self._say(events, say(self._guide.repeat_text(), Priority.GUIDANCE, now,
+                                      key="guidance"))
+            else:
+                events.append(Event("repeat", now, {}))
+        elif action == "confirm_rotation":
+            if state.pose is not None:
+                self._say(events, say(phrase("navi.heading_set", lang), Priority.INFO, now))
+                return replace(state, heading_ref_rad=state.pose.yaw_rad)
+        elif action in ("louder", "quieter"):
+            events.append(Event("volume", now, {"change": +1 if action == "louder" else -1}))
+            self._say(events, say(phrase(f"settings.{action}", lang), Priority.INFO, now,
+                                  key="settings"))
+        elif action in ("verbosity_up", "verbosity_down"):
+            names = phrase_list("settings.verbosity_names", lang)
+            level = self.settings.verbosity + (1 if action == "verbosity_up" else -1)
+            level = min(max(level, 0), len(names) - 1)
+            self.settings = replace(self.settings, verbosity=level)
+            events.append(Event("verbosity", now, {"level": level}))
+            self._say(events, say(phrase("settings.verbosity", lang, level=level, name=names[level]),
+                                  Priority.INFO, now, key="settings"))
+        elif action == "help":
+            self._say(events, say(phrase("help.keys", lang), Priority.INFO, now, key="help"))
+            self._say(events, say(phrase("help.voice", lang), Priority.INFO, now, key="help_voice"))
+        elif action == "list_destinations":
+            self._announce_page(state, events)
+        return state
+
+    def _select(self, state: EngineState, digit: int | None, events: list[Event]) -> EngineState:
+        lang, now = self.language, state.stamp_ns
+        if digit is None:
+            return state
+        if digit == 0:
+            page = (state.page + 1) % self.pages
+            state = replace(state, page=page, selection=None)
+            self._announce_page(state, events)
+            return state
+        page = dict(self.destination_page(state.page))
+        place = page.get(digit)
+        if place is None:
+            self._say(events, say(phrase("idle.no_candidate", lang, number=digit, count=len(page)),
+                                  Priority.INFO, now, key="select"))
+            return state
+        self._say(events, say(phrase("idle.candidate", lang, number=digit, name=self._spoken(place)),
+                              Priority.INFO, now, key="select"))
+        return replace(state, selection=digit)
+
+    def _announce_page(self, state: EngineState, events: list[Event]) -> None:
+        items = ", ".join(f"{n} {self._spoken(p)}" for n, p in self.destination_page(state.page))
+        text = phrase("idle.destination_list", self.language, items=items)
+        if self.pages > 1:
+            text += " " + phrase("idle.more_destinations", self.language, page=state.page + 1,
+                                 pages=self.pages)
+        self._say(events, say(text, Priority.INFO, state.stamp_ns, key="list"))
+
+    def _navigate_to_name(self, state: EngineState, name: str, events: list[Event]) -> EngineState:
+        from isana.errors import PlanningError
+        from isana.mapping.places import resolve_place
+
+        try:
+            place = resolve_place(self.smap, name, level=state.pose.level if state.pose else None)
+        except PlanningError as err:
+            self._say(events, say(str(err), Priority.INFO, state.stamp_ns))
+            return state
+        return self._navigate(state, place, events)
+
+    def _navigate(self, state: EngineState, place: PlaceRef, events: list[Event]) -> EngineState:
+        lang, now = self.language, state.stamp_ns
+        if state.pose is None:
+            self._say(events, say(phrase("idle.no_pose", lang), Priority.INFO, now))
+            return state
+        state = replace(state, destination=place, selection=None, arrived=False)
+        route = self._route_to(state, reason="start", events=events)
+        if route is None:
+            return replace(state, destination=None)
+        self._say(events, say(phrase("navi.start", lang, name=self._spoken(place)), Priority.GUIDANCE,
+                              now, key="mode"))
+        state = replace(state, mode="navi", route=route)
+        return self._start_guide(state, route, events, describe=True)
+
+    # -- wording helpers ----------------------------------------------------------------
+    def _around_text(self, state: EngineState) -> str:
+        parts: list[str] = []
+        if state.pose is not None:
+            parts.append(self.places.around(state.pose, 5.0))
+        if state.obstacles:
+            obs = min(state.obstacles, key=lambda o: o.range_m)
+            what = phrase("alerts.head_level" if obs.head_level else "alerts.obstacle", self.language)
+            parts.append(phrase("alerts.obstacle_warning", self.language, what=what,
+                                clock=bearing_to_clock(obs.bearing_rad),
+                                distance=self._distance_words(obs.range_m)))
+        else:
+            parts.append(phrase("alerts.nothing_around", self.language))
+        return " ".join(p for p in parts if p)
+
+    def _distance_words(self, distance_m: float) -> str:
+        from isana.guidance.route_guide import GuideSettings, distance_text
+
+        return distance_text(distance_m, self.settings.guide or GuideSettings())
+
+    @staticmethod
+    def _spoken(place: PlaceRef) -> str:
+        return f"room {place.name}" if place.kind == "room" and place.name[:1].isdigit() else place.name
+
+    @staticmethod
+    def _say(events: list[Event], ann: Announcement) -> None:
+        events.append(Event("say", ann.stamp_ns, {"announcement": ann}))
+
+    # -- for screens ----------------------------------------------------------------------
+    def heading_error(self, state: EngineState) -> float | None:
+        """Heading error toward the next waypoint (radians, + = turn left), if navigating."""
+        if self._guide is None or state.pose is None:
+            return None
+        nxt = self._guide.next_waypoint
+        if nxt is None:
+            return None
+        return heading_error_rad(state.pose, nxt.x_m, nxt.y_m)
+
+    @property
+    def guide(self) -> Any:
+        """The route guide in force (None in Idle)."""
+        return self._guide

@@ -1,0 +1,245 @@
+"""The deterministic run loop: a source feeds the engine, events go to the sinks.
+
+Sinks: the speech queue (with its backend), the session log and an optional console callback
+that receives each spoken line. Time is the frames' ``stamp_ns``; a headless run at maximum
+speed therefore gives the same log every time (apart from the header's wall-clock fields).
+
+For the simulator the loop also closes the loop *through the world*: after each step the
+walker is steered by due key presses or, without keys, by following the route in force.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from isana.pipeline import Engine, EngineState
+from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, s_from_ns
+
+#: how close (metres) the walker must be to a connector to ride it
+CONNECTOR_REACH_M = 1.5
+
+__all__ = ["RunResult", "SessionRunner", "SpeechSink", "TimedCommand"]
+
+#: key actions that move the simulated walker rather than the engine
+WALK_ACTIONS = frozenset({"step_forward", "step_back", "turn_left", "turn_right",
+                          "turn_left_90", "turn_right_90"})
+
+
+@dataclass(frozen=True, slots=True)
+class TimedCommand:
+    """A command due at ``t_s`` seconds after the session start."""
+
+    t_s: float
+    command: Command
+
+
+@dataclass(slots=True)
+class RunResult:
+    """How a run ended."""
+
+    arrived: bool
+    frames: int
+    duration_s: float
+    utterances: int
+    stopped_because: str
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+class SpeechSink:
+    """Adapter from announcements to :class:`isana.guidance.speech_queue.SpeechQueue`.
+
+    ``on_record`` receives every ended utterance (for the log), ``on_spoken`` the text of every
+    utterance that started (for the console / transcript).
+    """
+
+    def __init__(self, queue: Any, *, on_record: Callable[[Any], None] | None = None,
+                 on_spoken: Callable[[str, Any], None] | None = None) -> None:
+        self.queue = queue
+        self.on_record = on_record
+        self.on_spoken = on_spoken
+        self.ended = 0
+
+    def offer(self, ann: Announcement, now_s: float) -> None:
+        """Queue an announcement at ``now_s``."""
+        self.queue.offer(ann, now_s)
+        self._drain(now_s)
+
+    def advance(self, now_s: float) -> None:
+        """Let the queue run up to ``now_s``."""
+        self._drain(now_s)
+
+    def repeat(self, now_s: float) -> None:
+        """Re-speak the last guidance."""
+        self.queue.repeat_last_guidance(now_s)
+        self._drain(now_s)
+
+    def flush(self, now_s: float) -> float:
+        """Speak what is left; returns the time the last utterance ended."""
+        end_s = now_s
+        for rec in self.queue.flush(now_s):
+            end_s = max(end_s, rec.end_t if rec.end_t is not None else now_s)
+            self._emit(rec)
+        return end_s
+
+    def _drain(self, now_s: float) -> None:
+        for rec in self.queue.advance(now_s):
+            self._emit(rec)
+
+    def _emit(self, rec: Any) -> None:
+        self.ended += 1
+        if rec.start_t is not None and self.on_spoken is not None:
+            self.on_spoken(rec.text, rec)
+        if self.on_record is not None:
+            self.on_record(rec)
+
+
+class SessionRunner:
+    """Feeds frames to the engine and events to the sinks; steers a simulator's walker."""
+
+    def __init__(self, engine: Engine, *, speech: SpeechSink, log: Any = None,
+                 start_ns: int = 0, walker: Any = None, follow_route: bool = False,
+                 commands: Sequence[TimedCommand] = (), connectors: Any = None) -> None:
+        self.engine = engine
+        self.speech = speech
+        self.log = log
+        self.start_ns = start_ns
+        self.walker = walker
+        self.follow_route = follow_route
+        #: the SemanticMap whose connectors carry the walker between levels
+        self.building = connectors
+        self.pending = sorted(commands, key=lambda c: c.t_s)
+        self.state: EngineState = engine.initial_state(stamp_ns=start_ns)
+        self.counts: dict[str, int] = {}
+        self._last_frame_ns = start_ns
+        self._speech_records: list[Any] = []
+        speech.on_record = self._on_utterance
+
+    # -- time ---------------------------------------------------------------------------
+    def t_of(self, stamp_ns: int) -> float:
+        """Seconds since the session start for a stamp."""
+        return s_from_ns(stamp_ns - self.start_ns)
+
+    # -- event handling -----------------------------------------------------------------
+    def handle(self, events: Iterable[Event]) -> None:
+        """Send events to the log and the speech queue."""
+        for ev in events:
+            self.counts[ev.kind] = self.counts.get(ev.kind, 0) + 1
+            t = self.t_of(ev.stamp_ns)
+            if ev.kind == "say":
+                self.speech.offer(ev.data["announcement"], t)
+            elif ev.kind == "repeat":
+                self.speech.repeat(t)
+            elif self.log is not None:
+                self.log.write(ev.kind, t, **ev.data)
+
+    def _on_utterance(self, rec: Any) -> None:
+        if self.log is None:
+            return
+        pose = self.state.pose
+        self.log.write(
+            "announce", rec.end_t if rec.end_t is not None else rec.queued_t,
+            text=rec.text, priority=_label(rec.priority), end=rec.end, key=rec.key,
+            queued_t=rec.queued_t, start_t=rec.start_t, end_t=rec.end_t,
+            x_m=pose.x_m if pose else None, y_m=pose.y_m if pose else None)
+
+    # -- commands -----------------------------------------------------------------------
+    def due_commands(self, stamp_ns: int) -> list[Command]:
+        """Commands whose time has come, stamped at their own time."""
+        t = self.t_of(stamp_ns)
+        due: list[Command] = []
+        while self.pending and self.pending[0].t_s <= t + 1e-9:
+            tc = self.pending.pop(0)
+            due.append(_restamp(tc.command, self.start_ns + round(tc.t_s * NS_PER_S)))
+        return due
+
+    def submit(self, commands: Sequence[Command], stamp_ns: int) -> None:
+        """Run commands now (interactive use), without a frame."""
+        engine_cmds = self._route_walk(commands)
+        self.state, events = self.engine.step(self.state, None, engine_cmds)
+        self.handle(events)
+        self.speech.advance(self.t_of(max(stamp_ns, self.state.stamp_ns)))
+
+    def _route_walk(self, commands: Sequence[Command]) -> list[Command]:
+        """Apply walking keys to the walker; every command still goes to the engine (logged)."""
+        for cmd in commands:
+            if cmd.action in WALK_ACTIONS and self.walker is not None:
+                self.walker.apply(cmd)
+        return list(commands)
+
+    # -- the loop -----------------------------------------------------------------------
+    def step_frame(self, frame: Frame) -> None:
+        """One frame through the engine, then speech and walker updates."""
+        cmds = self._route_walk(self.due_commands(frame.stamp_ns))
+        self.state, events = self.engine.step(self.state, frame, cmds)
+        self.handle(events)
+        self.speech.advance(self.t_of(frame.stamp_ns))
+        dt_s = s_from_ns(frame.stamp_ns - self._last_frame_ns)
+        self._last_frame_ns = frame.stamp_ns
+        if self.walker is not None and self.follow_route:
+            self._follow(dt_s)
+
+    def _follow(self, dt_s: float) -> None:
+        guide = self.engine.guide
+        if guide is None or self.state.mode != "navi" or dt_s <= 0:
+            return
+        target = guide.next_waypoint
+        if target is None:
+            return
+        if target.level != self.walker.level:
+            self.ride_connector(target.level)
+            return
+        self.walker.follow(target.x_m, target.y_m, dt_s)
+
+    def ride_connector(self, level: int) -> bool:
+        """Take the elevator or stairs the walker stands at to ``level``; False when none is near."""
+        if self.walker is None or self.building is None:
+            return False
+        for conn in self.building.connectors:
+            if level not in conn.levels or self.walker.level not in conn.levels:
+                continue
+            if math.hypot(conn.x_m - self.walker.x_m, conn.y_m - self.walker.y_m) <= CONNECTOR_REACH_M:
+                self.walker.place(self.walker.x_m, self.walker.y_m, self.walker.yaw_rad,
+                                  self.building.level(level))
+                return True
+        return False
+
+    def run(self, frames: Iterator[Frame] | Iterable[Frame], *, max_s: float | None = None,
+            stop_on_arrival: bool = True, linger_s: float = 0.0) -> RunResult:
+        """Run until the frames end, arrival (plus ``linger_s``) or ``max_s`` of session time."""
+        because = "end of input"
+        arrived_at: float | None = None
+        n = 0
+        for frame in frames:
+            n += 1
+            self.step_frame(frame)
+            t = self.t_of(frame.stamp_ns)
+            if self.state.arrived and arrived_at is None:
+                arrived_at = t
+            if stop_on_arrival and arrived_at is not None and t >= arrived_at + linger_s:
+                because = "arrived"
+                break
+            if max_s is not None and t >= max_s:
+                because = "time limit"
+                break
+        end_s = self.speech.flush(self.t_of(self._last_frame_ns))
+        return RunResult(arrived=self.state.arrived, frames=n, duration_s=end_s,
+                         utterances=self.speech.ended, stopped_because=because,
+                         counts=dict(self.counts))
+
+
+def _label(priority: Any) -> str:
+    return priority.label if hasattr(priority, "label") else str(priority)
+
+
+def _restamp(cmd: Command, stamp_ns: int) -> Command:
+    from dataclasses import replace
+
+    return replace(cmd, stamp_ns=stamp_ns)
+
+
+def pose_distance_m(a: Pose, b: Pose) -> float:
+    """Planar distance between two poses."""
+    return math.hypot(a.x_m - b.x_m, a.y_m - b.y_m)

@@ -1,0 +1,160 @@
+"""The plain line mode: no Textual, append-only lines, one input a line.
+
+For screen-reader and braille users who prefer a plain console, for ``TERM=dumb`` and for
+pipes. Input is a key name (``w``, ``enter``, ``1``, ``up``, ...) or a phrase of the voice
+grammar ("where am I", "take me to room 601"); ``mark NAME`` marks the current place;
+``quit`` exits with status 0. Output never contains a terminal escape sequence.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import threading
+from typing import TextIO
+
+from isana.errors import IsanaError
+
+__all__ = ["PlainConsole", "run_plain", "strip_escapes"]
+
+_ESCAPES = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]|\x1b[@-Z\\-_]|[\x00-\x08\x0b-\x1f\x7f]")
+QUIT_WORDS = frozenset({"quit", "exit", "q", "ctrl+q", "bye"})
+TICK_S = 0.2
+
+
+def strip_escapes(text: str) -> str:
+    """Text without escape sequences or control characters (tabs and newlines kept)."""
+    return _ESCAPES.sub("", text)
+
+
+class _PlainOut:
+    """A line writer that never emits escape codes."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self.lock = threading.Lock()
+
+    def write(self, text: str) -> int:
+        clean = strip_escapes(text)
+        with self.lock:
+            self.stream.write(clean)
+            self.stream.flush()
+        return len(text)
+
+    def flush(self) -> None:
+        with self.lock:
+            self.stream.flush()
+
+    def line(self, text: str) -> None:
+        self.write(" ".join(text.split()) + "\n")
+
+
+class PlainConsole:
+    """The plain console around a :class:`isana_tui.session.TrainerSession`."""
+
+    def __init__(self, args: argparse.Namespace, stdin: TextIO | None = None,
+                 stdout: TextIO | None = None) -> None:
+        from isana_tui.session import SessionOptions, TrainerSession
+
+        self.stdin = stdin or sys.stdin
+        self.out = _PlainOut(stdout or sys.stdout)
+        options = SessionOptions(map_path=args.map, from_place=args.from_place,
+                                 to_place=getattr(args, "to_place", None),
+                                 scene_path=getattr(args, "obstacles", None),
+                                 speech=args.speech, log_path=args.log,
+                                 no_log=getattr(args, "no_log", False))
+        backend, print_lines = self._backend(args)
+        self.session = TrainerSession(options, backend=backend,
+                                      on_line=self._print_line if print_lines else None)
+        self._stop = threading.Event()
+        self._ticker = threading.Thread(target=self._tick, name="isana-plain-tick", daemon=True)
+
+    def _backend(self, args: argparse.Namespace) -> tuple[object, bool]:
+        """The voice and whether the console prints transcript lines itself."""
+        from isana.hmi.tts import TextSpeech, open_with_fallback
+
+        if args.no_speech or not args.speech or args.speech == "text":
+            return TextSpeech(stream=self.out), False  # type: ignore[arg-type]
+        backend, why = open_with_fallback(args.speech, transcript=self.out)  # type: ignore[arg-type]
+        if why:
+            self.out.line(f"Speech unavailable: {why}. Lines are printed instead.")
+            return backend, False
+        return backend, True
+
+    def _print_line(self, line: object) -> None:
+        self.out.line(getattr(line, "text", str(line)))
+
+    def _tick(self) -> None:
+        while not self._stop.wait(TICK_S):
+            try:
+                self.session.advance()
+            except IsanaError as err:
+                self.out.line(f"Error: {err}")
+
+    def intro(self) -> None:
+        """The first lines: what this is and the numbered destinations."""
+        self.out.line("ISANA plain mode. Type a key name or a phrase, one a line. "
+                      "Type help for the keys, quit to leave.")
+        engine = self.session.engine
+        self.out.line(f"Destinations, page 1 of {engine.pages} (type the number, then enter):")
+        for number, place in engine.destination_page(0):
+            self.out.line(f"{number}. {place.name}, level {place.level}")
+        if engine.pages > 1:
+            self.out.line("0. next page")
+
+    def handle(self, raw: str) -> bool:
+        """One input line; False when the user quits."""
+        from isana.guidance.cane import command_for_key
+
+        text = raw.strip()
+        if not text:
+            return True
+        low = text.lower()
+        if low in QUIT_WORDS:
+            return False
+        self.session.advance()
+        if low.startswith("mark "):
+            name = text[5:].strip()
+            try:
+                self.session.mark_place(name)
+            except IsanaError as err:
+                self.session.notice(f"Could not mark the place: {err}")
+            return True
+        key = {"h": "h", "?": "h", "+": "plus", "-": "minus", " ": "space"}.get(low, low)
+        if command_for_key(key) is not None:
+            self.session.press(key)
+        else:
+            self.session.say_phrase(text)
+        self.session.advance()
+        return True
+
+    def run(self) -> int:
+        """Read lines until quit or end of input; returns the exit status."""
+        self.intro()
+        self.session.advance()
+        self._ticker.start()
+        try:
+            for raw in self.stdin:
+                if not self.handle(raw):
+                    break
+        except KeyboardInterrupt:
+            pass
+        finally:
+            self._stop.set()
+            self._ticker.join(timeout=2.0)
+            self.session.close()
+        self.out.line("Goodbye.")
+        return 0
+
+
+def run_plain(args: argparse.Namespace) -> int:
+    """``isana tui --plain``."""
+    if getattr(args, "review", None) is not None:
+        from isana_tui.plain_review import run_plain_review
+
+        return run_plain_review(args)
+    if args.source not in ("sim", None):
+        raise IsanaError(f"--source {args.source}: the plain console runs the trainer (sim) only; "
+                         "replay a bag headless with 'isana replay BAG --headless --log OUT.jsonl'")
+    return PlainConsole(args).run()

@@ -1,0 +1,288 @@
+"""An interactive trainer session: simulator + engine + speech + log, advanced by wall time.
+
+Shared by the Textual app and the plain line mode. Simulated time follows a clock (monotonic
+wall time by default, injectable for tests); key presses and typed or spoken phrases become
+commands at the current time. Everything said goes through the speech queue and reaches
+``on_line`` when it starts, which the app's transcript and the plain console print.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from isana.commands._session import DEMO_SCENE, load_map_or_demo
+from isana.errors import IsanaError
+from isana.io.log import SessionLogWriter
+from isana.mapping.model import SemanticMap
+from isana.mapping.places import PlaceRef, resolve_place
+from isana.pipeline import Engine, EngineSettings, EngineState
+from isana.runner import SessionRunner, SpeechSink
+from isana.types import NS_PER_S, Announcement, Command, Priority
+
+__all__ = ["DEFAULT_START", "SessionOptions", "TrainerSession", "TranscriptLine"]
+
+DEFAULT_START = "Lobby"
+#: at most this much simulated time is caught up in one advance (a stalled UI does not stall speech)
+MAX_CATCH_UP_S = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class TranscriptLine:
+    """One line of the transcript: what was said (or shown) and when."""
+
+    t_s: float
+    text: str
+    priority: str
+
+
+@dataclass(frozen=True, slots=True)
+class SessionOptions:
+    """What the user chose on the command line."""
+
+    map_path: str | None = None
+    from_place: str | None = None
+    to_place: str | None = None
+    scene_path: str | None = None
+    speech: str | None = None
+    log_path: str | None = None
+    no_log: bool = False
+
+
+class TrainerSession:
+    """The trainee in a simulated building; thread-safe entry points hold one lock."""
+
+    def __init__(self, options: SessionOptions, *, backend: Any,
+                 on_line: Callable[[TranscriptLine], None] | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        from isana.guidance.speech_queue import QueueSettings, SpeechQueue
+        from isana.io.sources.simulator import SimulatorSource
+        from isana.sim.scene import Scene, load_scene
+        from isana.sim.settings import SimSettings
+        from isana.sim.walker import Walker
+
+        self._lock = threading.RLock()
+        self.options = options
+        self.on_line = on_line
+        self.clock = clock
+        self.smap: SemanticMap
+        self.smap, self.map_path = load_map_or_demo(options.map_path)
+        self.start: PlaceRef = resolve_place(self.smap, options.from_place or _default_start(self.smap))
+        if options.scene_path:
+            scene = load_scene(options.scene_path)
+        elif options.map_path is None and DEMO_SCENE.exists():
+            scene = load_scene(DEMO_SCENE)
+        else:
+            scene = Scene(())
+        self.sim_settings = SimSettings()
+        self.walker = Walker(self.smap.level(self.start.level), self.start.x_m, self.start.y_m, 0.0,
+                             step_m=self.sim_settings.step_m, turn_deg=self.sim_settings.turn_deg,
+                             speed_mps=self.sim_settings.walk_speed_mps,
+                             radius_m=self.sim_settings.walker_radius_m)
+        self.source = SimulatorSource(self.smap, scene, self.walker, self.sim_settings)
+        self.backend = backend
+        self.queue = SpeechQueue(backend, QueueSettings())
+        self.transcript: list[TranscriptLine] = []
+        self.speech = SpeechSink(self.queue, on_spoken=self._on_spoken)
+        self._seen_starts: list[tuple[str, str]] = []
+        self.log: SessionLogWriter | None = None
+        if not options.no_log:
+            from isana.io.log import default_log_path
+
+            path = options.log_path or default_log_path("trainer")
+            self.log = SessionLogWriter(path, {"map": str(self.map_path), "source": "sim",
+                                               "from": self.start.name, "mode": "trainer"})
+        self.engine = Engine(self.smap, EngineSettings())
+        self.runner = SessionRunner(self.engine, speech=self.speech, log=self.log,
+                                    walker=self.walker, follow_route=False, connectors=self.smap)
+        self._t0 = clock()
+        self._last_speaking: Announcement | None = None
+        self.listeners: list[Callable[[], None]] = []
+        with self._lock:
+            self._frame()  # the first frame: the pose is known at once, so `w` works
+            if options.to_place:
+                self.submit(Command("navigate", source="script", destination=options.to_place))
+
+    # -- time ---------------------------------------------------------------------------
+    def now_s(self) -> float:
+        """Seconds since the session started, by the session's clock."""
+        return self.clock() - self._t0
+
+    def _frame(self) -> None:
+        frame = self.source.next_frame()
+        self.runner.step_frame(frame)
+        self._after_speech()
+
+    def advance(self) -> bool:
+        """Bring simulated time up to the clock; True when something a screen shows changed."""
+        with self._lock:
+            before = self._signature()
+            target = self.now_s()
+            caught = 0.0
+            period = self.sim_settings.pose_period_s
+            while self._sim_t() + period <= target and caught < MAX_CATCH_UP_S:
+                self._frame()
+                caught += period
+            self.speech.advance(max(self._sim_t(), target))
+            self._after_speech()
+            return self._signature() != before
+
+    def _sim_t(self) -> float:
+        return self.runner.t_of(self.state.stamp_ns)
+
+    def _signature(self) -> tuple[object, ...]:
+        s = self.state
+        pose = (round(s.pose.x_m, 1), round(s.pose.y_m, 1), round(s.pose.yaw_rad, 2),
+                s.pose.level) if s.pose else None
+        haptic = (s.haptic.side, round(s.haptic.intensity, 1)) if s.haptic else None
+        return (s.mode, pose, s.selection, s.page, s.destination, len(s.obstacles), haptic,
+                len(self.transcript), s.arrived)
+
+    def _after_speech(self) -> None:
+        speaking = self.queue.speaking
+        if speaking is not None and speaking is not self._last_speaking:
+            self._seen_starts.append((speaking.text, speaking.priority.label))
+            self._add_line(speaking.text, speaking.priority)
+        self._last_speaking = speaking
+
+    def _on_spoken(self, text: str, rec: Any) -> None:
+        """An utterance ended after being spoken: add it unless it was seen starting."""
+        key = (text, rec.priority.label)
+        if key in self._seen_starts:
+            self._seen_starts.remove(key)
+            return
+        self._add_line(text, rec.priority)
+
+    def _add_line(self, text: str, priority: Priority | str) -> None:
+        label = priority.label if isinstance(priority, Priority) else str(priority)
+        line = TranscriptLine(round(self._sim_t(), 2), text, label)
+        self.transcript.append(line)
+        if self.on_line is not None:
+            self.on_line(line)
+
+    # -- input --------------------------------------------------------------------------
+    @property
+    def state(self) -> EngineState:
+        """The engine's latest snapshot."""
+        return self.runner.state
+
+    def _stamp_ns(self) -> int:
+        return self.state.stamp_ns
+
+    def press(self, key: str) -> bool:
+        """A key of the SmartCane emulation or the trainer; False when the key means nothing."""
+        from isana.guidance.cane import command_for_key
+
+        with self._lock:
+            cmd = command_for_key(key, self._stamp_ns())
+            if cmd is None:
+                return False
+            if cmd.action in ("level_up", "level_down"):
+                return self._ride(+1 if cmd.action == "level_up" else -1)
+            self.submit(cmd)
+            return True
+
+    def say_phrase(self, text: str, *, source: str = "text") -> bool:
+        """A typed or recognised phrase; False (and "I did not understand") when rejected."""
+        from isana.intent import parse_intent
+
+        with self._lock:
+            names = [p.name for p in self.engine.destinations]
+            intent = parse_intent(text, names)
+            if intent is None:
+                self.notice("I did not understand. Say help for the commands.")
+                return False
+            self.submit(Command(intent.action, source=source,  # type: ignore[arg-type]
+                                stamp_ns=self._stamp_ns(), destination=intent.destination,
+                                text=text))
+            return True
+
+    def submit(self, cmd: Command) -> None:
+        """Run one command now; walking keys move the walker and take one frame at once."""
+        with self._lock:
+            self.runner.submit([cmd], self._stamp_ns())
+            self._after_speech()
+            if cmd.action in ("step_forward", "step_back", "turn_left", "turn_right",
+                              "turn_left_90", "turn_right_90"):
+                self._frame()
+
+    def _ride(self, direction: int) -> bool:
+        levels = sorted(self.smap.level_numbers)
+        here = self.walker.level
+        idx = levels.index(here) + direction
+        if not 0 <= idx < len(levels):
+            self.notice("There is no floor that way.")
+            return False
+        if not self.runner.ride_connector(levels[idx]):
+            self.notice("No elevator or stairs here. Walk to one first.")
+            return False
+        self._frame()
+        self.notice(f"You are on level {levels[idx]}.")
+        return True
+
+    def notice(self, text: str, priority: Priority = Priority.INFO) -> None:
+        """Say something from the app itself (errors, confirmations) through the one path."""
+        with self._lock:
+            ann = Announcement(text, priority, stamp_ns=self._stamp_ns())
+            self.speech.offer(ann, self._sim_t())
+            self._after_speech()
+
+    def mark_place(self, name: str) -> str:
+        """Add a point of interest named ``name`` where the trainee stands, saved to the map."""
+        from isana.io.mapfile import save_map
+        from isana.mapping.editor import add_poi
+
+        with self._lock:
+            pose = self.state.pose
+            if pose is None:
+                raise IsanaError("position unknown; cannot mark a place yet")
+            self.smap = add_poi(self.smap, name, pose.x_m, pose.y_m, pose.level)
+            if self.options.map_path is not None:
+                save_map(self.smap, self.map_path)
+                where = str(self.map_path)
+            else:
+                where = "this session (the demo building is not changed on disk)"
+            self.engine.smap = self.smap
+            from isana.mapping.places import destinations
+
+            self.engine.destinations = destinations(self.smap)
+            self.notice(f"Marked {name} here. Saved to {where}.")
+            return where
+
+    def close(self) -> None:
+        """End the session: speak what is left, close the log and the voice."""
+        with self._lock:
+            self.speech.flush(self._sim_t())
+            if self.log is not None:
+                self.log.close()
+            close = getattr(self.backend, "close", None)
+            if close is not None:
+                close()
+
+
+def _default_start(smap: SemanticMap) -> str:
+    from isana.mapping.places import destinations
+
+    names = [p.name for p in destinations(smap)]
+    for name in names:
+        if name.lower() == DEFAULT_START.lower():
+            return name
+    if not names:
+        raise IsanaError("the map has no named places to start from; give --from x,y")
+    return names[0]
+
+
+def session_log_path(options: SessionOptions) -> Path | None:
+    """Where the session log goes (None with --no-log)."""
+    if options.no_log:
+        return None
+    return Path(options.log_path) if options.log_path else None
+
+
+def stamp_of(t_s: float) -> int:
+    """Seconds to nanoseconds."""
+    return round(t_s * NS_PER_S)
