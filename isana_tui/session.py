@@ -27,6 +27,8 @@ from isana.types import NS_PER_S, Announcement, Command, Priority
 __all__ = ["DEFAULT_START", "SessionOptions", "TrainerSession", "TranscriptLine"]
 
 DEFAULT_START = "Lobby"
+#: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
+RIDE_KEYS = {"pageup": +1, "pagedown": -1}
 #: at most this much simulated time is caught up in one advance (a stalled UI does not stall speech)
 MAX_CATCH_UP_S = 1.0
 
@@ -178,11 +180,11 @@ class TrainerSession:
         from isana.guidance.cane import command_for_key
 
         with self._lock:
+            if key in RIDE_KEYS:
+                return self._ride(RIDE_KEYS[key])
             cmd = command_for_key(key, self._stamp_ns())
             if cmd is None:
                 return False
-            if cmd.action in ("level_up", "level_down"):
-                return self._ride(+1 if cmd.action == "level_up" else -1)
             self.submit(cmd)
             return True
 

@@ -150,7 +150,9 @@ class Walker:
     def apply(self, command: Command | str) -> WalkResult | None:
         """Do one walking key (``up``, ``left``, ``shift+right`` or the action name); None for others."""
         if isinstance(command, Command):
-            name = command.action if command.action in KEY_ACTIONS else (command.key or "")
+            # the key tells a 15° turn from a 90° one ("left" vs "shift+left"); else the action
+            key = (command.key or "").strip().lower()
+            name = key if key in KEY_ACTIONS else command.action
         else:
             name = command
         entry = KEY_ACTIONS.get(name.strip().lower())
