@@ -100,7 +100,7 @@ def detection_rmse(seq: Sequence) -> float:
     return math.sqrt(sq / n)
 
 
-def frame_tracks(tracks) -> FrameTracks:  # noqa: ANN001
+def frame_tracks(tracks) -> FrameTracks:
     """Tracks (isana Track values or CLI dicts) of one frame as arrays for scoring."""
     if not tracks:
         return FrameTracks(np.zeros(0, np.int64), np.zeros(0, bool), np.zeros((0, 2)), np.zeros((0, 2)))
@@ -109,7 +109,9 @@ def frame_tracks(tracks) -> FrameTracks:  # noqa: ANN001
     else:
         rows = [(t.track_id, t.confirmed, t.x_m, t.y_m, t.vx_mps, t.vy_mps) for t in tracks]
     ids, conf, x, y, vx, vy = zip(*rows)
-    return FrameTracks(np.array(ids), np.array(conf, bool), np.column_stack([x, y]), np.column_stack([vx, vy]))
+    return FrameTracks(
+        np.array(ids), np.array(conf, bool), np.column_stack([x, y]), np.column_stack([vx, vy])
+    )
 
 
 def run_cli(seq: Sequence, extra: list[str] | None = None) -> tuple[list[FrameTracks], float]:
@@ -149,7 +151,7 @@ class PlainTracker:
         self.next_id = 1
         self.stamp_ns: int | None = None
 
-    def update(self, detections, stamp_ns: int) -> tuple[Track, ...]:  # noqa: ANN001
+    def update(self, detections, stamp_ns: int) -> tuple[Track, ...]:
         dt = 0.0 if self.stamp_ns is None else (stamp_ns - self.stamp_ns) / NS_PER_S
         self.stamp_ns = stamp_ns
         F = np.eye(4)
@@ -185,7 +187,9 @@ class PlainTracker:
             if c not in matched_dets:
                 x = np.array([Z[c, 0], Z[c, 1], 0.0, 0.0])
                 P = np.diag([self.R[0, 0], self.R[1, 1], 1.3**2, 1.3**2])
-                self.tracks.append({"id": self.next_id, "x": x, "P": P, "size": (Z[c, 2], Z[c, 3]), "hits": 1})
+                self.tracks.append(
+                    {"id": self.next_id, "x": x, "P": P, "size": (Z[c, 2], Z[c, 3]), "hits": 1}
+                )
                 self.next_id += 1
         return tuple(
             Track(track_id=tr["id"], confirmed=tr["hits"] >= self.confirm_hits, x_m=float(tr["x"][0]),
@@ -196,7 +200,7 @@ class PlainTracker:
         )
 
 
-def run_in_process(seq: Sequence, tracker) -> tuple[list[tuple[Track, ...]], float]:  # noqa: ANN001
+def run_in_process(seq: Sequence, tracker) -> tuple[list[tuple[Track, ...]], float]:
     """Every frame through ``tracker.update``; the outputs and the seconds it took."""
     stamps = [ns_from_s(t) for t in seq.t_s]
     out = []
@@ -226,11 +230,14 @@ def _fmt(scores: TrackingScores) -> str:
 
 def sweep(seqs: list[Sequence], base: TrackerSettings) -> None:
     """Trade-off of confirmation and coasting on all sequences (library in process)."""
-    print("\nconfirm_hits max_misses(conf/tent)  coverage  pos/raw  vel_rmse  idsw/ped  (means over sequences)")
+    print("\nmeans over the four sequences")
+    print("confirm_hits max_misses(conf/tent)  coverage  pos/raw  vel_rmse  idsw/ped")
     raws = {s.name: detection_rmse(s) for s in seqs}
     for hits in (2, 3, 4, 5):
         for conf_miss, tent_miss in ((1, 0), (2, 1), (4, 2), (6, 2), (8, 3)):
-            st = replace(base, confirm_hits=hits, max_misses_confirmed=conf_miss, max_misses_tentative=tent_miss)
+            st = replace(
+                base, confirm_hits=hits, max_misses_confirmed=conf_miss, max_misses_tentative=tent_miss
+            )
             cov, ratio, vel, sw = [], [], [], []
             for s in seqs:
                 out, _ = run_in_process(s, Tracker(st))
@@ -244,7 +251,9 @@ def sweep(seqs: list[Sequence], base: TrackerSettings) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--data", type=Path, default=DATA, help="folder of the obsmat files")
     parser.add_argument("--seed", type=int, default=0, help="seed of the detection noise and drops")
     parser.add_argument("--runs", type=int, default=3, help="interleaved timing runs (median)")

@@ -38,7 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("detections", metavar="DETECTIONS.jsonl", help="detections file ('-' reads standard input)")
+    p.add_argument("detections", metavar="DETECTIONS.jsonl",
+                   help="detections file ('-' reads standard input)")
     p.add_argument("--json", action="store_true", help="print JSON lines on stdout (and nothing else)")
     p.add_argument("--confirm-hits", type=int, default=None, metavar="N",
                    help="detections before a track is confirmed (default 3)")
@@ -51,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--position-noise-m", type=float, default=None, metavar="M",
                    help="standard deviation of the detections' position error (default 0.15)")
     p.add_argument("--acceleration-mps2", type=float, default=None, metavar="A",
-                   help="process noise: how hard obstacles accelerate (default 1.0)")
+                   help="process noise: how hard obstacles accelerate, m/s² (default 0.4)")
     p.add_argument("--max-tracks", type=int, default=None, metavar="N",
                    help="hard cap on live tracks (default 100)")
     p.add_argument("--confirmed-only", action="store_true", help="print confirmed tracks only")
@@ -93,7 +94,9 @@ def parse_line(obj: dict[str, Any], where: str) -> tuple[float, list[tuple[float
     detections = []
     for i, det in enumerate(raw):
         if not isinstance(det, dict):
-            raise InputFileError(f"{where}: detection {i} is not an object; expected {{\"x_m\":..,\"z_m\":..}}")
+            raise InputFileError(
+                f'{where}: detection {i} is not an object; expected {{"x_m": F, "z_m": F, ...}}'
+            )
         for key in ("x_m", "z_m"):
             if key not in det:
                 raise InputFileError(f'{where}: detection {i} has no "{key}"; each needs x_m and z_m')
@@ -107,7 +110,7 @@ def parse_line(obj: dict[str, Any], where: str) -> tuple[float, list[tuple[float
     return t, detections
 
 
-def _settings(args: argparse.Namespace):  # noqa: ANN202 - lazy import of the engine types
+def _settings(args: argparse.Namespace):
     from dataclasses import replace
 
     from isana.tracking.kalman import KalmanSettings

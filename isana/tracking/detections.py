@@ -31,7 +31,9 @@ def detection_in_map(obstacle: Obstacle, pose: Pose) -> tuple[float, float, floa
     return (x_m, y_m, extent_x, extent_y)
 
 
-def detections_in_map(obstacles: Iterable[Obstacle], pose: Pose) -> tuple[tuple[float, float, float, float], ...]:
+def detections_in_map(
+    obstacles: Iterable[Obstacle], pose: Pose
+) -> tuple[tuple[float, float, float, float], ...]:
     """Every obstacle of a frame as a map-frame detection, in order."""
     return tuple(detection_in_map(ob, pose) for ob in obstacles)
 

@@ -59,7 +59,9 @@ class TrackingScores:
         return self.id_switches / self.pedestrians if self.pedestrians else 0.0
 
 
-def match_frame(truth_xy_m: np.ndarray, track_xy_m: np.ndarray, gate_m: float) -> tuple[np.ndarray, np.ndarray]:
+def match_frame(
+    truth_xy_m: np.ndarray, track_xy_m: np.ndarray, gate_m: float
+) -> tuple[np.ndarray, np.ndarray]:
     """(truth rows, track rows) of the optimal one-to-one matching within ``gate_m``."""
     empty = np.zeros(0, dtype=np.int64)
     if not len(truth_xy_m) or not len(track_xy_m):

@@ -21,12 +21,22 @@ Two documented departures from the printed equations, both equal to the paper's 
 
 Process noise ``Q`` is the discrete white-noise-acceleration model per axis pair:
 ``σ² [[Δt⁴/4, Δt³/2], [Δt³/2, Δt²]]`` for (position, velocity) and for (size, size rate).
+
+The bank form (:func:`bank_predict`, :func:`bank_correct`) is the same filter, faster. A, C, Q, R
+and Σ_0 never couple the four (value, rate) pairs (px, vx), (py, vy), (sx, svx), (sy, svy), so Σ
+stays block diagonal in them for ever and each pair is a 2-state filter with a scalar
+observation. The bank keeps the state as ``X[:, 0] = [px, py, sx, sy]``, ``X[:, 1] = [vx, vy, svx,
+svy]`` and Σ as its three distinct entries per pair, ``V[:, 0]`` = var(value), ``V[:, 1]`` =
+cov(value, rate), ``V[:, 2]`` = var(rate): elementwise numpy instead of 8×8 products and a 4×4
+inverse. :func:`bank_from_state` and :func:`state_from_bank` convert; a test holds both forms and
+filterpy to 1e-9 of each other.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -34,15 +44,21 @@ from isana.errors import UsageError
 
 __all__ = [
     "MEASUREMENT_SIZE",
+    "RATE_INDICES",
     "OBSERVATION_MATRIX",
     "OBSERVED_INDICES",
     "STATE_SIZE",
     "KalmanSettings",
+    "bank_correct",
+    "bank_from_state",
+    "bank_initial",
+    "bank_predict",
     "correct",
     "initial_state",
     "measurement_noise",
     "predict",
     "process_noise",
+    "state_from_bank",
     "transition_matrix",
 ]
 
@@ -52,6 +68,8 @@ STATE_SIZE = 8
 MEASUREMENT_SIZE = 4
 #: state indices that C of (15) selects: px, py, sx, sy.
 OBSERVED_INDICES = (0, 1, 4, 5)
+#: state indices of the rates paired with the observed values: vx, vy, svx, svy.
+RATE_INDICES = (2, 3, 6, 7)
 
 _OBS = np.array(OBSERVED_INDICES)
 _POS_VEL_PAIRS = ((0, 2), (1, 3))
@@ -68,6 +86,8 @@ def _observation_matrix() -> np.ndarray:
 
 #: C of (15): maps the state to the observation [px, py, sx, sy].
 OBSERVATION_MATRIX = _observation_matrix()
+_IDENTITY = np.eye(STATE_SIZE)
+_IDENTITY.setflags(write=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,7 +102,7 @@ class KalmanSettings:
     into the sizes (True) or keeps (12) exactly as printed (False).
     """
 
-    acceleration_mps2: float = 1.0
+    acceleration_mps2: float = 0.4
     size_rate_mps2: float = 0.05
     position_m: float = 0.15
     size_m: float = 0.10
@@ -104,35 +124,57 @@ class KalmanSettings:
 
 
 def transition_matrix(dt_s: float, settings: KalmanSettings | None = None) -> np.ndarray:
-    """A_k of (12) for a step of ``dt_s`` seconds (constant velocity; see the module note on size)."""
-    s = settings or KalmanSettings()
+    """A_k of (12) for a step of ``dt_s`` seconds (constant velocity; see the module note on size).
+
+    The result is cached per (Δt, settings) and read-only.
+    """
+    return _transition(float(dt_s), settings or _DEFAULT)
+
+
+def process_noise(dt_s: float, settings: KalmanSettings | None = None) -> np.ndarray:
+    """Q_k for a step of ``dt_s`` seconds: discrete white acceleration per (value, rate) pair (read-only)."""
+    return _process(float(dt_s), settings or _DEFAULT)
+
+
+def measurement_noise(settings: KalmanSettings | None = None) -> np.ndarray:
+    """R_k: independent errors on px, py (``position_m``) and sx, sy (``size_m``) (read-only)."""
+    return _measurement(settings or _DEFAULT)
+
+
+_DEFAULT = KalmanSettings()
+
+
+@lru_cache(maxsize=64)
+def _transition(dt_s: float, s: KalmanSettings) -> np.ndarray:
     A = np.eye(STATE_SIZE)
     for p, v in _POS_VEL_PAIRS:
         A[p, v] = dt_s
     if s.couple_size_rate:
         for p, v in _SIZE_RATE_PAIRS:
             A[p, v] = dt_s
+    A.setflags(write=False)
     return A
 
 
-def process_noise(dt_s: float, settings: KalmanSettings | None = None) -> np.ndarray:
-    """Q_k for a step of ``dt_s`` seconds: discrete white acceleration per (value, rate) pair."""
-    s = settings or KalmanSettings()
+@lru_cache(maxsize=64)
+def _process(dt_s: float, s: KalmanSettings) -> np.ndarray:
     Q = np.zeros((STATE_SIZE, STATE_SIZE))
     dt2 = dt_s * dt_s
-    block = np.array([[0.25 * dt2 * dt2, 0.5 * dt2 * dt_s], [0.5 * dt2 * dt_s, dt2]])
-    for (p, v), sigma in (
-        *((pair, s.acceleration_mps2) for pair in _POS_VEL_PAIRS),
-        *((pair, s.size_rate_mps2) for pair in _SIZE_RATE_PAIRS),
-    ):
-        Q[np.ix_((p, v), (p, v))] = block * (sigma * sigma)
+    for pairs, sigma in ((_POS_VEL_PAIRS, s.acceleration_mps2), (_SIZE_RATE_PAIRS, s.size_rate_mps2)):
+        var = sigma * sigma
+        for p, v in pairs:
+            Q[p, p] = 0.25 * dt2 * dt2 * var
+            Q[p, v] = Q[v, p] = 0.5 * dt2 * dt_s * var
+            Q[v, v] = dt2 * var
+    Q.setflags(write=False)
     return Q
 
 
-def measurement_noise(settings: KalmanSettings | None = None) -> np.ndarray:
-    """R_k: independent errors on px, py (``position_m``) and sx, sy (``size_m``)."""
-    s = settings or KalmanSettings()
-    return np.diag([s.position_m**2, s.position_m**2, s.size_m**2, s.size_m**2])
+@lru_cache(maxsize=16)
+def _measurement(s: KalmanSettings) -> np.ndarray:
+    R = np.diag([s.position_m**2, s.position_m**2, s.size_m**2, s.size_m**2])
+    R.setflags(write=False)
+    return R
 
 
 def initial_state(z: np.ndarray, settings: KalmanSettings | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -175,12 +217,117 @@ def correct(
     z = np.asarray(z, dtype=float)
     PCt = P[..., :, _OBS]  # Σ̂ Cᵀ, (…, 8, 4)
     S = PCt[..., _OBS, :] + R  # C Σ̂ Cᵀ + R, (…, 4, 4)
-    S_inv = np.linalg.inv(S)
-    K = PCt @ S_inv  # (13)
+    K = np.swapaxes(np.linalg.solve(S, np.swapaxes(PCt, -1, -2)), -1, -2)  # (13); S is symmetric
     innovation = z - x[..., _OBS]
     x_new = x + (K @ innovation[..., None])[..., 0]
-    I_KC = np.broadcast_to(np.eye(STATE_SIZE), P.shape).copy()
-    I_KC[..., :, _OBS] -= K
-    P_new = I_KC @ P @ np.swapaxes(I_KC, -1, -2) + K @ R @ np.swapaxes(K, -1, -2)
+    I_KC = _IDENTITY - K @ OBSERVATION_MATRIX
+    Kt = np.swapaxes(K, -1, -2)
+    P_new = I_KC @ P @ np.swapaxes(I_KC, -1, -2) + K @ R @ Kt
     P_new = 0.5 * (P_new + np.swapaxes(P_new, -1, -2))
     return x_new, P_new
+
+
+# -- the bank form: N filters, four decoupled (value, rate) pairs each ------------------------
+
+_RATE = np.array(RATE_INDICES)
+
+
+@lru_cache(maxsize=64)
+def _pair_constants(dt_s: float, s: KalmanSettings) -> tuple[np.ndarray, ...]:
+    """Per pair: the coupling of A (Δt or 0) and the three entries of Q."""
+    size_k = dt_s if s.couple_size_rate else 0.0
+    k = np.array([dt_s, dt_s, size_k, size_k])
+    var = np.array([s.acceleration_mps2**2] * 2 + [s.size_rate_mps2**2] * 2)
+    dt2 = dt_s * dt_s
+    out = (k, 0.25 * dt2 * dt2 * var, 0.5 * dt2 * dt_s * var, dt2 * var)
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=16)
+def _pair_measurement(s: KalmanSettings) -> np.ndarray:
+    r = np.array([s.position_m**2] * 2 + [s.size_m**2] * 2)
+    r.setflags(write=False)
+    return r
+
+
+def bank_initial(z: np.ndarray, settings: KalmanSettings | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Bank form of :func:`initial_state` for observations ``z`` of shape (N, 4): ``(X, V)``."""
+    s = settings or _DEFAULT
+    z = np.asarray(z, dtype=float).reshape(-1, MEASUREMENT_SIZE)
+    n = len(z)
+    X = np.zeros((n, 2, 4))
+    X[:, 0] = z
+    V = np.zeros((n, 3, 4))
+    V[:, 0] = _pair_measurement(s)
+    V[:, 2] = [s.initial_speed_mps**2] * 2 + [s.initial_size_rate_mps**2] * 2
+    return X, V
+
+
+def bank_predict(
+    X: np.ndarray, V: np.ndarray, dt_s: float, settings: KalmanSettings | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Prediction (10) in bank form: ``value += k·rate`` and Σ̂ = A Σ Aᵀ + Q entry by entry."""
+    k, q_vv, q_vr, q_rr = _pair_constants(float(dt_s), settings or _DEFAULT)
+    Xn = X.copy()
+    Xn[:, 0] += k * X[:, 1]
+    p_vv, p_vr, p_rr = V[:, 0], V[:, 1], V[:, 2]
+    k_rr = k * p_rr
+    Vn = np.empty_like(V)
+    Vn[:, 0] = p_vv + k * (2.0 * p_vr + k_rr) + q_vv
+    Vn[:, 1] = p_vr + k_rr + q_vr
+    Vn[:, 2] = p_rr + q_rr
+    return Xn, Vn
+
+
+def bank_correct(
+    X: np.ndarray, V: np.ndarray, z: np.ndarray, settings: KalmanSettings | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Gain (13) and correction (16) in bank form, with observations ``z`` of shape (N, 4).
+
+    Per pair: ``s = var(value) + r``, gains ``var(value)/s`` and ``cov/s``; the covariance update
+    ``Σ − K S Kᵀ`` equals the Joseph form for this gain and keeps each 2×2 block's determinant
+    at ``(r/s)·det`` ≥ 0 (the rate variance is clamped at 0 against rounding).
+    """
+    r = _pair_measurement(settings or _DEFAULT)
+    p_vv, p_vr, p_rr = V[:, 0], V[:, 1], V[:, 2]
+    inv_s = 1.0 / (p_vv + r)
+    innovation = z - X[:, 0]
+    g_v = p_vv * inv_s
+    g_r = p_vr * inv_s
+    Xn = np.empty_like(X)
+    Xn[:, 0] = X[:, 0] + g_v * innovation
+    Xn[:, 1] = X[:, 1] + g_r * innovation
+    shrink = r * inv_s
+    Vn = np.empty_like(V)
+    Vn[:, 0] = p_vv * shrink
+    Vn[:, 1] = p_vr * shrink
+    Vn[:, 2] = np.maximum(p_rr - g_r * p_vr, 0.0)
+    return Xn, Vn
+
+
+def state_from_bank(X: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's ``x`` (N, 8) and ``Σ`` (N, 8, 8) of a bank."""
+    n = len(X)
+    x = np.empty((n, STATE_SIZE))
+    x[:, _OBS] = X[:, 0]
+    x[:, _RATE] = X[:, 1]
+    P = np.zeros((n, STATE_SIZE, STATE_SIZE))
+    P[:, _OBS, _OBS] = V[:, 0]
+    P[:, _OBS, _RATE] = V[:, 1]
+    P[:, _RATE, _OBS] = V[:, 1]
+    P[:, _RATE, _RATE] = V[:, 2]
+    return x, P
+
+
+def bank_from_state(x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A bank from ``x`` (N, 8) and ``Σ`` (N, 8, 8); Σ must be block diagonal in the pairs."""
+    x = np.asarray(x, dtype=float).reshape(-1, STATE_SIZE)
+    P = np.asarray(P, dtype=float).reshape(-1, STATE_SIZE, STATE_SIZE)
+    X = np.stack([x[:, _OBS], x[:, _RATE]], axis=1)
+    V = np.stack([P[:, _OBS, _OBS], P[:, _OBS, _RATE], P[:, _RATE, _RATE]], axis=1)
+    rebuilt = state_from_bank(X, V)[1]
+    if not np.allclose(rebuilt, P, rtol=0.0, atol=1e-12 * max(1.0, float(np.abs(P).max(initial=0.0)))):
+        raise ValueError("covariance couples different (value, rate) pairs; the bank form cannot hold it")
+    return X, V

@@ -39,6 +39,8 @@ from isana.types import NS_PER_S, Track
 __all__ = ["Tracker", "TrackerSettings"]
 
 _FORBIDDEN = 1.0e9
+_EMPTY = np.zeros(0, dtype=np.int64)
+_EMPTY.setflags(write=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +48,8 @@ class TrackerSettings:
     """How tracks are associated, confirmed and let go; defaults tuned on ETH/UCY pedestrians.
 
     ``kalman``: the filter's noise (:class:`~isana.tracking.kalman.KalmanSettings`).
-    ``gate_chi2``: Mahalanobis² gate on the 2-D position innovation (13.8 = χ²₂ at 99.9 %).
+    ``gate_chi2``: Mahalanobis² gate on the 2-D position innovation (20 ≈ 4.5 σ; χ²₂ at 99.995 %:
+    wide, because a walking person turns harder than the smooth constant-velocity model expects).
     ``gate_distance_m``: metric gate on the centre distance, metres.
     ``confirm_hits``: detections needed before a track is reported ``confirmed``.
     ``max_misses_tentative`` / ``max_misses_confirmed``: consecutive missed frames a tentative /
@@ -58,7 +61,7 @@ class TrackerSettings:
     """
 
     kalman: KalmanSettings = field(default_factory=KalmanSettings)
-    gate_chi2: float = 13.8
+    gate_chi2: float = 20.0
     gate_distance_m: float = 1.5
     confirm_hits: int = 3
     max_misses_tentative: int = 2
@@ -89,8 +92,8 @@ class Tracker:
 
     def reset(self) -> None:
         """Forget every track and the last stamp; ids start again at 1."""
-        self._x = np.zeros((0, kalman.STATE_SIZE))
-        self._P = np.zeros((0, kalman.STATE_SIZE, kalman.STATE_SIZE))
+        self._X = np.zeros((0, 2, 4))  # bank state: [values, rates] (see kalman's bank form)
+        self._V = np.zeros((0, 3, 4))  # bank covariance: var(value), cov(value, rate), var(rate)
         self._ids = np.zeros(0, dtype=np.int64)
         self._hits = np.zeros(0, dtype=np.int64)
         self._misses = np.zeros(0, dtype=np.int64)
@@ -112,7 +115,7 @@ class Tracker:
     def copy(self) -> Tracker:
         """An independent tracker in the same state (for what-if prediction or snapshots)."""
         other = Tracker(self.settings)
-        other._x, other._P = self._x.copy(), self._P.copy()
+        other._X, other._V = self._X.copy(), self._V.copy()
         other._ids, other._hits = self._ids.copy(), self._hits.copy()
         other._misses, other._confirmed = self._misses.copy(), self._confirmed.copy()
         other._next_id, other._stamp_ns, other._tracks = self._next_id, self._stamp_ns, self._tracks
@@ -136,16 +139,14 @@ class Tracker:
         ks = self.settings.kalman
         if self._ids.size and self._stamp_ns is not None and stamp_ns > self._stamp_ns:
             dt_s = (stamp_ns - self._stamp_ns) / NS_PER_S
-            self._x, self._P = self._propagated(self._x, self._P, dt_s)
+            self._X, self._V = self._propagated(self._X, self._V, dt_s)
         self._stamp_ns = stamp_ns
 
         rows, cols = self._associate(Z)
         if rows.size:
-            self._x[rows], self._P[rows] = kalman.correct(self._x[rows], self._P[rows], Z[cols], ks)
-        missed = np.ones(self._ids.size, dtype=bool)
-        missed[rows] = False
+            self._X[rows], self._V[rows] = kalman.bank_correct(self._X[rows], self._V[rows], Z[cols], ks)
         self._hits[rows] += 1
-        self._misses[missed] += 1
+        self._misses += 1
         self._misses[rows] = 0
         self._confirmed |= self._hits >= self.settings.confirm_hits
         allowed = np.where(
@@ -153,9 +154,10 @@ class Tracker:
         )
         self._keep(self._misses <= allowed)
 
-        unmatched = np.ones(len(Z), dtype=bool)
-        unmatched[cols] = False
-        self._give_birth(Z[unmatched])
+        if len(cols) < len(Z):
+            unmatched = np.ones(len(Z), dtype=bool)
+            unmatched[cols] = False
+            self._give_birth(Z[unmatched])
         self._tracks = self._snapshot()
         return self._tracks
 
@@ -165,18 +167,18 @@ class Tracker:
             raise UsageError(f"prediction horizon {horizon_s!r} s: must be a finite number >= 0")
         if not self._ids.size:
             return ()
-        x, P = self._propagated(self._x, self._P, float(horizon_s))
+        X, V = self._propagated(self._X, self._V, float(horizon_s))
         stamp_ns = (self._stamp_ns or 0) + round(horizon_s * NS_PER_S)
+        h = float(horizon_s)
         return tuple(
             PredictedTrack(
-                track_id=tid, confirmed=conf, horizon_s=float(horizon_s),
-                x_m=row[0], y_m=row[1], vx_mps=row[2], vy_mps=row[3],
-                width_m=max(row[4], 0.0), length_m=max(row[5], 0.0),
-                var_x_m2=cov[0], cov_xy_m2=cov[1], var_y_m2=cov[2], stamp_ns=stamp_ns,
+                track_id=tid, confirmed=conf, horizon_s=h, x_m=px, y_m=py, vx_mps=vx, vy_mps=vy,
+                width_m=max(sx, 0.0), length_m=max(sy, 0.0),
+                var_x_m2=var_x, cov_xy_m2=0.0, var_y_m2=var_y, stamp_ns=stamp_ns,
             )
-            for tid, conf, row, cov in zip(
-                self._ids.tolist(), self._confirmed.tolist(), x.tolist(),
-                np.stack([P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]], axis=1).tolist(),
+            for tid, conf, (px, py, sx, sy), (vx, vy, _, _), (var_x, var_y, _, _) in zip(
+                self._ids.tolist(), self._confirmed.tolist(), X[:, 0].tolist(), X[:, 1].tolist(),
+                V[:, 0].tolist(),
             )
         )
 
@@ -185,7 +187,7 @@ class Tracker:
         where = np.flatnonzero(self._ids == track_id)
         if not where.size:
             raise KeyError(f"no live track with id {track_id}")
-        return self._P[where[0]].copy()
+        return kalman.state_from_bank(self._X[where], self._V[where])[1][0]
 
     # -- internals -------------------------------------------------------------------------
 
@@ -193,7 +195,7 @@ class Tracker:
         steps = max(1, math.ceil(dt_s / self.settings.max_step_s - 1e-9))
         step_s = dt_s / steps
         for _ in range(steps):
-            x, P = kalman.predict(x, P, step_s, self.settings.kalman)
+            x, P = kalman.bank_predict(x, P, step_s, self.settings.kalman)
         return x, P
 
     @staticmethod
@@ -213,38 +215,32 @@ class Tracker:
 
     def _associate(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(track rows, detection columns) of the accepted pairs."""
-        empty = np.zeros(0, dtype=np.int64)
         if not self._ids.size or not len(Z):
-            return empty, empty
-        r2 = self.settings.kalman.position_m ** 2
-        a = self._P[:, 0, 0] + r2
-        b = self._P[:, 0, 1]
-        c = self._P[:, 1, 1] + r2
-        det = a * c - b * b
-        dx = Z[None, :, 0] - self._x[:, 0, None]
-        dy = Z[None, :, 1] - self._x[:, 1, None]
-        d2 = (c[:, None] * dx * dx - 2.0 * b[:, None] * dx * dy + a[:, None] * dy * dy) / det[:, None]
-        ok = (d2 <= self.settings.gate_chi2) & (dx * dx + dy * dy <= self.settings.gate_distance_m ** 2)
-        row_n = ok.sum(axis=1)
-        col_n = ok.sum(axis=0)
-        single = ok & (row_n[:, None] == 1) & (col_n[None, :] == 1)
-        rows, cols = np.nonzero(single)
-        amb_rows = np.flatnonzero((row_n > 0) & ~single.any(axis=1))
-        if amb_rows.size:
-            amb_cols = np.flatnonzero(ok[amb_rows].any(axis=0))
-            sub_ok = ok[np.ix_(amb_rows, amb_cols)]
-            cost = d2[np.ix_(amb_rows, amb_cols)] + np.log(det[amb_rows])[:, None]
-            cost = np.where(sub_ok, cost, _FORBIDDEN)
-            sr, sc = linear_sum_assignment(cost)
-            good = sub_ok[sr, sc]
-            rows = np.concatenate([rows, amb_rows[sr[good]]])
-            cols = np.concatenate([cols, amb_cols[sc[good]]])
-        return rows.astype(np.int64), cols.astype(np.int64)
+            return _EMPTY, _EMPTY
+        # innovation covariance of (px, py): Σ̂ has no x–y cross term in this model (see kalman)
+        S = self._V[:, 0, :2] + self.settings.kalman.position_m ** 2  # (N, 2)
+        d = Z[None, :, :2] - self._X[:, None, 0, :2]  # (N, M, 2)
+        dd = d * d
+        d2 = (dd / S[:, None, :]).sum(axis=2)
+        ok = (d2 <= self.settings.gate_chi2) & (dd.sum(axis=2) <= self.settings.gate_distance_m ** 2)
+        rows, cols = np.nonzero(ok)
+        n = len(rows)
+        if n <= 1:
+            return rows, cols
+        row_set, col_set = set(rows.tolist()), set(cols.tolist())
+        if len(row_set) == n and len(col_set) == n:
+            return rows, cols  # unambiguous: every gated pair is the other's only candidate
+        rr = np.array(sorted(row_set))
+        cc = np.array(sorted(col_set))
+        cost = np.where(ok, d2 + np.log(S[:, 0] * S[:, 1])[:, None], _FORBIDDEN)[rr][:, cc]
+        sr, sc = linear_sum_assignment(cost)
+        good = cost[sr, sc] < _FORBIDDEN
+        return rr[sr[good]], cc[sc[good]]
 
     def _keep(self, keep: np.ndarray) -> None:
         if keep.all():
             return
-        self._x, self._P = self._x[keep], self._P[keep]
+        self._X, self._V = self._X[keep], self._V[keep]
         self._ids, self._hits = self._ids[keep], self._hits[keep]
         self._misses, self._confirmed = self._misses[keep], self._confirmed[keep]
 
@@ -265,10 +261,10 @@ class Tracker:
             Z = Z[:room]
             if not len(Z):
                 return
-        x0, P0 = kalman.initial_state(Z, self.settings.kalman)
+        X0, V0 = kalman.bank_initial(Z, self.settings.kalman)
         n = len(Z)
-        self._x = np.concatenate([self._x, x0])
-        self._P = np.concatenate([self._P, P0])
+        self._X = np.concatenate([self._X, X0])
+        self._V = np.concatenate([self._V, V0])
         self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + n, dtype=np.int64)])
         self._next_id += n
         self._hits = np.concatenate([self._hits, np.ones(n, dtype=np.int64)])
@@ -277,14 +273,12 @@ class Tracker:
 
     def _snapshot(self) -> tuple[Track, ...]:
         stamp_ns = self._stamp_ns or 0
+        values = self._X[:, 0].copy()
+        np.maximum(values[:, 2:], 0.0, out=values[:, 2:])
         return tuple(
-            Track(
-                track_id=tid, confirmed=conf, x_m=row[0], y_m=row[1], vx_mps=row[2], vy_mps=row[3],
-                width_m=max(row[4], 0.0), length_m=max(row[5], 0.0), stamp_ns=stamp_ns,
-                hits=hits, misses=misses,
-            )
-            for tid, conf, row, hits, misses in zip(
-                self._ids.tolist(), self._confirmed.tolist(), self._x.tolist(),
+            Track(tid, conf, px, py, vx, vy, sx, sy, stamp_ns, hits, misses)
+            for tid, conf, (px, py, sx, sy), (vx, vy, _, _), hits, misses in zip(
+                self._ids.tolist(), self._confirmed.tolist(), values.tolist(), self._X[:, 1].tolist(),
                 self._hits.tolist(), self._misses.tolist(),
             )
         )
