@@ -1,0 +1,697 @@
+"""Read a DXF floor plan into a :class:`~isana.mapping.plan.FloorPlan` (the only ezdxf importer).
+
+Every entity a floor plan uses becomes polylines in metres in the map frame: LINE, LWPOLYLINE
+(bulges too), POLYLINE, ARC, CIRCLE, ELLIPSE, SPLINE, SOLID/TRACE, HATCH boundaries, INSERT
+(blocks exploded with their transforms, nested, MINSERT grids and ATTRIBs), TEXT and MTEXT
+(formatting codes stripped). Object coordinate systems (extrusion (0, 0, -1) on mirrored
+blocks) are resolved through ezdxf's OCS and block matrices before anything is kept.
+
+A damaged file is read again with ``ezdxf.recover``; what it repaired becomes map issues.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections import Counter
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from isana.errors import MapError
+from isana.mapping.model import MapIssue
+from isana.mapping.plan import FloorPlan, PlanArc, PlanShape, PlanText
+
+__all__ = [
+    "UNIT_SCALES",
+    "parse_layer_rules",
+    "read_floorplan",
+]
+
+#: drawing unit name -> metres per unit
+UNIT_SCALES: dict[str, float] = {"mm": 0.001, "cm": 0.01, "dm": 0.1, "m": 1.0, "in": 0.0254, "ft": 0.3048}
+
+#: $INSUNITS code -> unit name (codes from the DXF reference)
+_INSUNITS: dict[int, str] = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m", 14: "dm"}
+
+#: categories a ``--layers`` rule may name
+LAYER_CATEGORIES = ("wall", "door", "label", "furniture", "stairs", "elevator", "ignore")
+
+_MAX_BLOCK_DEPTH = 16
+_FLATTEN_TOL = 0.02  # metres of sagitta when flattening curves
+
+
+def parse_layer_rules(text: str | Sequence[str] | None) -> tuple[tuple[str, str], ...]:
+    """``"wall=A-WALL|Walls,door=Doors"`` -> ``(("wall", "A-WALL"), ("wall", "Walls"), ...)``.
+
+    Patterns are case-insensitive shell globs (``A-WALL*``). MapError on an unknown category.
+    """
+    if text is None:
+        return ()
+    parts: list[str] = []
+    for chunk in [text] if isinstance(text, str) else list(text):
+        parts += [p for p in chunk.split(",") if p.strip()]
+    rules: list[tuple[str, str]] = []
+    for part in parts:
+        if "=" not in part:
+            raise MapError(
+                f"--layers {part!r}: expected CATEGORY=LAYER (categories: {', '.join(LAYER_CATEGORIES)})"
+            )
+        cat, _, names = part.partition("=")
+        cat = cat.strip().lower()
+        if cat.endswith("s") and cat[:-1] in LAYER_CATEGORIES:
+            cat = cat[:-1]
+        if cat not in LAYER_CATEGORIES:
+            raise MapError(
+                f"--layers {part!r}: unknown category {cat!r}; use one of {', '.join(LAYER_CATEGORIES)}"
+            )
+        for name in names.split("|"):
+            if name.strip():
+                rules.append((cat, name.strip()))
+    return tuple(rules)
+
+
+@contextmanager
+def map_errors(path: Path) -> Iterator[None]:
+    """Turn ezdxf's and the OS's errors into one MapError naming the file."""
+    import ezdxf
+
+    try:
+        yield
+    except MapError:
+        raise
+    except (ezdxf.DXFError, UnicodeDecodeError, EOFError) as err:
+        raise MapError(f"{path}: not a readable DXF file ({_short(err)}); export it again as DXF") from err
+    except OSError as err:
+        raise MapError(f"{path}: cannot read the file ({err.strerror or err})") from None
+
+
+def read_floorplan(
+    path: str | Path,
+    units: str | None = None,
+    layers: str | Sequence[str] | Sequence[tuple[str, str]] | None = None,
+    *,
+    recover: bool = False,
+) -> FloorPlan:
+    """Read one DXF floor into a FloorPlan in metres.
+
+    ``units`` overrides ``$INSUNITS`` (mm, cm, m, in, ft); ``layers`` are ``--layers`` rules
+    (a string, or ``(category, pattern)`` pairs) stored for the classifier. A file ezdxf cannot
+    read normally is read again with ``ezdxf.recover`` (or at once with ``recover=True``).
+
+    Raises:
+        MapError: the file is missing, empty, not DXF, or damaged beyond recovery.
+    """
+    p = Path(path)
+    rules = _coerce_rules(layers)
+    if units is not None and units not in UNIT_SCALES:
+        raise MapError(f"--units {units!r}: expected one of {', '.join(UNIT_SCALES)}")
+    data = _read_bytes(p)
+    digest = hashlib.sha256(data).hexdigest()
+    issues: list[MapIssue] = []
+    doc = _open_document(p, data, recover, issues)
+    with map_errors(p):
+        unit_name, scale = _drawing_units(doc, units, issues, p)
+        reader = _EntityReader(doc, scale)
+        reader.read_layout(doc.modelspace())
+    issues += reader.issues
+    if not reader.shapes and not reader.texts:
+        raise MapError(f"{p}: the drawing's modelspace holds no geometry; is this the right file?")
+    return FloorPlan(
+        source=str(p),
+        shapes=tuple(reader.shapes),
+        texts=tuple(reader.texts),
+        units=unit_name,
+        metres_per_unit=scale,
+        sha256=digest,
+        layers=tuple(sorted(reader.layers_used)),
+        layer_rules=rules,
+        entity_counts=dict(sorted(reader.counts.items())),
+        issues=tuple(issues),
+    )
+
+
+def _coerce_rules(layers: Any) -> tuple[tuple[str, str], ...]:
+    if layers is None:
+        return ()
+    if isinstance(layers, str):
+        return parse_layer_rules(layers)
+    items = list(layers)
+    if all(isinstance(i, str) for i in items):
+        return parse_layer_rules(items)
+    out = []
+    for item in items:
+        cat, pat = item
+        out += list(parse_layer_rules(f"{cat}={pat}"))
+    return tuple(out)
+
+
+def _short(err: BaseException) -> str:
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+def _read_bytes(p: Path) -> bytes:
+    if not p.exists():
+        raise MapError(f"{p}: no such file; check the path")
+    if not p.is_file():
+        raise MapError(f"{p}: is not a file (expected a DXF floor plan)")
+    try:
+        data = p.read_bytes()
+    except OSError as err:
+        raise MapError(f"{p}: cannot read the file ({err.strerror or err})") from None
+    if not data.strip():
+        raise MapError(f"{p}: the file is empty; expected a DXF floor plan")
+    return data
+
+
+def _looks_like_dxf(data: bytes) -> bool:
+    if data.startswith(b"AutoCAD Binary DXF"):
+        return True
+    head = data[:4096]
+    if b"\x00" in head:
+        return False
+    text = head.decode("latin-1").upper()
+    return "SECTION" in text or "EOF" in text.strip()[-8:]
+
+
+def _open_document(p: Path, data: bytes, recover: bool, issues: list[MapIssue]) -> Any:
+    import ezdxf
+    from ezdxf import recover as dxf_recover
+
+    if not _looks_like_dxf(data):
+        raise MapError(f"{p}: not a DXF file (no SECTION header found); export the plan as DXF")
+    if not recover:
+        try:
+            return ezdxf.readfile(str(p))
+        except (ezdxf.DXFError, UnicodeDecodeError, ValueError, EOFError, IndexError, KeyError, TypeError):
+            pass  # damaged: fall back to the recover module below
+        except OSError as err:
+            raise MapError(f"{p}: cannot read the file ({err.strerror or err})") from None
+    try:
+        doc, auditor = dxf_recover.readfile(str(p))
+    except Exception as err:  # noqa: BLE001 - any failure of recovery means unusable input
+        raise MapError(f"{p}: not a readable DXF file, even in recover mode ({_short(err)})") from None
+    fixes = list(getattr(auditor, "fixes", []))
+    errors = list(getattr(auditor, "errors", []))
+    issues.append(
+        MapIssue(
+            "recovered",
+            f"{p.name}: damaged DXF read in recover mode ({len(fixes)} fixes, {len(errors)} unfixed errors)",
+        )
+    )
+    for entry in (fixes + errors)[:20]:
+        issues.append(MapIssue("recover_fix", f"{p.name}: {_short(Exception(entry.message))}"))
+    return doc
+
+
+def _drawing_units(doc: Any, units: str | None, issues: list[MapIssue], p: Path) -> tuple[str, float]:
+    if units is not None:
+        return units, UNIT_SCALES[units]
+    code = doc.header.get("$INSUNITS", 0)
+    try:
+        name = _INSUNITS.get(int(code))
+    except (TypeError, ValueError):
+        name = None
+    if name is not None:
+        return name, UNIT_SCALES[name]
+    # unitless drawing: guess from its size (a floor is 5 m .. 500 m across)
+    size = _extent_size(doc)
+    if size > 5000:
+        guess = "mm"
+    elif size > 800:
+        guess = "cm"
+    else:
+        guess = "m"
+    issues.append(
+        MapIssue(
+            "units_guessed",
+            f"{p.name}: $INSUNITS={code} says no unit; assumed {guess} from the drawing's size "
+            f"({size:.0f} units across); pass --units to be sure",
+        )
+    )
+    return guess, UNIT_SCALES[guess]
+
+
+def _extent_size(doc: Any) -> float:
+    xs: list[float] = []
+    ys: list[float] = []
+    for e in doc.modelspace().query("LINE LWPOLYLINE"):
+        try:
+            if e.dxftype() == "LINE":
+                pts = [e.dxf.start, e.dxf.end]
+            else:
+                pts = list(e.get_points("xy"))
+        except Exception:  # noqa: BLE001 - sizing is a heuristic; skip odd entities
+            continue
+        for pt in pts:
+            xs.append(pt[0])
+            ys.append(pt[1])
+        if len(xs) > 20000:
+            break
+    if not xs:
+        return 0.0
+    return max(
+        float(np.percentile(xs, 99) - np.percentile(xs, 1)),
+        float(np.percentile(ys, 99) - np.percentile(ys, 1)),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# entity reading
+
+
+@dataclass(slots=True)
+class _Local:
+    """A primitive in some block's coordinates (3-D, drawing units) before the final scale."""
+
+    pts: np.ndarray  # (N, 3)
+    closed: bool
+    layer: str  # "0" means: inherit the reference's layer
+    dxftype: str
+    arc: np.ndarray | None = None  # rows: centre, start, end, mid (3-D), for arc-like curves
+    arc_full: bool = False
+    ratio: float = 1.0
+    block: str = ""
+
+
+@dataclass(slots=True)
+class _LocalText:
+    text: str
+    pos: np.ndarray  # (3,)
+    height_vec: np.ndarray  # (3,) a vector of text height length, to scale with transforms
+    layer: str
+    dxftype: str
+    block: str = ""
+
+
+@dataclass
+class _EntityReader:
+    doc: Any
+    scale: float
+    shapes: list[PlanShape] = field(default_factory=list)
+    texts: list[PlanText] = field(default_factory=list)
+    issues: list[MapIssue] = field(default_factory=list)
+    counts: Counter[str] = field(default_factory=Counter)
+    layers_used: set[str] = field(default_factory=set)
+    _blocks: dict[str, tuple[list[_Local], list[_LocalText]]] = field(default_factory=dict)
+    _hidden_layers: set[str] = field(default_factory=set)
+    _in_progress: set[str] = field(default_factory=set)
+    _skipped: Counter[str] = field(default_factory=Counter)
+
+    def __post_init__(self) -> None:
+        for layer in self.doc.layers:
+            try:
+                if layer.is_frozen() or not layer.is_on():
+                    self._hidden_layers.add(layer.dxf.name)
+            except Exception:  # noqa: BLE001 - a damaged layer table entry: treat as visible
+                continue
+
+    # top level ---------------------------------------------------------------------------
+    def read_layout(self, layout: Iterable[Any]) -> None:
+        tol = _FLATTEN_TOL / max(self.scale, 1e-9)
+        for entity in layout:
+            dxftype = entity.dxftype()
+            self.counts[dxftype] += 1
+            handle = str(getattr(entity.dxf, "handle", "") or "")
+            try:
+                locals_, texts = self._read_entity(entity, tol, depth=0)
+            except MapError:
+                raise
+            except Exception as err:  # noqa: BLE001 - one broken entity must not sink the plan
+                self.issues.append(
+                    MapIssue("bad_entity", f"{dxftype} {handle}: skipped, could not be read ({_short(err)})")
+                )
+                continue
+            for loc in locals_:
+                self._emit_shape(loc, handle)
+            for t in texts:
+                self._emit_text(t, handle)
+        if self._skipped:
+            names = ", ".join(f"{k} ×{v}" for k, v in sorted(self._skipped.items()))
+            self.issues.append(MapIssue("entities_skipped", f"entities not used for the map: {names}"))
+
+    def _emit_shape(self, loc: _Local, handle: str) -> None:
+        if loc.layer in self._hidden_layers:
+            self._skipped["on hidden layers"] += 1
+            return
+        pts = loc.pts[:, :2] * self.scale
+        if len(pts) == 0 or not np.all(np.isfinite(pts)):
+            self._skipped["non-finite geometry"] += 1
+            return
+        arc = None
+        if loc.arc is not None:
+            c, s, e, m = (loc.arc[i, :2] * self.scale for i in range(4))
+            radius = float(np.hypot(*(s - c)))
+            arc = PlanArc(
+                centre_x_m=float(c[0]),
+                centre_y_m=float(c[1]),
+                radius_m=radius,
+                start_x_m=float(s[0]),
+                start_y_m=float(s[1]),
+                end_x_m=float(e[0]),
+                end_y_m=float(e[1]),
+                sweep_deg=360.0 if loc.arc_full else _sweep_deg(c, s, m, e),
+                full=loc.arc_full,
+                ratio=loc.ratio,
+            )
+        self.layers_used.add(loc.layer)
+        self.shapes.append(
+            PlanShape(
+                points_m=np.ascontiguousarray(pts, dtype=np.float64),
+                closed=loc.closed,
+                layer=loc.layer,
+                dxftype=loc.dxftype,
+                handle=handle,
+                block=loc.block,
+                arc=arc,
+            )
+        )
+
+    def _emit_text(self, t: _LocalText, handle: str) -> None:
+        if t.layer in self._hidden_layers:
+            return
+        text = " ".join(t.text.split())
+        if not text:
+            return
+        pos = t.pos[:2] * self.scale
+        if not np.all(np.isfinite(pos)):
+            return
+        self.layers_used.add(t.layer)
+        self.texts.append(
+            PlanText(
+                text=text,
+                x_m=float(pos[0]),
+                y_m=float(pos[1]),
+                height_m=float(np.hypot(*t.height_vec[:2])) * self.scale,
+                layer=t.layer,
+                dxftype=t.dxftype,
+                handle=handle,
+                block=t.block,
+            )
+        )
+
+    # one entity, in its own coordinates ------------------------------------------------------
+    def _read_entity(self, e: Any, tol: float, depth: int) -> tuple[list[_Local], list[_LocalText]]:
+        t = e.dxftype()
+        layer = str(e.dxf.get("layer", "0") or "0")
+        if t == "LINE":
+            s, en = e.dxf.start, e.dxf.end
+            return [_Local(np.array([[s.x, s.y, s.z], [en.x, en.y, en.z]]), False, layer, t)], []
+        if t == "LWPOLYLINE":
+            return self._lwpolyline(e, layer, tol), []
+        if t == "POLYLINE":
+            return self._polyline(e, layer, tol), []
+        if t in ("ARC", "CIRCLE", "ELLIPSE"):
+            return [self._arc_like(e, layer, tol)], []
+        if t == "SPLINE":
+            return [self._spline(e, layer, tol)], []
+        if t in ("SOLID", "TRACE", "3DFACE"):
+            pts = [e.dxf.get(f"vtx{i}") for i in range(4)]
+            pts = [p for p in pts if p is not None]
+            if t != "3DFACE" and len(pts) == 4:
+                pts = [pts[0], pts[1], pts[3], pts[2]]  # SOLID vertex order is zig-zag
+                ocs = e.ocs()
+                pts = [ocs.to_wcs(p) for p in pts]
+            return [_Local(np.array([[p[0], p[1], p[2]] for p in pts]), True, layer, t)], []
+        if t == "HATCH":
+            return self._hatch(e, layer, tol), []
+        if t in ("INSERT", "MINSERT"):
+            return self._insert(e, layer, tol, depth)
+        if t in ("TEXT", "ATTRIB", "ATTDEF"):
+            if t == "ATTDEF":
+                return [], []
+            return [], [self._text(e, layer)]
+        if t == "MTEXT":
+            return [], [self._mtext(e, layer)]
+        self._skipped[t] += 1
+        return [], []
+
+    def _lwpolyline(self, e: Any, layer: str, tol: float) -> list[_Local]:
+        pts = np.array(list(e.get_points("xyb")), dtype=np.float64).reshape(-1, 3)
+        closed = bool(e.closed)
+        extrusion = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
+        if len(pts) and not np.any(pts[:, 2]) and tuple(extrusion) == (0.0, 0.0, 1.0):
+            elev = float(e.dxf.get("elevation", 0.0) or 0.0)
+            out = np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), elev)])
+            return [_Local(out, closed, layer, "LWPOLYLINE")]
+        return self._via_path(e, layer, tol, closed, "LWPOLYLINE")
+
+    def _polyline(self, e: Any, layer: str, tol: float) -> list[_Local]:
+        if e.is_polygon_mesh or e.is_poly_face_mesh:
+            self._skipped["POLYLINE mesh"] += 1
+            return []
+        return self._via_path(e, layer, tol, bool(e.is_closed), "POLYLINE")
+
+    def _via_path(self, e: Any, layer: str, tol: float, closed: bool, t: str) -> list[_Local]:
+        from ezdxf import path as dxf_path
+
+        p = dxf_path.make_path(e)
+        out: list[_Local] = []
+        for sub in p.sub_paths() if p.has_sub_paths else [p]:
+            verts = list(sub.flattening(tol))
+            if len(verts) >= 1:
+                out.append(_Local(np.array([[v.x, v.y, v.z] for v in verts]), closed, layer, t))
+        return out
+
+    def _arc_like(self, e: Any, layer: str, tol: float) -> _Local:
+        from ezdxf.math import Vec3
+
+        t = e.dxftype()
+        if t == "ELLIPSE":
+            ce = e.construction_tool()
+            verts = list(e.flattening(tol))
+            centre = ce.center
+            full = abs(abs(ce.end_param - ce.start_param) - 2 * math.pi) < 1e-6 or math.isclose(
+                ce.start_param % (2 * math.pi), ce.end_param % (2 * math.pi), abs_tol=1e-9
+            )
+            span = (ce.end_param - ce.start_param) % (2 * math.pi) or 2 * math.pi
+            mid_param = ce.start_param + span / 2
+            mid = next(iter(ce.vertices([mid_param])))
+            start, end = ce.start_point, ce.end_point
+            ratio = float(ce.ratio)
+        else:
+            ocs = e.ocs()
+            centre = ocs.to_wcs(e.dxf.center)
+            r = float(e.dxf.radius)
+            if t == "CIRCLE":
+                verts = list(e.flattening(max(tol, r * 1e-3)))
+                start = end = ocs.to_wcs(Vec3(e.dxf.center) + Vec3(r, 0, 0))
+                mid = ocs.to_wcs(Vec3(e.dxf.center) - Vec3(r, 0, 0))
+                full = True
+            else:
+                verts = list(e.flattening(max(tol, r * 1e-4) if r > 0 else tol))
+                a0 = math.radians(e.dxf.start_angle)
+                a1 = math.radians(e.dxf.end_angle)
+                span = (a1 - a0) % (2 * math.pi)
+                am = a0 + span / 2
+                c = e.dxf.center
+                start = ocs.to_wcs((c.x + r * math.cos(a0), c.y + r * math.sin(a0), c.z))
+                end = ocs.to_wcs((c.x + r * math.cos(a1), c.y + r * math.sin(a1), c.z))
+                mid = ocs.to_wcs((c.x + r * math.cos(am), c.y + r * math.sin(am), c.z))
+                full = False
+            ratio = 1.0
+        pts = (
+            np.array([[v.x, v.y, v.z] for v in verts])
+            if verts
+            else np.array([[centre.x, centre.y, centre.z]])
+        )
+        arc = np.array([[p[0], p[1], p[2]] for p in (centre, start, end, mid)], dtype=np.float64)
+        return _Local(pts, full, layer, t, arc=arc, arc_full=full, ratio=ratio)
+
+    def _spline(self, e: Any, layer: str, tol: float) -> _Local:
+        verts = list(e.flattening(tol))
+        pts = np.array([[v.x, v.y, v.z] for v in verts], dtype=np.float64)
+        closed = bool(e.closed) or (len(pts) > 2 and np.allclose(pts[0], pts[-1]))
+        arc = _fit_arc(pts) if len(pts) >= 3 and not closed else None
+        return _Local(pts, closed, layer, "SPLINE", arc=arc)
+
+    def _hatch(self, e: Any, layer: str, tol: float) -> list[_Local]:
+        from ezdxf import path as dxf_path
+
+        out = []
+        for p in dxf_path.from_hatch(e):
+            verts = list(p.flattening(tol))
+            if len(verts) >= 2:
+                out.append(_Local(np.array([[v.x, v.y, v.z] for v in verts]), True, layer, "HATCH"))
+        return out
+
+    def _text(self, e: Any, layer: str) -> _LocalText:
+        ocs = e.ocs()
+        halign = int(e.dxf.get("halign", 0) or 0)
+        valign = int(e.dxf.get("valign", 0) or 0)
+        height = float(e.dxf.get("height", 1.0) or 1.0)
+        rot = math.radians(float(e.dxf.get("rotation", 0.0) or 0.0))
+        text = e.plain_text()
+        width = 0.6 * height * max(len(text), 1) * float(e.dxf.get("width", 1.0) or 1.0)
+        if (halign or valign) and e.dxf.hasattr("align_point"):
+            base = e.dxf.align_point
+        else:
+            base = e.dxf.insert
+        # offset from the anchor to the visual centre, in the text's own direction
+        dx = {0: 0.5, 1: 0.0, 2: -0.5, 3: 0.0, 4: 0.0, 5: 0.0}.get(halign, 0.0) * width
+        dy = {0: 0.5, 1: 0.5, 2: 0.0, 3: -0.5}.get(valign, 0.5) * height
+        if halign == 4:  # middle: centre in both directions
+            dy = 0.0
+        cx = base[0] + dx * math.cos(rot) - dy * math.sin(rot)
+        cy = base[1] + dx * math.sin(rot) + dy * math.cos(rot)
+        pos = ocs.to_wcs((cx, cy, base[2] if len(base) > 2 else 0.0))
+        hv = ocs.to_wcs((0.0, height, 0.0)) if ocs.uz != (0, 0, 1) else (0.0, height, 0.0)
+        return _LocalText(
+            text, np.array([pos[0], pos[1], pos[2]]), np.array([hv[0], hv[1], hv[2]]), layer, e.dxftype()
+        )
+
+    def _mtext(self, e: Any, layer: str) -> _LocalText:
+        text = e.plain_text(split=False)
+        height = float(e.dxf.get("char_height", 1.0) or 1.0)
+        lines = [ln for ln in text.splitlines() if ln.strip()] or [""]
+        width = float(e.dxf.get("width", 0.0) or 0.0) or 0.6 * height * max(len(ln) for ln in lines)
+        tot_h = height * 1.6 * len(lines)
+        att = int(e.dxf.get("attachment_point", 1) or 1)
+        col = (att - 1) % 3  # 0 left, 1 centre, 2 right
+        row = (att - 1) // 3  # 0 top, 1 middle, 2 bottom
+        dx = (0.5 - 0.5 * col) * width
+        dy = (-0.5 + 0.5 * row) * tot_h
+        ins = e.dxf.insert
+        direction = e.dxf.get("text_direction", None)
+        if direction is not None and (direction[0] or direction[1]):
+            rot = math.atan2(direction[1], direction[0])
+        else:
+            rot = math.radians(float(e.dxf.get("rotation", 0.0) or 0.0))
+        cx = ins[0] + dx * math.cos(rot) - dy * math.sin(rot)
+        cy = ins[1] + dx * math.sin(rot) + dy * math.cos(rot)
+        return _LocalText(
+            " ".join(text.split()), np.array([cx, cy, ins[2]]), np.array([0.0, height, 0.0]), layer, "MTEXT"
+        )
+
+    # blocks ---------------------------------------------------------------------------------
+    def _insert(self, e: Any, layer: str, tol: float, depth: int) -> tuple[list[_Local], list[_LocalText]]:
+        name = str(e.dxf.name)
+        if depth >= _MAX_BLOCK_DEPTH:
+            self.issues.append(
+                MapIssue("deep_blocks", f"block {name!r}: nested deeper than {_MAX_BLOCK_DEPTH}; cut")
+            )
+            return [], []
+        block = self.doc.blocks.get(name)
+        if block is None:
+            self.issues.append(MapIssue("missing_block", f"INSERT of undefined block {name!r}: skipped"))
+            return [], []
+        if block.block is not None and (block.block.is_xref or block.block.is_xref_overlay):
+            self._skipped["external reference"] += 1
+            return [], []
+        prims, texts = self._block_contents(name, tol, depth)
+        out: list[_Local] = []
+        out_t: list[_LocalText] = []
+        inserts = list(e.multi_insert()) if e.dxftype() == "MINSERT" or _is_grid(e) else [e]
+        for ins in inserts:
+            mat = ins.matrix44()
+            m = np.array([list(mat.get_row(i)) for i in range(4)], dtype=np.float64)
+            for loc in prims:
+                out.append(
+                    _Local(
+                        _apply(m, loc.pts),
+                        loc.closed,
+                        layer if loc.layer == "0" else loc.layer,
+                        loc.dxftype,
+                        None if loc.arc is None else _apply(m, loc.arc),
+                        loc.arc_full,
+                        loc.ratio,
+                        name if not loc.block else f"{name}/{loc.block}",
+                    )
+                )
+            for t in texts:
+                out_t.append(
+                    _LocalText(
+                        t.text,
+                        _apply(m, t.pos[None, :])[0],
+                        _apply(m, t.height_vec[None, :], translate=False)[0],
+                        layer if t.layer == "0" else t.layer,
+                        t.dxftype,
+                        name if not t.block else f"{name}/{t.block}",
+                    )
+                )
+        for attrib in getattr(e, "attribs", []):
+            if not attrib.is_invisible:
+                out_t.append(self._text(attrib, str(attrib.dxf.get("layer", layer) or layer)))
+        return out, out_t
+
+    def _block_contents(self, name: str, tol: float, depth: int) -> tuple[list[_Local], list[_LocalText]]:
+        cached = self._blocks.get(name)
+        if cached is not None:
+            return cached
+        if name in self._in_progress:
+            self.issues.append(
+                MapIssue("block_cycle", f"block {name!r} contains itself; the inner copy is skipped")
+            )
+            return [], []
+        self._in_progress.add(name)
+        prims: list[_Local] = []
+        texts: list[_LocalText] = []
+        for sub in self.doc.blocks.get(name):
+            t = sub.dxftype()
+            if t in ("ATTDEF",):
+                continue
+            try:
+                p, tx = self._read_entity(sub, tol, depth + 1)
+            except MapError:
+                raise
+            except Exception as err:  # noqa: BLE001 - a broken entity inside a block: skip it
+                self.issues.append(MapIssue("bad_entity", f"{t} in block {name!r}: skipped ({_short(err)})"))
+                continue
+            prims += p
+            texts += tx
+        self._in_progress.discard(name)
+        self._blocks[name] = (prims, texts)
+        return prims, texts
+
+
+def _is_grid(e: Any) -> bool:
+    return int(e.dxf.get("row_count", 1) or 1) > 1 or int(e.dxf.get("column_count", 1) or 1) > 1
+
+
+def _apply(m: np.ndarray, pts: np.ndarray, translate: bool = True) -> np.ndarray:
+    """Row vectors times an ezdxf Matrix44 (row-major, translation in the last row)."""
+    out = pts @ m[:3, :3]
+    if translate:
+        out = out + m[3, :3]
+    return out
+
+
+def _sweep_deg(c: np.ndarray, s: np.ndarray, m: np.ndarray, e: np.ndarray) -> float:
+    """Unsigned angle from start through mid to end around the centre."""
+    a_s = math.atan2(s[1] - c[1], s[0] - c[0])
+    a_m = math.atan2(m[1] - c[1], m[0] - c[0])
+    a_e = math.atan2(e[1] - c[1], e[0] - c[0])
+    ccw_total = (a_e - a_s) % (2 * math.pi)
+    ccw_mid = (a_m - a_s) % (2 * math.pi)
+    total = ccw_total if ccw_mid <= ccw_total else 2 * math.pi - ccw_total
+    return math.degrees(total)
+
+
+def _fit_arc(pts: np.ndarray) -> np.ndarray | None:
+    """Centre/start/end/mid rows when a flattened curve is a circular arc (door swings as SPLINE)."""
+    s, e = pts[0], pts[-1]
+    m = pts[len(pts) // 2]
+    ax, ay = s[0], s[1]
+    bx, by = m[0], m[1]
+    cx, cy = e[0], e[1]
+    d = 2 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
+    if abs(d) < 1e-12:
+        return None
+    ux = (
+        (ax * ax + ay * ay) * (by - cy) + (bx * bx + by * by) * (cy - ay) + (cx * cx + cy * cy) * (ay - by)
+    ) / d
+    uy = (
+        (ax * ax + ay * ay) * (cx - bx) + (bx * bx + by * by) * (ax - cx) + (cx * cx + cy * cy) * (bx - ax)
+    ) / d
+    r = math.hypot(ax - ux, ay - uy)
+    if r <= 0:
+        return None
+    dev = np.abs(np.hypot(pts[:, 0] - ux, pts[:, 1] - uy) - r)
+    if float(dev.max()) > 0.03 * r:
+        return None
+    return np.array([[ux, uy, s[2]], s, e, m], dtype=np.float64)

@@ -1,0 +1,319 @@
+"""Read and write semantic map files (JSON, versioned; no ezdxf needed).
+
+Layout (``"format": "isana-map"``, ``"version": 1``)::
+
+    {"format", "version", "name",
+     "levels": [{"level", "name", "resolution_m", "origin_x_m", "origin_y_m", "shape": [rows, cols],
+                 "grids": {"walls"|"furniture"|"doors_mask": PACKED_BOOL, "region_ids": PACKED_INT32},
+                 "regions": [{"id", "kind", "label", "area_m2", "centroid": [x, y],
+                              "door_ids": [...], "label_point": [x, y] | null}],
+                 "doors": [{"id", "x_m", "y_m", "width_m", "region_ids": [...]}]}],
+     "connectors": [{"name", "kind", "x_m", "y_m", "levels": [...]}],
+     "pois": [{"name", "x_m", "y_m", "level", "kind"}],
+     "issues": [{"code", "message", "level", "x_m", "y_m"}],
+     ...any other top-level key (e.g. "alignment") -> SemanticMap.meta, written back unchanged}
+
+Grids are packed: bool grids as ``numpy.packbits`` and int32 grids little-endian, each
+zlib-compressed and base64-encoded (``{"encoding": "zlib+base64", "dtype", "data"}``).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import os
+import tempfile
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from isana.errors import MapError
+from isana.mapping.model import Connector, Door, LevelMap, MapIssue, Poi, Region, SemanticMap
+
+__all__ = ["FORMAT", "VERSION", "load_map", "map_from_dict", "map_to_dict", "save_map"]
+
+FORMAT = "isana-map"
+VERSION = 1
+_KNOWN_KEYS = {"format", "version", "name", "levels", "connectors", "pois", "issues"}
+_GRIDS = ("walls", "furniture", "doors_mask", "region_ids")
+
+
+def _pack(arr: np.ndarray) -> dict[str, Any]:
+    if arr.dtype == bool:
+        raw = np.packbits(arr.astype(np.uint8), axis=None).tobytes()
+        dtype = "bool"
+    else:
+        raw = np.ascontiguousarray(arr, dtype="<i4").tobytes()
+        dtype = "int32"
+    return {
+        "encoding": "zlib+base64",
+        "dtype": dtype,
+        "data": base64.b64encode(zlib.compress(raw, 6)).decode("ascii"),
+    }
+
+
+def _unpack(obj: Any, shape: tuple[int, int], where: str) -> np.ndarray:
+    if not isinstance(obj, dict) or obj.get("encoding") != "zlib+base64":
+        raise MapError(f"{where}: expected a packed grid {{'encoding': 'zlib+base64', ...}}")
+    try:
+        raw = zlib.decompress(base64.b64decode(obj["data"], validate=True))
+    except (KeyError, ValueError, zlib.error, TypeError) as err:
+        raise MapError(f"{where}: the grid data is damaged ({err})") from None
+    n = shape[0] * shape[1]
+    dtype = obj.get("dtype")
+    if dtype == "bool":
+        bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=n) if len(raw) * 8 >= n else None
+        if bits is None:
+            raise MapError(f"{where}: the grid holds {len(raw) * 8} cells, the level needs {n}")
+        arr = bits.astype(bool).reshape(shape)
+    elif dtype == "int32":
+        if len(raw) != 4 * n:
+            raise MapError(f"{where}: the grid holds {len(raw) // 4} cells, the level needs {n}")
+        arr = np.frombuffer(raw, dtype="<i4").astype(np.int32).reshape(shape)
+    else:
+        raise MapError(f"{where}: unknown grid dtype {dtype!r}")
+    arr.setflags(write=False)
+    return arr
+
+
+def map_to_dict(smap: SemanticMap) -> dict[str, Any]:
+    """The JSON-ready dict of a map (grids packed)."""
+    levels = []
+    for lvl in smap.levels:
+        levels.append(
+            {
+                "level": lvl.level,
+                "name": lvl.name,
+                "resolution_m": lvl.resolution_m,
+                "origin_x_m": lvl.origin_x_m,
+                "origin_y_m": lvl.origin_y_m,
+                "shape": list(lvl.shape),
+                "grids": {g: _pack(np.asarray(getattr(lvl, g))) for g in _GRIDS},
+                "regions": [
+                    {
+                        "id": r.region_id,
+                        "kind": r.kind,
+                        "label": r.label,
+                        "area_m2": r.area_m2,
+                        "centroid": [r.centroid_x_m, r.centroid_y_m],
+                        "door_ids": list(r.door_ids),
+                        "label_point": None if r.label_x_m is None else [r.label_x_m, r.label_y_m],
+                    }
+                    for r in lvl.regions
+                ],
+                "doors": [
+                    {
+                        "id": d.door_id,
+                        "x_m": d.x_m,
+                        "y_m": d.y_m,
+                        "width_m": d.width_m,
+                        "region_ids": list(d.region_ids),
+                    }
+                    for d in lvl.doors
+                ],
+            }
+        )
+    out: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": smap.name, "levels": levels}
+    out["connectors"] = [
+        {"name": c.name, "kind": c.kind, "x_m": c.x_m, "y_m": c.y_m, "levels": list(c.levels)}
+        for c in smap.connectors
+    ]
+    out["pois"] = [
+        {"name": p.name, "x_m": p.x_m, "y_m": p.y_m, "level": p.level, "kind": p.kind} for p in smap.pois
+    ]
+    out["issues"] = [
+        {"code": i.code, "message": i.message, "level": i.level, "x_m": i.x_m, "y_m": i.y_m}
+        for i in smap.issues
+    ]
+    for key, value in smap.meta.items():
+        if key not in _KNOWN_KEYS:
+            out[key] = value
+    return out
+
+
+def save_map(smap: SemanticMap, path: str | Path) -> None:
+    """Write a map file atomically (a temporary file renamed over the target).
+
+    Raises:
+        MapError: the folder does not exist or cannot be written.
+    """
+    p = Path(path)
+    try:
+        text = json.dumps(
+            map_to_dict(smap), indent=1, ensure_ascii=False, allow_nan=False, default=_json_default
+        )
+    except ValueError as err:
+        raise MapError(f"{p}: the map holds a value JSON cannot store ({err})") from None
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise MapError(f"{p}: folder {folder} does not exist; create it first")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".map-", suffix=".json", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text + "\n")
+        os.chmod(tmp, _file_mode(p))
+        os.replace(tmp, p)
+    except OSError as err:
+        raise MapError(f"{p}: cannot write the map ({err.strerror or err})") from None
+
+
+def _file_mode(p: Path) -> int:
+    """Keep an existing file's mode; a new file gets 0644 less the umask (mkstemp makes 0600)."""
+    try:
+        return p.stat().st_mode & 0o777
+    except OSError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o666 & ~mask
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (set, frozenset, tuple)):
+        return list(value)
+    raise TypeError(f"cannot store {type(value).__name__} in a map file")
+
+
+def load_map(path: str | Path) -> SemanticMap:
+    """Read a map file written by :func:`save_map` (or ``isana map build``).
+
+    Raises:
+        MapError: the file is missing, not JSON, not a map, of a newer version, or damaged.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise MapError(f"{p}: no such map file; build one with 'isana map build PLAN.dxf -o {p.name}'")
+    try:
+        obj = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise MapError(
+            f"{p}: not a map file (not UTF-8 text); expected JSON from 'isana map build'"
+        ) from None
+    except json.JSONDecodeError as err:
+        raise MapError(f"{p}: not a map file (invalid JSON at line {err.lineno}: {err.msg})") from None
+    except OSError as err:
+        raise MapError(f"{p}: cannot read the map ({err.strerror or err})") from None
+    return map_from_dict(obj, str(p))
+
+
+def map_from_dict(obj: Any, where: str = "map") -> SemanticMap:
+    """A SemanticMap from the dict form; MapError naming ``where`` and the bad field."""
+    if not isinstance(obj, dict) or obj.get("format") != FORMAT:
+        raise MapError(f'{where}: not an ISANA map (expected "format": "{FORMAT}")')
+    version = obj.get("version")
+    if not isinstance(version, int) or version > VERSION or version < 1:
+        raise MapError(
+            f"{where}: map version {version!r} is not supported (this ISANA reads version {VERSION})"
+        )
+    try:
+        levels = tuple(_level_from(lv, f"{where}: levels[{i}]") for i, lv in enumerate(obj.get("levels", [])))
+        if not levels:
+            raise MapError(f"{where}: the map has no levels")
+        connectors = tuple(
+            Connector(
+                str(c["name"]), c["kind"], _num(c["x_m"]), _num(c["y_m"]), tuple(int(v) for v in c["levels"])
+            )
+            for c in obj.get("connectors", [])
+        )
+        pois = tuple(
+            Poi(str(q["name"]), _num(q["x_m"]), _num(q["y_m"]), int(q["level"]), str(q.get("kind", "poi")))
+            for q in obj.get("pois", [])
+        )
+        issues = tuple(
+            MapIssue(
+                str(i["code"]),
+                str(i["message"]),
+                _opt_int(i.get("level")),
+                _opt_num(i.get("x_m")),
+                _opt_num(i.get("y_m")),
+            )
+            for i in obj.get("issues", [])
+        )
+    except MapError:
+        raise
+    except (KeyError, TypeError, ValueError) as err:
+        raise MapError(f"{where}: a map entry is malformed ({type(err).__name__}: {err})") from None
+    for c in connectors:
+        if c.kind not in ("elevator", "stairs"):
+            raise MapError(f"{where}: connector {c.name!r} has unknown kind {c.kind!r}")
+    meta = {k: v for k, v in obj.items() if k not in _KNOWN_KEYS}
+    return SemanticMap(levels, connectors, pois, issues, str(obj.get("name", "") or ""), meta)
+
+
+def _num(v: Any) -> float:
+    f = float(v)
+    if not math.isfinite(f):
+        raise ValueError(f"non-finite number {v!r}")
+    return f
+
+
+def _opt_num(v: Any) -> float | None:
+    return None if v is None else _num(v)
+
+
+def _opt_int(v: Any) -> int | None:
+    return None if v is None else int(v)
+
+
+def _level_from(lv: Any, where: str) -> LevelMap:
+    if not isinstance(lv, dict):
+        raise MapError(f"{where}: expected an object")
+    try:
+        shape_list = lv["shape"]
+        shape = (int(shape_list[0]), int(shape_list[1]))
+        if shape[0] <= 0 or shape[1] <= 0:
+            raise ValueError(f"bad grid shape {shape_list!r}")
+        res = _num(lv["resolution_m"])
+        if res <= 0:
+            raise ValueError(f"resolution_m {res} must be positive")
+        grids = {g: _unpack(lv["grids"][g], shape, f"{where}.grids.{g}") for g in _GRIDS}
+        regions = tuple(
+            Region(
+                region_id=int(r["id"]),
+                kind=r["kind"],
+                label=None if r.get("label") is None else str(r["label"]),
+                area_m2=_num(r["area_m2"]),
+                centroid_x_m=_num(r["centroid"][0]),
+                centroid_y_m=_num(r["centroid"][1]),
+                door_ids=tuple(int(d) for d in r.get("door_ids", [])),
+                label_x_m=None if r.get("label_point") is None else _num(r["label_point"][0]),
+                label_y_m=None if r.get("label_point") is None else _num(r["label_point"][1]),
+            )
+            for r in lv.get("regions", [])
+        )
+        doors = tuple(
+            Door(
+                int(d["id"]),
+                _num(d["x_m"]),
+                _num(d["y_m"]),
+                _num(d["width_m"]),
+                tuple(int(x) for x in d.get("region_ids", [])),
+            )
+            for d in lv.get("doors", [])
+        )
+    except MapError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        raise MapError(f"{where}: malformed level ({type(err).__name__}: {err})") from None
+    for i, r in enumerate(regions):
+        if r.region_id != i or r.kind not in ("room", "hallway", "unknown"):
+            raise MapError(f"{where}: region {i} has id {r.region_id} / kind {r.kind!r}; the file is damaged")
+    return LevelMap(
+        level=int(lv["level"]),
+        resolution_m=res,
+        origin_x_m=_num(lv["origin_x_m"]),
+        origin_y_m=_num(lv["origin_y_m"]),
+        walls=grids["walls"],
+        furniture=grids["furniture"],
+        doors_mask=grids["doors_mask"],
+        region_ids=grids["region_ids"],
+        regions=regions,
+        doors=doors,
+        name=str(lv.get("name", "") or ""),
+    )

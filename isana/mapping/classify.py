@@ -1,0 +1,339 @@
+"""Sort a floor plan's shapes and texts into walls, doors, labels, furniture and connectors.
+
+Layer names decide first (AIA/NCS codes such as A-WALL, A-DOOR, A-AREA-IDEN, I-FURN,
+A-FLOR-STRS, A-FLOR-EVTR; plain English names; a few other languages), then block names, then
+geometry: plans that put everything on layer "0" get doors from swing arcs of door size, leaves
+from the lines hinged on them, furniture from block contents and the rest as walls. Every
+decision is counted under the rule that made it, so a map can say why a shape is a wall.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+import re
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from isana.mapping.plan import FloorPlan, PlanArc, PlanShape, PlanText
+
+__all__ = [
+    "Classified",
+    "DoorSwing",
+    "classify_layer",
+    "classify_plan",
+    "is_label_text",
+]
+
+# Door sizes (metres): a leaf of 0.6-1.3 m is a door; layers that say "door" are trusted wider.
+DOOR_RADIUS_GEOMETRY_M = (0.5, 1.4)
+DOOR_RADIUS_LAYER_M = (0.35, 1.8)
+DOOR_SWEEP_DEG = (8.0, 200.0)
+# Named-layer rules, checked in order; the first match wins. (category, regex on lower-case name)
+_LAYER_RULES: tuple[tuple[str, str], ...] = (
+    ("ignore", r"virtual|defpoints|viewport|vport|\bdims?\b|-dims|dimension|bemaß|bemass|cota|尺寸|标注"),
+    ("ignore", r"title|border|sheet|\bgrid\b|achse|axis|轴"),
+    ("ignore", r"patt|pattern|flooring|floor ?finish|belag|proj|overhead|ovhd|ceiling|clng|roof|dach"),
+    ("ignore", r"hvac|duct|\bvent|luft|lüftung|lueftung|\bhatch"),
+    (
+        "label",
+        r"iden|label|room ?(name|no|num|text)|roomtext|raum(name|nr|text|bez)|rumnavn"
+        r"|\btext|\btxt|tekst|文字|房间名",
+    ),
+    ("elevator", r"evtr|elev|\blift|aufzug|ascens|elevat|电梯"),
+    ("stairs", r"strs|stair|treppe|trappe|escal|楼梯|ramp"),
+    ("doorwindow", r"门窗|door.?window|window.?door|tür.?fenster|fenster.?tür"),
+    ("door", r"door|dørs?|døre|\btür|tuer|türen|porte|puerta|porta|deur|\bdoor|门"),
+    ("wall", r"window|glaz|fenster|vindue|ventana|fenetre|fenêtre|窗|crystal|glass|\bglas|curtain|mullion"),
+    (
+        "furniture",
+        r"tptn|toilet part|furn|möbel|moebel|mobel|møbl|mueble|meuble|mobil|家具|inventar|desk|chair",
+    ),
+    ("furniture", r"table|sofa|\bbed|equip|eqpm|fixt|casework|storage|locker|mech|plumb|sanit|appl|kitchen"),
+    ("ignore", r"\barea|a-area|\bspace|\bzone|\bnote|anno|symb|elec|power|light|lighting|strom|\bpwr"),
+    ("wall", r"wall|wand|wände|waende|mauer|\bmurs?\b|muro|pared|væg|vaeg|vägg|墙|struct|partition"),
+    ("wall", r"column|\bcols?\b|säule|saeule|pillar|stütze|stuetze|柱|\bshell|exterior|interior|core"),
+)
+_BLOCK_RULES: tuple[tuple[str, str], ...] = (
+    ("door", r"door|\btür|tuer|dør|porte|puerta|porta|deur|门"),
+    ("wall", r"window|fenster|vindue|ventana|窗|mullion|\bwin|wall|glaz"),
+    ("stairs", r"stair|treppe|trappe|escal|楼梯"),
+    ("elevator", r"elev|\blift|aufzug|电梯"),
+)
+_AREA_RE = re.compile(
+    r"^\s*(ca\.?\s*)?\d+([.,]\d+)?\s*(m2|m²|m\^2|qm|sq\.?\s*m|sq\.?\s*ft|sf|ft2|ft²|sqft|平方米|㎡)\s*$",
+    re.IGNORECASE,
+)
+_NUMBER_RE = re.compile(r"^\s*[-+]?\d+[.,]\d+\s*$|^\s*\d+'\s*-?\s*\d*\"?\s*$|^\s*\d+\s*(mm|cm|m)\s*$", re.I)
+_TEXT_REJECT_LAYER_RX = r"dim|title|border|sheet|grid|axis|achse|bemaß|bemass"
+_TITLE_RE = re.compile(
+    r"^\s*(level|floor|storey|story|etage|stockwerk|geschoss|plan|sal|niveau|planta|楼层)\s*[-:]?\s*\d+\s*$"
+    r"|^\s*\d+\s*(st|nd|rd|th)?\s*(floor|level)\s*$|^\s*(ground|first|second|third) floor( plan)?\s*$",
+    re.IGNORECASE,
+)
+_NOTES = {
+    "n",
+    "north",
+    "nord",
+    "norden",
+    "nort",
+    "up",
+    "dn",
+    "down",
+    "op",
+    "ned",
+    "auf",
+    "ab",
+    "scale",
+    "maßstab",
+    "keepout",
+    "keep out",
+    "elect. keepout",
+    "elec. keepout",
+    "do not enter",
+    "open",
+    "void",
+    "n/a",
+    "x",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class DoorSwing:
+    """A recognised door: a swing arc (hinge = centre) or a marker shape (filled as the door)."""
+
+    hinge_x_m: float
+    hinge_y_m: float
+    radius_m: float
+    tips_m: tuple[tuple[float, float], ...]  # candidate closed-leaf tips (arc end points)
+    rule: str
+    marker: PlanShape | None = None  # circles / full ellipses on door layers (the paper's style)
+
+
+@dataclass(slots=True)
+class Classified:
+    """Shapes and texts by what they are, plus the counts of the rules that decided it."""
+
+    walls: list[PlanShape] = field(default_factory=list)
+    doors: list[DoorSwing] = field(default_factory=list)
+    door_symbols: list[PlanShape] = field(default_factory=list)
+    furniture: list[PlanShape] = field(default_factory=list)
+    stairs: list[PlanShape] = field(default_factory=list)
+    elevators: list[PlanShape] = field(default_factory=list)
+    ignored: list[PlanShape] = field(default_factory=list)
+    labels: list[PlanText] = field(default_factory=list)
+    rejected_texts: list[tuple[PlanText, str]] = field(default_factory=list)
+    rules: dict[str, Counter[str]] = field(default_factory=dict)
+    layer_categories: dict[str, str] = field(default_factory=dict)
+
+    def count(self, category: str, rule: str, n: int = 1) -> None:
+        """Record that ``rule`` put ``n`` items into ``category``."""
+        self.rules.setdefault(category, Counter())[rule] += n
+
+
+def _norm(name: str) -> str:
+    return " ".join(name.replace("_", " ").lower().split())
+
+
+def classify_layer(name: str, overrides: tuple[tuple[str, str], ...] = ()) -> tuple[str | None, str]:
+    """(category or None, rule) for a layer name; overrides are (category, glob) pairs."""
+    low = _norm(name)
+    for cat, pat in overrides:
+        if fnmatch.fnmatchcase(low, _norm(pat)) or fnmatch.fnmatchcase(name, pat):
+            return cat, f"--layers {cat}={pat}"
+    for cat, rx in _LAYER_RULES:
+        if re.search(rx, low):
+            return cat, f"layer name {name!r}"
+    return None, "unrecognised layer"
+
+
+def _classify_block(chain: str) -> tuple[str | None, str]:
+    for name in reversed([b for b in chain.split("/") if b]):
+        low = _norm(name)
+        for cat, rx in _BLOCK_RULES:
+            if re.search(rx, low):
+                return cat, f"block name {name!r}"
+    return None, ""
+
+
+def is_label_text(text: str) -> tuple[bool, str]:
+    """Whether a text can name a room; area annotations ("60 m2"), dimensions and notes cannot."""
+    s = " ".join(text.split())
+    low = s.lower().strip(" .:")
+    if not s:
+        return False, "empty"
+    if _AREA_RE.match(s):
+        return False, "area annotation"
+    if _NUMBER_RE.match(s):
+        return False, "dimension or measurement"
+    if low in _NOTES or low.rstrip(".") in _NOTES:
+        return False, "drawing note"
+    if _TITLE_RE.match(s):
+        return False, "sheet title"
+    if len(s) > 48:
+        return False, "long note"
+    if not any(ch.isalnum() for ch in s):
+        return False, "no letters or digits"
+    return True, "text"
+
+
+def _door_sized(arc: PlanArc, lo_hi: tuple[float, float]) -> bool:
+    lo, hi = lo_hi
+    if not (lo <= arc.radius_m <= hi):
+        return False
+    if arc.full:
+        return False
+    return DOOR_SWEEP_DEG[0] <= arc.sweep_deg <= DOOR_SWEEP_DEG[1]
+
+
+def _swing_of(shape: PlanShape, rule: str) -> DoorSwing:
+    a = shape.arc
+    assert a is not None
+    return DoorSwing(
+        a.centre_x_m, a.centre_y_m, a.radius_m, ((a.start_x_m, a.start_y_m), (a.end_x_m, a.end_y_m)), rule
+    )
+
+
+def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None = None) -> Classified:
+    """Classify every shape and text of a plan (layer rules, then block names, then geometry)."""
+    rules = plan.layer_rules if overrides is None else overrides
+    out = Classified()
+    layer_cat: dict[str, tuple[str | None, str]] = {}
+    for layer in {s.layer for s in plan.shapes} | {t.layer for t in plan.texts}:
+        layer_cat[layer] = classify_layer(layer, rules)
+    out.layer_categories = {k: (v[0] or "unrecognised") for k, v in sorted(layer_cat.items())}
+    override_cats = {c for c, _ in rules}
+    named_walls = any(c == "wall" for c, _ in layer_cat.values()) or "wall" in override_cats
+    geometry_mode = not named_walls
+
+    pending_geometry: list[PlanShape] = []
+    door_layer_lines: list[PlanShape] = []
+    for s in plan.shapes:
+        cat, rule = layer_cat[s.layer]
+        if cat is None or (cat == "ignore" and not rule.startswith("--layers")):
+            bcat, brule = _classify_block(s.block) if s.block else (None, "")
+            if bcat is not None:
+                cat, rule = bcat, brule
+        if cat is None:
+            if geometry_mode:
+                pending_geometry.append(s)
+            else:
+                out.ignored.append(s)
+                out.count("ignore", f"{rule} {s.layer!r} (walls come from named layers)")
+            continue
+        if cat in ("door", "doorwindow"):
+            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_LAYER_M):
+                out.doors.append(_swing_of(s, f"{rule}: swing arc"))
+                out.door_symbols.append(s)
+                out.count("door", f"{rule}: swing {s.dxftype}")
+            elif cat == "door" and s.arc is not None and s.arc.full and 0.2 <= s.arc.radius_m <= 1.0:
+                out.doors.append(
+                    DoorSwing(s.arc.centre_x_m, s.arc.centre_y_m, s.arc.radius_m, (), f"{rule}: marker", s)
+                )
+                out.door_symbols.append(s)
+                out.count("door", f"{rule}: door marker {s.dxftype}")
+            else:
+                door_layer_lines.append(s)
+            continue
+        bucket = {
+            "wall": out.walls,
+            "furniture": out.furniture,
+            "stairs": out.stairs,
+            "elevator": out.elevators,
+            "ignore": out.ignored,
+            "label": out.ignored,
+        }[cat]
+        bucket.append(s)
+        out.count(cat if cat != "label" else "ignore", rule)
+
+    if geometry_mode:
+        for s in pending_geometry:
+            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+                out.doors.append(_swing_of(s, f"geometry: {s.dxftype} of door size"))
+                out.door_symbols.append(s)
+                out.count("door", f"geometry: {s.dxftype} swing of door size (layer {s.layer!r})")
+        hinges = _door_points(out.doors)
+        for s in pending_geometry:
+            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+                continue
+            if _is_leaf(s, hinges):
+                out.door_symbols.append(s)
+                out.count("door_symbol", "geometry: leaf hinged on a swing")
+            elif s.block:
+                out.furniture.append(s)
+                out.count("furniture", "geometry: block contents on an unrecognised layer")
+            elif s.dxftype == "HATCH":
+                out.ignored.append(s)
+                out.count("ignore", "geometry: hatch fill")
+            else:
+                out.walls.append(s)
+                out.count("wall", f"geometry: {s.dxftype} on unrecognised layer {s.layer!r}")
+
+    # lines on door layers: leaves and frames are symbols; on door+window layers the rest is wall
+    hinges = _door_points(out.doors)
+    for s in door_layer_lines:
+        cat, rule = layer_cat[s.layer]
+        if cat == "doorwindow" and not _is_leaf(s, hinges):
+            out.walls.append(s)
+            out.count("wall", f"{rule}: window (not hinged on a door)")
+        else:
+            out.door_symbols.append(s)
+            out.count("door_symbol", f"{rule}: leaf or frame")
+
+    for t in plan.texts:
+        cat, rule = layer_cat[t.layer]
+        if cat in ("furniture", "door", "doorwindow", "stairs", "elevator") or (
+            cat == "ignore" and re.search(_TEXT_REJECT_LAYER_RX, _norm(t.layer))
+        ):
+            out.rejected_texts.append((t, f"{rule}: not a room label"))
+            out.count("rejected_text", f"text on {cat} layer {t.layer!r}")
+            continue
+        ok, why = is_label_text(t.text)
+        if not ok:
+            out.rejected_texts.append((t, why))
+            out.count("rejected_text", why)
+            continue
+        out.labels.append(t)
+        out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
+    return out
+
+
+def _door_points(doors: list[DoorSwing]) -> np.ndarray:
+    pts = []
+    for d in doors:
+        pts.append((d.hinge_x_m, d.hinge_y_m, d.radius_m))
+        for tip in d.tips_m:
+            pts.append((tip[0], tip[1], d.radius_m))
+    return np.array(pts, dtype=np.float64).reshape(-1, 3)
+
+
+def _is_leaf(s: PlanShape, hinge_pts: np.ndarray) -> bool:
+    """A line or thin shape hinged on a door: it starts at a hinge or tip and is about a leaf long."""
+    if len(hinge_pts) == 0 or len(s.points_m) < 2:
+        return False
+    pts = s.points_m
+    lo = pts.min(axis=0)
+    hi = pts.max(axis=0)
+    span = float(math.hypot(*(hi - lo)))
+    for hx, hy, r in hinge_pts:
+        tol = max(0.06, 0.08 * r)
+        d_first = math.hypot(pts[0, 0] - hx, pts[0, 1] - hy)
+        d_last = math.hypot(pts[-1, 0] - hx, pts[-1, 1] - hy)
+        if s.closed:
+            near = np.hypot(pts[:, 0] - hx, pts[:, 1] - hy).min()
+            if near <= tol and span <= 1.25 * r and _thin(pts):
+                return True
+            continue
+        if min(d_first, d_last) <= tol and 0.6 * r <= span <= 1.15 * r:
+            return True
+    return False
+
+
+def _thin(pts: np.ndarray) -> bool:
+    c = pts - pts.mean(axis=0)
+    if len(c) < 3:
+        return True
+    sv = np.linalg.svd(c, compute_uv=False)
+    return bool(sv[1] <= 0.2 * sv[0])
