@@ -61,12 +61,25 @@ def run(args: argparse.Namespace) -> int:
         raise
     stats = source.stats
     if recorder.depth_written == 0:
-        raise UsageError(f"{args.folder}: no usable frame to import ({stats.frames_skipped} skipped); "
-                         f"reasons: {dict(stats.skipped)}")
-    kind = "ROS1 bag" if out.suffix == ".bag" else ("ROS 2 MCAP file" if out.suffix == ".mcap" else "ROS 2 bag")
-    print(f"isana import: wrote {recorder.depth_written} depth frames and {recorder.poses_written} poses to "
-          f"{out} ({kind}); {stats.frames_skipped} frames skipped", file=sys.stderr)
+        raise UsageError(
+            f"{args.folder}: no usable frame to import ({stats.frames_skipped} skipped); "
+            f"reasons: {dict(stats.skipped)}"
+        )
+    kind = (
+        "ROS1 bag" if out.suffix == ".bag" else ("ROS 2 MCAP file" if out.suffix == ".mcap" else "ROS 2 bag")
+    )
+    print(
+        f"isana import: wrote {recorder.depth_written} depth frames and {recorder.poses_written} poses to "
+        f"{out} ({kind}); {stats.frames_skipped} frames skipped",
+        file=sys.stderr,
+    )
     if args.json:
-        print_json({"output": str(out), "depth_frames": recorder.depth_written, "poses": recorder.poses_written,
-                    "skipped": dict(sorted(stats.skipped.items()))})
+        print_json(
+            {
+                "output": str(out),
+                "depth_frames": recorder.depth_written,
+                "poses": recorder.poses_written,
+                "skipped": dict(sorted(stats.skipped.items())),
+            }
+        )
     return 0

@@ -165,7 +165,9 @@ def _level_of_frame(frame_id: str) -> int:
 def _pose_from_arrays(xyz: np.ndarray, quat: np.ndarray, stamp_ns: int, frame_id: str, child: str) -> Pose:
     q = quat
     if child.endswith(("optical_frame", "_optical")):
-        q = _quat_multiply(q, _Q_OPTICAL_FROM_BODY)  # world_from_body = world_from_optical · optical_from_body
+        q = _quat_multiply(
+            q, _Q_OPTICAL_FROM_BODY
+        )  # world_from_body = world_from_optical · optical_from_body
     roll, pitch, yaw = _euler_from_quat(q)
     return Pose(
         x_m=float(xyz[0]),
@@ -228,7 +230,10 @@ def pose_from_transform(
     """The planar pose of a transform parent→child (level from a ``..._level_N`` parent frame)."""
     quat = np.asarray(rotation_xyzw, dtype=np.float64)
     return _pose_from_arrays(
-        np.asarray(translation_xyz, dtype=np.float64), quat / np.linalg.norm(quat), stamp_ns, frame_id,
+        np.asarray(translation_xyz, dtype=np.float64),
+        quat / np.linalg.norm(quat),
+        stamp_ns,
+        frame_id,
         child_frame_id,
     )
 
@@ -240,8 +245,9 @@ def intrinsics_from_camera_info(msg: Any) -> Intrinsics | None:
     width, height = int(msg.width), int(msg.height)
     if k.size < 9 or not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0 or width <= 0 or height <= 0:
         return None
-    return Intrinsics(width_px=width, height_px=height, fx=float(k[0]), fy=float(k[4]), cx=float(k[2]),
-                      cy=float(k[5]))
+    return Intrinsics(
+        width_px=width, height_px=height, fx=float(k[0]), fy=float(k[4]), cx=float(k[2]), cy=float(k[5])
+    )
 
 
 class _SkipFrame(Exception):
@@ -256,8 +262,9 @@ class _SkipFrame(Exception):
 def _decode_image(msg: Any) -> tuple[np.ndarray, float]:
     encoding = str(msg.encoding)
     if encoding not in DEPTH_ENCODINGS:
-        raise _SkipFrame(f"unknown depth encoding {encoding!r}",
-                         f"expected one of {', '.join(DEPTH_ENCODINGS)}")
+        raise _SkipFrame(
+            f"unknown depth encoding {encoding!r}", f"expected one of {', '.join(DEPTH_ENCODINGS)}"
+        )
     kind, scale = DEPTH_ENCODINGS[encoding]
     height, width, step = int(msg.height), int(msg.width), int(msg.step)
     itemsize = 2 if kind == "u2" else 4
@@ -350,8 +357,13 @@ class _Track:
         return int(self.stamps.size)
 
 
-def _make_track(samples: list[tuple[int, np.ndarray, np.ndarray]], stats: SourceStats | None, label: str,
-                frame_id: str = "", child: str = "") -> _Track:
+def _make_track(
+    samples: list[tuple[int, np.ndarray, np.ndarray]],
+    stats: SourceStats | None,
+    label: str,
+    frame_id: str = "",
+    child: str = "",
+) -> _Track:
     """Sort samples by stamp (warning once when they were out of order) and drop duplicates."""
     if not samples:
         return _Track(np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 4)), frame_id, child)
@@ -380,8 +392,9 @@ def _make_track(samples: list[tuple[int, np.ndarray, np.ndarray]], stats: Source
     return _Track(stamps[last], xyz[last], quat, frame_id, child)
 
 
-def _sample_track(track: _Track, query_ns: np.ndarray, max_gap_ns: int, hold_ns: int
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _sample_track(
+    track: _Track, query_ns: np.ndarray, max_gap_ns: int, hold_ns: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Interpolate a track at stamps: (xyz, xyzw, ok) with linear position and nlerp rotation."""
     n = track.size
     q = np.asarray(query_ns, dtype=np.int64)
@@ -437,7 +450,8 @@ class _TfTree:
 
     #: (parent, child) -> [(header stamp, record time, xyz, xyzw), ...]
     dynamic: dict[tuple[str, str], list[tuple[int, int, np.ndarray, np.ndarray]]] = field(
-        default_factory=lambda: defaultdict(list))
+        default_factory=lambda: defaultdict(list)
+    )
     static: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     first_stamp: dict[tuple[str, str], int] = field(default_factory=dict)
 
@@ -528,15 +542,28 @@ def _bag_errors(path: Path) -> Iterator[None]:
         raise
     except FileNotFoundError as err:
         raise BagError(f"{path}: cannot open the bag ({err}); {_BAG_HINT}") from None
-    except (sqlite3.DatabaseError, struct.error, EOFError, UnicodeDecodeError, KeyError, IndexError,
-            AssertionError, OSError, ValueError, TypeError) as err:
-        raise BagError(f"{path}: not a readable bag ({type(err).__name__}: {err}); {_BAG_HINT}, "
-                       "complete and not truncated") from None
+    except (
+        sqlite3.DatabaseError,
+        struct.error,
+        EOFError,
+        UnicodeDecodeError,
+        KeyError,
+        IndexError,
+        AssertionError,
+        OSError,
+        ValueError,
+        TypeError,
+    ) as err:
+        raise BagError(
+            f"{path}: not a readable bag ({type(err).__name__}: {err}); {_BAG_HINT}, "
+            "complete and not truncated"
+        ) from None
     except Exception as err:  # rosbags' own ReaderError/AnyReaderError/SerdeError and friends
         module = type(err).__module__ or ""
         if module.startswith(("rosbags", "zstd", "lz4", "backports", "compression", "ruamel")):
-            raise BagError(f"{path}: not a readable bag ({err}); {_BAG_HINT}, complete and not "
-                           "truncated") from None
+            raise BagError(
+                f"{path}: not a readable bag ({err}); {_BAG_HINT}, complete and not truncated"
+            ) from None
         raise
 
 
@@ -556,9 +583,16 @@ def _check_path(path: Path) -> None:
 class BagSource:
     """Frames from a recorded bag, in stamp order (see :func:`open_bag_source`)."""
 
-    def __init__(self, path: str | Path, *, depth_topic: str | None = None, pose_topic: str | None = None,
-                 pose_frames: tuple[str, str] | list[str] | str | None = None,
-                 intrinsics: Intrinsics | None = None, include_pose_frames: bool = True) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        depth_topic: str | None = None,
+        pose_topic: str | None = None,
+        pose_frames: tuple[str, str] | list[str] | str | None = None,
+        intrinsics: Intrinsics | None = None,
+        include_pose_frames: bool = True,
+    ) -> None:
         self.path = Path(path)
         self.stats = SourceStats()
         self.include_pose_frames = include_pose_frames
@@ -590,8 +624,9 @@ class BagSource:
 
     # ---------------------------------------------------------------- opening
 
-    def _open(self, depth_topic: str | None, pose_topic: str | None,
-              pose_frames: tuple[str, ...] | None) -> None:
+    def _open(
+        self, depth_topic: str | None, pose_topic: str | None, pose_frames: tuple[str, ...] | None
+    ) -> None:
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
 
@@ -611,8 +646,10 @@ class BagSource:
         self._pose = self._choose_pose(pose_topic, pose_frames, tf, notes)
         if self._depth is None and self._pose is None:
             listing = ", ".join(f"{t} ({m})" for t, (m, _) in sorted(topics.items()))
-            raise BagError(f"{self.path}: no depth image and no pose topic found; topics present: {listing}; "
-                           "name them with --depth-topic / --pose-topic")
+            raise BagError(
+                f"{self.path}: no depth image and no pose topic found; topics present: {listing}; "
+                "name them with --depth-topic / --pose-topic"
+            )
         if self._depth is not None:
             self._read_camera_info(notes)
         self._use_header = self._decide_clock(tf)
@@ -636,18 +673,24 @@ class BagSource:
     def _choose_depth(self, depth_topic: str | None, notes: list[str]) -> _DepthChoice | None:
         if depth_topic is not None:
             if depth_topic not in self._topics:
-                raise BagError(f"{self.path}: depth topic {depth_topic!r} is not in the bag; image topics: "
-                               f"{self._topic_listing((IMAGE, COMPRESSED_IMAGE))}")
+                raise BagError(
+                    f"{self.path}: depth topic {depth_topic!r} is not in the bag; image topics: "
+                    f"{self._topic_listing((IMAGE, COMPRESSED_IMAGE))}"
+                )
             msgtype, count = self._topics[depth_topic]
             if msgtype not in (IMAGE, COMPRESSED_IMAGE):
-                raise BagError(f"{self.path}: depth topic {depth_topic!r} is {msgtype}, expected {IMAGE} or "
-                               f"{COMPRESSED_IMAGE}")
+                raise BagError(
+                    f"{self.path}: depth topic {depth_topic!r} is {msgtype}, expected {IMAGE} or "
+                    f"{COMPRESSED_IMAGE}"
+                )
             encoding = self._depth_encoding(depth_topic, msgtype)
             if encoding is None:
                 raise BagError(f"{self.path}: depth topic {depth_topic!r} has no messages")
             if not self._is_depth_encoding(depth_topic, msgtype, encoding):
-                raise BagError(f"{self.path}: depth topic {depth_topic!r} has unknown encoding {encoding!r}; "
-                               f"expected {', '.join(DEPTH_ENCODINGS)} or PNG-compressed depth")
+                raise BagError(
+                    f"{self.path}: depth topic {depth_topic!r} has unknown encoding {encoding!r}; "
+                    f"expected {', '.join(DEPTH_ENCODINGS)} or PNG-compressed depth"
+                )
             return _DepthChoice(depth_topic, msgtype, encoding, count)
         candidates: list[tuple[tuple[int, int, int, str], _DepthChoice]] = []
         for topic, (msgtype, count) in self._topics.items():
@@ -678,13 +721,17 @@ class BagSource:
         if msgtype == IMAGE:
             return encoding in DEPTH_ENCODINGS
         fmt = encoding.lower()
-        return "png" in fmt and ("depth" in topic.lower() or "16uc1" in fmt or "compresseddepth" in fmt
-                                 or "32fc1" in fmt)
+        return "png" in fmt and (
+            "depth" in topic.lower() or "16uc1" in fmt or "compresseddepth" in fmt or "32fc1" in fmt
+        )
 
     def _read_tf(self) -> _TfTree:
         tree = _TfTree()
-        conns = [c for c in self._reader.connections if c.msgtype == TF_MESSAGE
-                 and c.topic in (*_TF_TOPICS, *_TF_STATIC_TOPICS)]
+        conns = [
+            c
+            for c in self._reader.connections
+            if c.msgtype == TF_MESSAGE and c.topic in (*_TF_TOPICS, *_TF_STATIC_TOPICS)
+        ]
         if not conns:
             return tree
         bad = 0
@@ -714,34 +761,46 @@ class BagSource:
             self.stats.warn(f"{self.path.name}: {bad} /tf transforms could not be decoded and were ignored")
         return tree
 
-    def _choose_pose(self, pose_topic: str | None, pose_frames: tuple[str, ...] | None, tf: _TfTree,
-                     notes: list[str]) -> _PoseChoice | None:
+    def _choose_pose(
+        self, pose_topic: str | None, pose_frames: tuple[str, ...] | None, tf: _TfTree, notes: list[str]
+    ) -> _PoseChoice | None:
         if pose_topic is not None:
             if pose_topic not in self._topics:
-                raise BagError(f"{self.path}: pose topic {pose_topic!r} is not in the bag; pose topics: "
-                               f"{self._topic_listing(_POSE_TYPES)}")
+                raise BagError(
+                    f"{self.path}: pose topic {pose_topic!r} is not in the bag; pose topics: "
+                    f"{self._topic_listing(_POSE_TYPES)}"
+                )
             msgtype, count = self._topics[pose_topic]
             if msgtype not in _POSE_TYPES:
-                raise BagError(f"{self.path}: pose topic {pose_topic!r} is {msgtype}; expected one of "
-                               f"{', '.join(_POSE_TYPES)} (for /tf use --pose-frames PARENT,CHILD)")
+                raise BagError(
+                    f"{self.path}: pose topic {pose_topic!r} is {msgtype}; expected one of "
+                    f"{', '.join(_POSE_TYPES)} (for /tf use --pose-frames PARENT,CHILD)"
+                )
             first = self._first_message(pose_topic)
             frame_id = str(first[0].header.frame_id).lstrip("/") if first else ""
             return _PoseChoice("topic", pose_topic, 0, count, pose_topic, msgtype, frame_id)
         if pose_frames is not None:
             parent, child = pose_frames
             if not tf.dynamic and not tf.static:
-                raise BagError(f"{self.path}: pose frames {parent},{child} given but the bag has no /tf "
-                               f"messages; pose topics: {self._topic_listing(_POSE_TYPES)}")
+                raise BagError(
+                    f"{self.path}: pose frames {parent},{child} given but the bag has no /tf "
+                    f"messages; pose topics: {self._topic_listing(_POSE_TYPES)}"
+                )
             links = tf.chain(parent, child)
             if not links:
                 frames = sorted({f for link in [*tf.dynamic, *tf.static] for f in link})
-                raise BagError(f"{self.path}: no /tf chain from {parent!r} to {child!r}; frames in /tf: "
-                               f"{', '.join(frames)}")
+                raise BagError(
+                    f"{self.path}: no /tf chain from {parent!r} to {child!r}; frames in /tf: "
+                    f"{', '.join(frames)}"
+                )
             if not any(link in tf.dynamic for link in links):
-                raise BagError(f"{self.path}: the /tf chain {_chain_text(links)} is static only (no moving "
-                               "transform); choose frames joined by a /tf (not /tf_static) transform")
-            return _PoseChoice("tf", f"/tf {_chain_text(links)}", 0, tf.dynamic_count(links), links=links,
-                               frame_id=parent)
+                raise BagError(
+                    f"{self.path}: the /tf chain {_chain_text(links)} is static only (no moving "
+                    "transform); choose frames joined by a /tf (not /tf_static) transform"
+                )
+            return _PoseChoice(
+                "tf", f"/tf {_chain_text(links)}", 0, tf.dynamic_count(links), links=links, frame_id=parent
+            )
         candidates: list[_PoseChoice] = []
         for topic, (msgtype, count) in sorted(self._topics.items()):
             if msgtype not in _POSE_TYPES or count == 0:
@@ -757,13 +816,30 @@ class BagSource:
             else:
                 rank = 0 if on_map else 4
                 kind_text = "pose"
-            candidates.append(_PoseChoice("topic", f"{topic} ({kind_text} in frame {frame_id!r})", rank, count,
-                                          topic, msgtype, frame_id))
+            candidates.append(
+                _PoseChoice(
+                    "topic",
+                    f"{topic} ({kind_text} in frame {frame_id!r})",
+                    rank,
+                    count,
+                    topic,
+                    msgtype,
+                    frame_id,
+                )
+            )
         for links in tf.candidate_chains():
             root = links[0][0]
             rank = 2 if _is_map_frame(root) else 5
-            candidates.append(_PoseChoice("tf", f"/tf {_chain_text(links)}", rank, tf.dynamic_count(links),
-                                          links=links, frame_id=root))
+            candidates.append(
+                _PoseChoice(
+                    "tf",
+                    f"/tf {_chain_text(links)}",
+                    rank,
+                    tf.dynamic_count(links),
+                    links=links,
+                    frame_id=root,
+                )
+            )
         if not candidates:
             return None
 
@@ -784,8 +860,10 @@ class BagSource:
             return
         infos = [t for t, (m, _) in self._topics.items() if m == CAMERA_INFO]
         if not infos:
-            raise BagError(f"{self.path}: depth topic {self._depth.topic!r} has no {CAMERA_INFO} topic for its "
-                           "intrinsics; record the camera_info topic with the depth images")
+            raise BagError(
+                f"{self.path}: depth topic {self._depth.topic!r} has no {CAMERA_INFO} topic for its "
+                "intrinsics; record the camera_info topic with the depth images"
+            )
         depth_dir = self._depth.topic.rsplit("/", 1)[0]
 
         def common(topic: str) -> int:
@@ -812,8 +890,10 @@ class BagSource:
             if intr is not None:
                 samples.append((_stamp_of(msg) or log_ns, intr))
         if not samples:
-            raise BagError(f"{self.path}: camera_info topic {topic!r} holds no usable intrinsics (K is zero); "
-                           "record calibrated camera info")
+            raise BagError(
+                f"{self.path}: camera_info topic {topic!r} holds no usable intrinsics (K is zero); "
+                "record calibrated camera info"
+            )
         samples.sort(key=lambda s: s[0])
         self._camera_infos = samples
 
@@ -859,8 +939,13 @@ class BagSource:
         if self._track.size == 0:
             raise BagError(f"{self.path}: pose source {self._pose.label} holds no usable poses")
         self._pose_frames_list = [
-            _pose_from_arrays(self._track.xyz[i], self._track.quat[i], int(self._track.stamps[i]),
-                              self._track.frame_id, self._track.child)
+            _pose_from_arrays(
+                self._track.xyz[i],
+                self._track.quat[i],
+                int(self._track.stamps[i]),
+                self._track.frame_id,
+                self._track.child,
+            )
             for i in range(self._track.size)
         ]
 
@@ -890,7 +975,9 @@ class BagSource:
             quat = _quat_multiply(quat, l_quat)
         missing = int(np.count_nonzero(~ok))
         for _ in range(missing):
-            self.stats.skip(f"no /tf {label} transform at this time", "a slower link has no transform near it")
+            self.stats.skip(
+                f"no /tf {label} transform at this time", "a slower link has no transform near it"
+            )
         samples = [(int(stamps[i]), xyz[i], quat[i]) for i in np.flatnonzero(ok)]
         return _make_track(samples, None, label, links[0][0], links[-1][1])
 
@@ -908,7 +995,9 @@ class BagSource:
             parts.append(f"pose from {self._pose.label}, {self._track.size if self._track else 0} poses")
         else:
             parts.append("no pose topic (depth without pose)")
-        parts.append("header stamps" if self._use_header else "record times (messages carry no header stamps)")
+        parts.append(
+            "header stamps" if self._use_header else "record times (messages carry no header stamps)"
+        )
         return "; ".join(parts + notes)
 
     # ---------------------------------------------------------------- reading
@@ -968,8 +1057,10 @@ class BagSource:
                 item = next(messages, None)
             except Exception as err:  # noqa: BLE001 - a truncated bag: keep what was read
                 self.stats.truncated = True
-                self.stats.warn(f"{self.path.name}: reading stopped early, the bag is truncated or corrupt "
-                                f"({type(err).__name__}: {err}); frames up to here were used")
+                self.stats.warn(
+                    f"{self.path.name}: reading stopped early, the bag is truncated or corrupt "
+                    f"({type(err).__name__}: {err}); frames up to here were used"
+                )
                 return
             if item is None:
                 break
@@ -997,8 +1088,10 @@ class BagSource:
                 continue
             pose = self._pose_at(stamp)
             if self._pose is not None and pose is None:
-                self.stats.skip("depth frame without a pose", f"no pose within {MAX_POSE_GAP_NS / 1e9:.1f} s of "
-                                f"t={stamp / 1e9:.3f} s")
+                self.stats.skip(
+                    "depth frame without a pose",
+                    f"no pose within {MAX_POSE_GAP_NS / 1e9:.1f} s of t={stamp / 1e9:.3f} s",
+                )
                 continue
             if next_pose < len(poses) and poses[next_pose].stamp_ns == stamp:
                 pose = poses[next_pose]
@@ -1026,14 +1119,21 @@ class BagSource:
     def __enter__(self) -> BagSource:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
         self.close()
 
 
-def open_bag_source(path: str | Path, *, depth_topic: str | None = None, pose_topic: str | None = None,
-                    pose_frames: tuple[str, str] | list[str] | str | None = None,
-                    intrinsics: Intrinsics | None = None, include_pose_frames: bool = True) -> BagSource:
+def open_bag_source(
+    path: str | Path,
+    *,
+    depth_topic: str | None = None,
+    pose_topic: str | None = None,
+    pose_frames: tuple[str, str] | list[str] | str | None = None,
+    intrinsics: Intrinsics | None = None,
+    include_pose_frames: bool = True,
+) -> BagSource:
     """Open a ROS1 ``.bag``, ROS 2 bag folder or ``.mcap`` file as a frame source.
 
     ``pose_frames`` = ``(parent, child)`` (or ``"parent,child"``) reads the pose from a /tf chain.
@@ -1041,8 +1141,14 @@ def open_bag_source(path: str | Path, *, depth_topic: str | None = None, pose_to
     order (``include_pose_frames=False`` gives only depth frames). ``source.describe()`` says
     which topics were chosen. Raises :class:`BagError` for an unreadable bag or missing topics.
     """
-    return BagSource(path, depth_topic=depth_topic, pose_topic=pose_topic, pose_frames=pose_frames,
-                     intrinsics=intrinsics, include_pose_frames=include_pose_frames)
+    return BagSource(
+        path,
+        depth_topic=depth_topic,
+        pose_topic=pose_topic,
+        pose_frames=pose_frames,
+        intrinsics=intrinsics,
+        include_pose_frames=include_pose_frames,
+    )
 
 
 # --------------------------------------------------------------------------- CDR decoding
@@ -1103,9 +1209,16 @@ class BagRecorder:
     camera's roll and pitch) in frame ``map`` (``map_level_N`` for level N ≠ 0).
     """
 
-    def __init__(self, path: str | Path, *, depth_topic: str = "/camera/depth/image_rect_raw",
-                 camera_info_topic: str = "/camera/depth/camera_info", pose_topic: str = "/pose",
-                 camera_frame: str = "camera_depth_optical_frame", map_frame: str = "map") -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        depth_topic: str = "/camera/depth/image_rect_raw",
+        camera_info_topic: str = "/camera/depth/camera_info",
+        pose_topic: str = "/pose",
+        camera_frame: str = "camera_depth_optical_frame",
+        map_frame: str = "map",
+    ) -> None:
         self.path = Path(path)
         self.depth_topic = depth_topic
         self.camera_info_topic = camera_info_topic
@@ -1127,8 +1240,9 @@ class BagRecorder:
         self.open()
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
         self.close()
 
     def open(self) -> None:
@@ -1146,15 +1260,19 @@ class BagRecorder:
                 self._store = get_typestore(Stores.ROS1_NOETIC)
                 self._writer = Writer1(self.path)
             else:
-                from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+                from rosbags.rosbag2 import StoragePlugin
+                from rosbags.rosbag2 import Writer as Writer2
 
                 self._store = get_typestore(Stores.ROS2_HUMBLE)
                 if self._target.exists():
                     shutil.rmtree(self._target)
                 self._writer = Writer2(self._target, version=8, storage_plugin=StoragePlugin.MCAP)
             self._writer.open()
-            for topic, msgtype in ((self.depth_topic, IMAGE), (self.camera_info_topic, CAMERA_INFO),
-                                   (self.pose_topic, POSE_STAMPED)):
+            for topic, msgtype in (
+                (self.depth_topic, IMAGE),
+                (self.camera_info_topic, CAMERA_INFO),
+                (self.pose_topic, POSE_STAMPED),
+            ):
                 self._conns[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store)
         except BagError:
             raise
@@ -1163,7 +1281,9 @@ class BagRecorder:
 
     def _header(self, stamp_ns: int, frame_id: str) -> Any:
         types = self._store.types
-        stamp = types["builtin_interfaces/msg/Time"](sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+        stamp = types["builtin_interfaces/msg/Time"](
+            sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000
+        )
         if self._ros1:
             self._seq += 1
             return types["std_msgs/msg/Header"](seq=self._seq, stamp=stamp, frame_id=frame_id)
@@ -1206,20 +1326,37 @@ class BagRecorder:
         height, width = mm.shape
         stamp = depth.stamp_ns or bag_ns
         image = types[IMAGE](
-            header=self._header(stamp, self.camera_frame), height=height, width=width, encoding="16UC1",
-            is_bigendian=0, step=width * 2, data=np.frombuffer(mm.tobytes(), dtype=np.uint8))
+            header=self._header(stamp, self.camera_frame),
+            height=height,
+            width=width,
+            encoding="16UC1",
+            is_bigendian=0,
+            step=width * 2,
+            data=np.frombuffer(mm.tobytes(), dtype=np.uint8),
+        )
         self._writer.write(self._conns[self.depth_topic], bag_ns, self._serialize(image, IMAGE))
         intr = depth.intrinsics
         k = np.array([intr.fx, 0, intr.cx, 0, intr.fy, intr.cy, 0, 0, 1], dtype=np.float64)
         r = np.eye(3).ravel()
         p = np.array([intr.fx, 0, intr.cx, 0, 0, intr.fy, intr.cy, 0, 0, 0, 1, 0], dtype=np.float64)
-        roi = types["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0,
-                                                         do_rectify=False)
-        mats = {"D": np.zeros(5), "K": k, "R": r, "P": p} if self._ros1 else {"d": np.zeros(5), "k": k, "r": r,
-                                                                              "p": p}
-        info = types[CAMERA_INFO](header=self._header(stamp, self.camera_frame), height=intr.height_px,
-                                  width=intr.width_px, distortion_model="plumb_bob", binning_x=0, binning_y=0,
-                                  roi=roi, **mats)
+        roi = types["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
+        )
+        mats = (
+            {"D": np.zeros(5), "K": k, "R": r, "P": p}
+            if self._ros1
+            else {"d": np.zeros(5), "k": k, "r": r, "p": p}
+        )
+        info = types[CAMERA_INFO](
+            header=self._header(stamp, self.camera_frame),
+            height=intr.height_px,
+            width=intr.width_px,
+            distortion_model="plumb_bob",
+            binning_x=0,
+            binning_y=0,
+            roi=roi,
+            **mats,
+        )
         self._writer.write(self._conns[self.camera_info_topic], bag_ns, self._serialize(info, CAMERA_INFO))
         self.depth_written += 1
 
@@ -1231,7 +1368,9 @@ class BagRecorder:
             header=self._header(pose.stamp_ns or bag_ns, frame_id),
             pose=types["geometry_msgs/msg/Pose"](
                 position=types["geometry_msgs/msg/Point"](x=float(pose.x_m), y=float(pose.y_m), z=0.0),
-                orientation=types["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw)))
+                orientation=types["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+            ),
+        )
         self._writer.write(self._conns[self.pose_topic], bag_ns, self._serialize(msg, POSE_STAMPED))
         self.poses_written += 1
 

@@ -58,7 +58,7 @@ class DepthRenderer:
         alpha = np.arctan2(left[None, :], fwd[:, None])  # azimuth relative to the heading, CCW
         step = math.radians(s.azimuth_step_deg)
         self._alpha0 = float(alpha.min())
-        n_bins = int(math.ceil((float(alpha.max()) - self._alpha0) / step)) + 1
+        n_bins = math.ceil((float(alpha.max()) - self._alpha0) / step) + 1
         self._bin_alpha = self._alpha0 + np.arange(n_bins) * step
         self._bins = np.rint((alpha - self._alpha0) / step).astype(np.intp).ravel()
         self._inv_h = (1.0 / horiz).astype(np.float32).ravel()
@@ -69,7 +69,11 @@ class DepthRenderer:
         h = s.camera_height_m
         with np.errstate(divide="ignore"):
             floor_t = np.where(up < 0, h / -up, np.inf)
-            ceil_t = np.where(up > 0, (s.wall_height_m - h) / up, np.inf) if s.ceiling else np.full_like(up, np.inf)
+            ceil_t = (
+                np.where(up > 0, (s.wall_height_m - h) / up, np.inf)
+                if s.ceiling
+                else np.full_like(up, np.inf)
+            )
             top_t = np.where(up < 0, (s.furniture_height_m - h) / up, np.inf)
         self._base_t = np.minimum(floor_t, ceil_t).astype(np.float32)  # (H,)
         self._furn_top_t = np.repeat(top_t.astype(np.float32), s.width_px)
@@ -98,12 +102,13 @@ class DepthRenderer:
         ds = self._samples.get(res)
         if ds is None:
             step = res / 2.0
-            ds = (np.arange(int(math.ceil(self._max_s / step))) + 0.5) * step
+            ds = (np.arange(math.ceil(self._max_s / step)) + 0.5) * step
             self._samples[res] = ds
         return ds
 
-    def cast(self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def cast(
+        self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Horizontal distances per azimuth bin: (first wall, first furniture entry, its exit); inf = none."""
         grid = self._grid(level_map)
         phi = yaw_rad + self._bin_alpha
@@ -138,8 +143,17 @@ class DepthRenderer:
         return d_wall, d_in, d_out
 
     @staticmethod
-    def _refine(grid: _Grid, x_m: float, y_m: float, c: np.ndarray, s: np.ndarray, row: np.ndarray,
-                col: np.ndarray, k: np.ndarray, ds: np.ndarray) -> np.ndarray:
+    def _refine(  # noqa: PLR0917 - the ray cast's arrays, passed as they are
+        grid: _Grid,
+        x_m: float,
+        y_m: float,
+        c: np.ndarray,
+        s: np.ndarray,
+        row: np.ndarray,
+        col: np.ndarray,
+        k: np.ndarray,
+        ds: np.ndarray,
+    ) -> np.ndarray:
         """Exact entry distance of each ray into the cell where its samples first hit."""
         n = ds.size
         hit = k < n
@@ -164,8 +178,9 @@ class DepthRenderer:
 
     # ---------------------------------------------------------------- images
 
-    def render_metres(self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float,
-                      boxes: Sequence[SceneBox] = ()) -> np.ndarray:
+    def render_metres(
+        self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float, boxes: Sequence[SceneBox] = ()
+    ) -> np.ndarray:
         """Depth in metres (float32, inf = no return) as seen from the walker's floor point."""
         s = self.settings
         h_px, w_px = s.height_px, s.width_px
@@ -254,8 +269,9 @@ class DepthRenderer:
         window = t[v0:v1, u0:u1]
         np.minimum(window, np.where(hit, near, np.inf).astype(np.float32), out=window)
 
-    def render(self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float,
-               boxes: Sequence[SceneBox] = ()) -> np.ndarray:
+    def render(
+        self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float, boxes: Sequence[SceneBox] = ()
+    ) -> np.ndarray:
         """Depth in millimetres (uint16, 0 = no return within ``min_range_m``..``max_range_m``)."""
         s = self.settings
         t = self.render_metres(level_map, x_m, y_m, yaw_rad, boxes)

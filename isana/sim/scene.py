@@ -7,6 +7,7 @@ format (JSON) is documented in ``docs/SOURCES.md``; :func:`scene_from_dict` vali
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -27,8 +28,22 @@ KIND_DEFAULTS: dict[str, tuple[float, float, float, float]] = {
     "sign": (0.8, 0.1, 1.2, 1.9),
 }
 _MODES = ("bounce", "loop", "once")
-_KEYS = {"kind", "name", "at", "path", "speed_mps", "mode", "start_s", "yaw_deg", "width_m", "length_m",
-         "height_m", "bottom_m", "top_m", "level"}
+_KEYS = {
+    "kind",
+    "name",
+    "at",
+    "path",
+    "speed_mps",
+    "mode",
+    "start_s",
+    "yaw_deg",
+    "width_m",
+    "length_m",
+    "height_m",
+    "bottom_m",
+    "top_m",
+    "level",
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,8 +70,10 @@ class SceneBox:
         """The four footprint corners in the map frame."""
         c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
         hl, hw = self.length_m / 2, self.width_m / 2
-        return [(self.x_m + a * c - b * s, self.y_m + a * s + b * c)
-                for a, b in ((hl, hw), (hl, -hw), (-hl, -hw), (-hl, hw))]
+        return [
+            (self.x_m + a * c - b * s, self.y_m + a * s + b * c)
+            for a, b in ((hl, hw), (hl, -hw), (-hl, -hw), (-hl, hw))
+        ]
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,7 +103,7 @@ class ScriptedObstacle:
         if self.mode == "loop" and points[0] != points[-1]:
             points.append(points[0])
         legs = []
-        for a, b in zip(points, points[1:]):
+        for a, b in itertools.pairwise(points):
             d = math.hypot(b[0] - a[0], b[1] - a[1])
             if d > 0:
                 legs.append((a, b, d))
@@ -98,8 +115,18 @@ class ScriptedObstacle:
         if not legs:
             x, y = self.path[0]
             yaw = self.yaw_rad if self.yaw_rad is not None else 0.0
-            return SceneBox(self.kind, self.name, x, y, yaw, self.width_m, self.length_m, self.bottom_m,
-                            self.top_m, self.level)
+            return SceneBox(
+                self.kind,
+                self.name,
+                x,
+                y,
+                yaw,
+                self.width_m,
+                self.length_m,
+                self.bottom_m,
+                self.top_m,
+                self.level,
+            )
         total = sum(d for _, _, d in legs)
         s = max(0.0, t_s - self.start_s) * self.speed_mps
         backwards = False
@@ -111,17 +138,31 @@ class ScriptedObstacle:
                 s, backwards = 2 * total - s, True
         else:
             s = min(s, total)
-        for a, b, d in legs:
+        leg = len(legs) - 1
+        for i, (_, _, d) in enumerate(legs):
             if s <= d:
+                leg = i
                 break
             s -= d
+        a, b, d = legs[leg]
+        s = min(s, d)
         w = s / d
         x, y = a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w
         yaw = math.atan2(b[1] - a[1], b[0] - a[0]) + (math.pi if backwards else 0.0)
         if self.yaw_rad is not None:
             yaw = self.yaw_rad
-        return SceneBox(self.kind, self.name, x, y, yaw, self.width_m, self.length_m, self.bottom_m, self.top_m,
-                        self.level)
+        return SceneBox(
+            self.kind,
+            self.name,
+            x,
+            y,
+            yaw,
+            self.width_m,
+            self.length_m,
+            self.bottom_m,
+            self.top_m,
+            self.level,
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,13 +172,17 @@ class Scene:
     obstacles: tuple[ScriptedObstacle, ...] = ()
     name: str = ""
 
-    def obstacles_at(self, stamp_ns: int, level: int | None = None, start_ns: int = 0) -> tuple[SceneBox, ...]:
+    def obstacles_at(
+        self, stamp_ns: int, level: int | None = None, start_ns: int = 0
+    ) -> tuple[SceneBox, ...]:
         """Every obstacle's box at ``stamp_ns`` (optionally only those on ``level``)."""
         t_s = (stamp_ns - start_ns) / NS_PER_S
         return tuple(o.box_at(t_s) for o in self.obstacles if level is None or o.level == level)
 
 
-def _number(value: Any, where: str, what: str, *, positive: bool = False, minimum: float | None = None) -> float:
+def _number(
+    value: Any, where: str, what: str, *, positive: bool = False, minimum: float | None = None
+) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InputFileError(f"{where}: {what} must be a number, found {value!r}")
     if positive and value <= 0:
@@ -155,12 +200,14 @@ def _point(value: Any, where: str, what: str) -> tuple[float, float]:
 
 def _obstacle(item: Any, where: str, index: int) -> ScriptedObstacle:
     if not isinstance(item, Mapping):
-        raise InputFileError(f"{where}: expected an object like {{\"kind\": \"chair\", \"at\": [x, y]}}, "
-                             f"found {type(item).__name__}")
+        raise InputFileError(
+            f'{where}: expected an object like {{"kind": "chair", "at": [x, y]}}, found {type(item).__name__}'
+        )
     unknown = sorted(set(item) - _KEYS)
     if unknown:
-        raise InputFileError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed: "
-                             f"{', '.join(sorted(_KEYS))}")
+        raise InputFileError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(_KEYS))}"
+        )
     kind = item.get("kind")
     if kind not in KIND_DEFAULTS:
         raise InputFileError(f"{where}: kind {kind!r} is not one of {', '.join(KIND_DEFAULTS)}")
@@ -169,8 +216,9 @@ def _obstacle(item: Any, where: str, index: int) -> ScriptedObstacle:
     if not isinstance(name, str) or not name.strip():
         raise InputFileError(f"{where}: name must be a non-empty string, found {name!r}")
     if ("at" in item) == ("path" in item):
-        raise InputFileError(f"{where}: give exactly one of \"at\": [x, y] (standing) or \"path\": "
-                             "[[x, y], ...] (walking)")
+        raise InputFileError(
+            f'{where}: give exactly one of "at": [x, y] (standing) or "path": [[x, y], ...] (walking)'
+        )
     if "at" in item:
         path: tuple[tuple[float, float], ...] = (_point(item["at"], where, "at"),)
     else:
@@ -201,9 +249,20 @@ def _obstacle(item: Any, where: str, index: int) -> ScriptedObstacle:
     yaw = None
     if "yaw_deg" in item:
         yaw = math.radians(_number(item["yaw_deg"], where, "yaw_deg"))
-    return ScriptedObstacle(kind=kind, name=name.strip(), path=path, width_m=width, length_m=length,
-                            bottom_m=bottom, top_m=top, level=level, speed_mps=speed, mode=mode, start_s=start_s,
-                            yaw_rad=yaw)
+    return ScriptedObstacle(
+        kind=kind,
+        name=name.strip(),
+        path=path,
+        width_m=width,
+        length_m=length,
+        bottom_m=bottom,
+        top_m=top,
+        level=level,
+        speed_mps=speed,
+        mode=mode,
+        start_s=start_s,
+        yaw_rad=yaw,
+    )
 
 
 def scene_from_dict(data: Any, source: str = "scene") -> Scene:
@@ -211,18 +270,21 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     if isinstance(data, Sequence) and not isinstance(data, (str, bytes)):
         data = {"obstacles": list(data)}
     if not isinstance(data, Mapping):
-        raise InputFileError(f"{source}: expected a JSON object with an \"obstacles\" list, found "
-                             f"{type(data).__name__}")
+        raise InputFileError(
+            f'{source}: expected a JSON object with an "obstacles" list, found {type(data).__name__}'
+        )
     unknown = sorted(set(data) - {"obstacles", "name", "schema"})
     if unknown:
-        raise InputFileError(f"{source}: unknown key(s) {', '.join(map(repr, unknown))}; expected "
-                             "\"obstacles\" (and optionally \"name\", \"schema\")")
+        raise InputFileError(
+            f"{source}: unknown key(s) {', '.join(map(repr, unknown))}; expected "
+            '"obstacles" (and optionally "name", "schema")'
+        )
     schema = data.get("schema", 1)
     if schema != 1:
         raise InputFileError(f"{source}: schema {schema!r} is not supported; this version reads schema 1")
     items = data.get("obstacles", [])
     if not isinstance(items, list):
-        raise InputFileError(f"{source}: \"obstacles\" must be a list, found {type(items).__name__}")
+        raise InputFileError(f'{source}: "obstacles" must be a list, found {type(items).__name__}')
     obstacles = tuple(_obstacle(item, f"{source}: obstacles[{i}]", i) for i, item in enumerate(items))
     name = data.get("name", "")
     if not isinstance(name, str):

@@ -66,23 +66,35 @@ class SimSettings:
         if self.width_px < 8 or self.height_px < 8:
             raise UsageError(f"simulator: image {self.width_px}×{self.height_px} is too small (at least 8×8)")
         positive = {
-            "fx": self.fx, "fy": self.fy, "depth_rate_hz": self.depth_rate_hz, "pose_rate_hz": self.pose_rate_hz,
-            "camera_height_m": self.camera_height_m, "wall_height_m": self.wall_height_m,
-            "max_range_m": self.max_range_m, "walk_speed_mps": self.walk_speed_mps,
-            "turn_rate_deg_s": self.turn_rate_deg_s, "step_m": self.step_m, "turn_deg": self.turn_deg,
-            "azimuth_step_deg": self.azimuth_step_deg, "walker_radius_m": self.walker_radius_m,
+            "fx": self.fx,
+            "fy": self.fy,
+            "depth_rate_hz": self.depth_rate_hz,
+            "pose_rate_hz": self.pose_rate_hz,
+            "camera_height_m": self.camera_height_m,
+            "wall_height_m": self.wall_height_m,
+            "max_range_m": self.max_range_m,
+            "walk_speed_mps": self.walk_speed_mps,
+            "turn_rate_deg_s": self.turn_rate_deg_s,
+            "step_m": self.step_m,
+            "turn_deg": self.turn_deg,
+            "azimuth_step_deg": self.azimuth_step_deg,
+            "walker_radius_m": self.walker_radius_m,
         }
         for name, value in positive.items():
             if not (math.isfinite(value) and value > 0):
                 raise UsageError(f"simulator setting {name}={value}: must be a positive number")
         if self.depth_rate_hz > self.pose_rate_hz:
-            raise UsageError(f"simulator: depth rate {self.depth_rate_hz} Hz exceeds the pose rate "
-                             f"{self.pose_rate_hz} Hz; depth is attached to pose frames")
+            raise UsageError(
+                f"simulator: depth rate {self.depth_rate_hz} Hz exceeds the pose rate "
+                f"{self.pose_rate_hz} Hz; depth is attached to pose frames"
+            )
         if not -80.0 <= self.tilt_down_deg <= 80.0:
             raise UsageError(f"simulator: tilt {self.tilt_down_deg}° is outside -80°..80°")
         if self.camera_height_m >= self.wall_height_m:
-            raise UsageError(f"simulator: camera height {self.camera_height_m} m must be below the wall height "
-                             f"{self.wall_height_m} m")
+            raise UsageError(
+                f"simulator: camera height {self.camera_height_m} m must be below the wall height "
+                f"{self.wall_height_m} m"
+            )
 
     @property
     def intrinsics(self) -> Intrinsics:

@@ -52,9 +52,20 @@ class WalkResult:
 class Walker:
     """Position (map metres), heading (rad, CCW from +x) and level of the simulated trainee."""
 
-    def __init__(self, level_map: LevelMap, x_m: float, y_m: float, yaw_rad: float = 0.0, *,
-                 radius_m: float = 0.2, step_m: float = 0.7, turn_deg: float = 15.0, speed_mps: float = 1.0,
-                 turn_rate_deg_s: float = 180.0, snap_m: float = 1.5) -> None:
+    def __init__(
+        self,
+        level_map: LevelMap,
+        x_m: float,
+        y_m: float,
+        yaw_rad: float = 0.0,
+        *,
+        radius_m: float = 0.2,
+        step_m: float = 0.7,
+        turn_deg: float = 15.0,
+        speed_mps: float = 1.0,
+        turn_rate_deg_s: float = 180.0,
+        snap_m: float = 1.5,
+    ) -> None:
         self.radius_m = radius_m
         self.step_m = step_m
         self.turn_rad = math.radians(turn_deg)
@@ -90,8 +101,17 @@ class Walker:
         blocked = self._blocked
         rows, cols = lm.shape
         r = self.radius_m
-        for dx, dy in ((0.0, 0.0), (r, 0.0), (-r, 0.0), (0.0, r), (0.0, -r),
-                       (0.7 * r, 0.7 * r), (0.7 * r, -0.7 * r), (-0.7 * r, 0.7 * r), (-0.7 * r, -0.7 * r)):
+        for dx, dy in (
+            (0.0, 0.0),
+            (r, 0.0),
+            (-r, 0.0),
+            (0.0, r),
+            (0.0, -r),
+            (0.7 * r, 0.7 * r),
+            (0.7 * r, -0.7 * r),
+            (-0.7 * r, 0.7 * r),
+            (-0.7 * r, -0.7 * r),
+        ):
             row, col = lm.cell_of(x_m + dx, y_m + dy)
             if not (0 <= row < rows and 0 <= col < cols) or blocked[row, col]:
                 return False
@@ -102,7 +122,7 @@ class Walker:
             return (x_m, y_m)
         res = self.level_map.resolution_m
         best: tuple[float, float, float] | None = None
-        n = int(math.ceil(snap_m / res))
+        n = math.ceil(snap_m / res)
         for i in range(-n, n + 1):
             for j in range(-n, n + 1):
                 d = math.hypot(i * res, j * res)
@@ -112,8 +132,15 @@ class Walker:
                     best = (d, x_m + i * res, y_m + j * res)
         return None if best is None else (best[1], best[2])
 
-    def place(self, x_m: float, y_m: float, yaw_rad: float | None = None, level_map: LevelMap | None = None,
-              *, snap_m: float = 1.5) -> None:
+    def place(
+        self,
+        x_m: float,
+        y_m: float,
+        yaw_rad: float | None = None,
+        level_map: LevelMap | None = None,
+        *,
+        snap_m: float = 1.5,
+    ) -> None:
         """Put the walker somewhere (start, elevator); snaps to free floor within ``snap_m``."""
         old = self.level_map
         if level_map is not None:
@@ -121,8 +148,10 @@ class Walker:
         spot = self._nearest_free(x_m, y_m, snap_m)
         if spot is None:
             self.level_map = old
-            raise UsageError(f"({x_m:.2f}, {y_m:.2f}) on level {(level_map or old).level} is inside walls or "
-                             f"furniture with no free floor within {snap_m} m; start somewhere else")
+            raise UsageError(
+                f"({x_m:.2f}, {y_m:.2f}) on level {(level_map or old).level} is inside walls or "
+                f"furniture with no free floor within {snap_m} m; start somewhere else"
+            )
         self.x_m, self.y_m = spot
         if yaw_rad is not None:
             self.yaw_rad = wrap_angle_rad(yaw_rad)

@@ -113,8 +113,9 @@ class DatasetSource:
                 items.append(_Item(stamp, depth_path, self._pose_7scenes(pose_path, stamp)))
             offset += (max(numbers) + 31) if numbers else 0  # a one-second gap between sequences
         if not items:
-            raise InputFileError(f"{self.folder}: no frame-NNNNNN.depth.png files (7-Scenes layout); check the "
-                                 "folder")
+            raise InputFileError(
+                f"{self.folder}: no frame-NNNNNN.depth.png files (7-Scenes layout); check the folder"
+            )
         return intr, items
 
     def _pose_7scenes(self, path: Path, stamp_ns: int) -> Pose | None:
@@ -139,8 +140,10 @@ class DatasetSource:
     def _scan_tum(self) -> tuple[Intrinsics, list[_Item]]:
         listing = self.folder / "depth.txt"
         if not listing.is_file():
-            raise InputFileError(f"{self.folder}: no depth.txt (TUM RGB-D layout: depth.txt, depth/, "
-                                 "groundtruth.txt); check the folder")
+            raise InputFileError(
+                f"{self.folder}: no depth.txt (TUM RGB-D layout: depth.txt, depth/, "
+                "groundtruth.txt); check the folder"
+            )
         name = self.folder.resolve().name.lower()
         fx, fy, cx, cy = next((k for key, k in _TUM_K.items() if key in name), _TUM_DEFAULT_K)
         intr = Intrinsics(640, 480, fx, fy, cx, cy)
@@ -155,7 +158,9 @@ class DatasetSource:
                 stamp_ns = round(float(parts[0]) * 1e9)
                 rel = parts[1]
             except (ValueError, IndexError):
-                raise InputFileError(f"{listing}:{lineno}: expected 'timestamp path', found {text!r}") from None
+                raise InputFileError(
+                    f"{listing}:{lineno}: expected 'timestamp path', found {text!r}"
+                ) from None
             items.append(_Item(stamp_ns, self.folder / rel, self._tum_pose_at(truth, stamp_ns)))
         if not items:
             raise InputFileError(f"{listing}: lists no depth images")
@@ -173,7 +178,9 @@ class DatasetSource:
             try:
                 values = [float(v) for v in text.split()]
             except ValueError:
-                raise InputFileError(f"{path}:{lineno}: expected 8 numbers 'stamp tx ty tz qx qy qz qw'") from None
+                raise InputFileError(
+                    f"{path}:{lineno}: expected 8 numbers 'stamp tx ty tz qx qy qz qw'"
+                ) from None
             if len(values) != 8 or not all(math.isfinite(v) for v in values):
                 raise InputFileError(f"{path}:{lineno}: expected 8 numbers 'stamp tx ty tz qx qy qz qw'")
             rows.append(values)
@@ -200,11 +207,13 @@ class DatasetSource:
             qa, qb = a[4:8], b[4:8] * (1 if np.dot(a[4:8], b[4:8]) >= 0 else -1)
             row = np.concatenate([[t], a[1:4] * (1 - w) + b[1:4] * w, qa * (1 - w) + qb * w])
         qx, qy, qz, qw = row[4:8] / np.linalg.norm(row[4:8])
-        rot = np.array([
-            [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
-            [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
-            [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)],
-        ])
+        rot = np.array(
+            [
+                [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+                [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+                [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)],
+            ]
+        )
         return _planar_pose(rot, row[1:4], stamp_ns)
 
     # ---------------------------------------------------------------- frames
@@ -228,16 +237,19 @@ class DatasetSource:
             intr = self.intrinsics
             if (intr.width_px, intr.height_px) != (depth.shape[1], depth.shape[0]):
                 intr = Intrinsics(depth.shape[1], depth.shape[0], intr.fx, intr.fy, intr.cx, intr.cy)
-            frame = Frame(stamp_ns=item.stamp_ns, depth=DepthFrame(item.stamp_ns, depth, intr, 0.001),
-                          pose=item.pose)
+            frame = Frame(
+                stamp_ns=item.stamp_ns, depth=DepthFrame(item.stamp_ns, depth, intr, 0.001), pose=item.pose
+            )
             self.stats.count_frame(frame)
             yield frame
 
     def describe(self) -> str:
         """What is read, in one line."""
         i = self.intrinsics
-        return (f"{self.kind} dataset {self.folder}: {len(self._items)} depth frames, fx={i.fx:g} fy={i.fy:g} "
-                f"cx={i.cx:g} cy={i.cy:g}")
+        return (
+            f"{self.kind} dataset {self.folder}: {len(self._items)} depth frames, fx={i.fx:g} fy={i.fy:g} "
+            f"cx={i.cx:g} cy={i.cy:g}"
+        )
 
     def close(self) -> None:
         """Nothing to release (files are opened per frame)."""

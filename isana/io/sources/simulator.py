@@ -26,9 +26,16 @@ __all__ = ["SimulatorSource"]
 class SimulatorSource:
     """Frames of a simulated walk through ``smap`` with the obstacles of ``scene``."""
 
-    def __init__(self, smap: SemanticMap, scene: Scene | None, walker: Walker,
-                 settings: SimSettings | None = None, start_ns: int = 0, *,
-                 duration_s: float | None = None) -> None:
+    def __init__(
+        self,
+        smap: SemanticMap,
+        scene: Scene | None,
+        walker: Walker,
+        settings: SimSettings | None = None,
+        start_ns: int = 0,
+        *,
+        duration_s: float | None = None,
+    ) -> None:
         self.smap = smap
         self.scene = scene if scene is not None else Scene()
         self.settings = settings if settings is not None else SimSettings()
@@ -48,8 +55,10 @@ class SimulatorSource:
             self._odom = [c * mx + s * my, -s * mx + c * my, wrap_angle_rad(walker.yaw_rad - drift.theta_rad)]
             self._last_true = (walker.x_m, walker.y_m, walker.yaw_rad, walker.level)
         if walker.level not in smap.level_numbers:
-            raise UsageError(f"simulator: the walker is on level {walker.level}, which the map does not have "
-                             f"(levels {list(smap.level_numbers)})")
+            raise UsageError(
+                f"simulator: the walker is on level {walker.level}, which the map does not have "
+                f"(levels {list(smap.level_numbers)})"
+            )
 
     @property
     def walker(self) -> Walker:
@@ -90,8 +99,11 @@ class SimulatorSource:
         ox += drift.scale * (fwd * co - left * so)
         oy += drift.scale * (fwd * so + left * co)
         dt_s = self.settings.pose_period_s if self._index > 0 else 0.0
-        oyaw = wrap_angle_rad(oyaw + wrap_angle_rad(truth.yaw_rad - lyaw)
-                              + math.radians(drift.yaw_drift_deg_per_min) * dt_s / 60.0)
+        oyaw = wrap_angle_rad(
+            oyaw
+            + wrap_angle_rad(truth.yaw_rad - lyaw)
+            + math.radians(drift.yaw_drift_deg_per_min) * dt_s / 60.0
+        )
         self._odom = [ox, oy, oyaw]
         self._last_true = (truth.x_m, truth.y_m, truth.yaw_rad, truth.level)
         return Pose(ox, oy, oyaw, truth.level, stamp_ns, truth.roll_rad, truth.pitch_rad)
@@ -101,7 +113,9 @@ class SimulatorSource:
         stamp = self.next_stamp_ns() if stamp_ns is None else stamp_ns
         w = self._walker
         depth = self.renderer.render(w.level_map, w.x_m, w.y_m, w.yaw_rad, self.scene_obstacles_at(stamp))
-        return DepthFrame(stamp_ns=stamp, depth=depth, intrinsics=self.settings.intrinsics, depth_scale_m=0.001)
+        return DepthFrame(
+            stamp_ns=stamp, depth=depth, intrinsics=self.settings.intrinsics, depth_scale_m=0.001
+        )
 
     def next_frame(self) -> Frame:
         """The frame at the next pose period: the walker's pose, with depth on every 6th frame."""
@@ -127,12 +141,16 @@ class SimulatorSource:
         drift = ""
         if s.drift is not None:
             d = s.drift
-            drift = (f"; poses in an odometry frame (θ={math.degrees(d.theta_rad):.1f}°, t=({d.tx_m:.2f}, "
-                     f"{d.ty_m:.2f}) m, drift {d.yaw_drift_deg_per_min:g}°/min, scale {d.scale:g})")
+            drift = (
+                f"; poses in an odometry frame (θ={math.degrees(d.theta_rad):.1f}°, t=({d.tx_m:.2f}, "
+                f"{d.ty_m:.2f}) m, drift {d.yaw_drift_deg_per_min:g}°/min, scale {d.scale:g})"
+            )
         name = self.smap.name or "map"
-        return (f"simulator on {name}: {s.width_px}×{s.height_px} depth at {s.depth_rate_hz:g} Hz, pose at "
-                f"{s.pose_rate_hz:g} Hz, camera {s.camera_height_m:g} m high tilted {s.tilt_down_deg:g}° down, "
-                f"walls {s.wall_height_m:g} m, {len(self.scene.obstacles)} scripted obstacles{drift}")
+        return (
+            f"simulator on {name}: {s.width_px}×{s.height_px} depth at {s.depth_rate_hz:g} Hz, pose at "
+            f"{s.pose_rate_hz:g} Hz, camera {s.camera_height_m:g} m high tilted {s.tilt_down_deg:g}° down, "
+            f"walls {s.wall_height_m:g} m, {len(self.scene.obstacles)} scripted obstacles{drift}"
+        )
 
     def close(self) -> None:
         """Stop producing frames; safe to call twice."""

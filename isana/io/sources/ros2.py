@@ -1,0 +1,373 @@
+"""A live ROS 2 system through the MCAP file ``ros2 bag record -s mcap`` is writing.
+
+:class:`McapFollowSource` tails a growing MCAP file: it parses records as they are flushed
+(chunks uncompressed, zstd or lz4), deserialises depth, camera info and pose messages with the
+schemas the file carries, and yields frames in stamp order through a short re-order window
+(``latency_s``) so a depth image can take the pose interpolated around its stamp. It ends at the
+file's footer, or when nothing new arrives for ``idle_timeout_s``.
+
+On the robot: ``ros2 bag record -s mcap -o live /camera/depth/image_rect_raw
+/camera/depth/camera_info /pose`` and ``isana tui --source live:live/live_0.mcap``.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from isana.errors import BagError, SensorLost
+from isana.io.sources.base import SourceStats
+from isana.types import DepthFrame, Frame, Intrinsics, Pose
+
+__all__ = ["MCAP_MAGIC", "McapFollowSource", "McapRecord", "parse_mcap_records"]
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 1, 2, 3, 4, 5, 6, 15
+
+_IMAGE = "sensor_msgs/msg/Image"
+_COMPRESSED = "sensor_msgs/msg/CompressedImage"
+_CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
+_POSE_TYPES = (
+    "geometry_msgs/msg/PoseStamped",
+    "geometry_msgs/msg/PoseWithCovarianceStamped",
+    "nav_msgs/msg/Odometry",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class McapRecord:
+    """One top-level or chunk-inner record: its opcode and content bytes."""
+
+    opcode: int
+    content: bytes
+
+
+def _string(buf: bytes, pos: int) -> tuple[str, int]:
+    (n,) = struct.unpack_from("<I", buf, pos)
+    pos += 4
+    return buf[pos : pos + n].decode("utf-8"), pos + n
+
+
+def _decompress(kind: str, data: bytes, size: int) -> bytes:
+    if kind == "":
+        return data
+    if kind == "zstd":
+        try:
+            from compression import zstd  # type: ignore[import-not-found]  # Python 3.14
+        except ImportError:
+            from backports import zstd  # type: ignore[no-redef]
+        return zstd.decompress(data)
+    if kind == "lz4":
+        import lz4.frame
+
+        return lz4.frame.decompress(data)
+    raise BagError(f"MCAP chunk compression {kind!r} is not supported (expected none, zstd or lz4)")
+
+
+def parse_mcap_records(buf: bytes, pos: int = 0) -> tuple[list[McapRecord], int]:
+    """Complete records in ``buf`` from ``pos`` (chunks expanded); returns them and the next position.
+
+    A record cut off at the end of ``buf`` is left for later: the position stops before it.
+    """
+    out: list[McapRecord] = []
+    while pos + 9 <= len(buf):
+        opcode = buf[pos]
+        (length,) = struct.unpack_from("<Q", buf, pos + 1)
+        end = pos + 9 + length
+        if end > len(buf):
+            break
+        content = buf[pos + 9 : end]
+        if opcode == _OP_CHUNK:
+            _start, _end, size = struct.unpack_from("<QQQ", content, 0)
+            cpos = 8 * 3 + 4
+            compression, cpos = _string(content, cpos)
+            (rec_len,) = struct.unpack_from("<Q", content, cpos)
+            cpos += 8
+            inner = _decompress(compression, content[cpos : cpos + rec_len], size)
+            records, _ = parse_mcap_records(inner, 0)
+            out.extend(records)
+        else:
+            out.append(McapRecord(opcode, content))
+        pos = end
+    return out, pos
+
+
+@dataclass
+class _Channel:
+    topic: str
+    msgtype: str
+
+
+class McapFollowSource:
+    """Frames from an MCAP file that another process is still writing."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        depth_topic: str | None = None,
+        pose_topic: str | None = None,
+        latency_s: float = 0.3,
+        poll_s: float = 0.05,
+        idle_timeout_s: float = 5.0,
+        wait_for_file_s: float = 10.0,
+        sleep: Callable[[float], None] = time.sleep,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        from isana.io.bags import CdrDecoder
+
+        self.path = Path(path)
+        self.depth_topic = depth_topic
+        self.pose_topic = pose_topic
+        self.latency_ns = int(latency_s * 1e9)
+        self.poll_s = poll_s
+        self.idle_timeout_s = idle_timeout_s
+        self.wait_for_file_s = wait_for_file_s
+        self.stats = SourceStats()
+        self._sleep = sleep
+        self._clock = clock
+        self._decoder = CdrDecoder()
+        self._schemas: dict[int, tuple[str, str, str]] = {}
+        self._channels: dict[int, _Channel] = {}
+        self._closed = False
+        self._intrinsics: Intrinsics | None = None
+        self._poses: list[Pose] = []  # pending pose frames (stamp order)
+        self._track: list[Pose] = []  # recent poses for interpolation
+        self._depth: list[tuple[int, np.ndarray, float]] = []
+        self._newest_ns = 0
+        self._last_out_ns: int | None = None
+
+    def describe(self) -> str:
+        """What is followed, in one line."""
+        depth = self.depth_topic or "the first depth image topic"
+        pose = self.pose_topic or "the first pose topic"
+        return f"live ROS 2 recording {self.path}: depth from {depth}, pose from {pose}"
+
+    def close(self) -> None:
+        """Stop following the file; safe to call twice."""
+        self._closed = True
+
+    # ---------------------------------------------------------------- topics
+
+    def _wants_depth(self, ch: _Channel) -> bool:
+        if self.depth_topic is not None:
+            return ch.topic == self.depth_topic
+        if ch.msgtype in (_IMAGE, _COMPRESSED) and "depth" in ch.topic.lower():
+            self.depth_topic = ch.topic
+            return True
+        return False
+
+    def _wants_pose(self, ch: _Channel) -> bool:
+        if self.pose_topic is not None:
+            return ch.topic == self.pose_topic
+        if ch.msgtype in _POSE_TYPES:
+            self.pose_topic = ch.topic
+            return True
+        return False
+
+    def _handle(self, record: McapRecord) -> bool:
+        """Take one record; False at the footer (the recording is finished)."""
+        c = record.content
+        if record.opcode == _OP_FOOTER:
+            return False
+        if record.opcode == _OP_SCHEMA:
+            (sid,) = struct.unpack_from("<H", c, 0)
+            name, pos = _string(c, 2)
+            encoding, pos = _string(c, pos)
+            (n,) = struct.unpack_from("<I", c, pos)
+            data = c[pos + 4 : pos + 4 + n].decode("utf-8", errors="replace")
+            self._schemas[sid] = (name, encoding, data)
+        elif record.opcode == _OP_CHANNEL:
+            cid, sid = struct.unpack_from("<HH", c, 0)
+            topic, _ = _string(c, 4)
+            name, encoding, data = self._schemas.get(sid, ("", "", ""))
+            if name:
+                self._decoder.register(name, encoding, data)
+            self._channels[cid] = _Channel(topic, name)
+        elif record.opcode == _OP_MESSAGE:
+            cid, _seq, log_ns, _pub = struct.unpack_from("<HIQQ", c, 0)
+            ch = self._channels.get(cid)
+            if ch is not None:
+                self._message(ch, c[22:], int(log_ns))
+        return True
+
+    def _message(self, ch: _Channel, raw: bytes, log_ns: int) -> None:
+        from isana.io.bags import decode_depth, intrinsics_from_camera_info, pose_from_message
+
+        kind = (
+            "info"
+            if ch.msgtype == _CAMERA_INFO
+            else "depth"
+            if self._wants_depth(ch)
+            else "pose"
+            if self._wants_pose(ch)
+            else None
+        )
+        if kind is None:
+            return
+        try:
+            msg = self._decoder.decode(raw, ch.msgtype)
+        except ValueError as err:
+            self.stats.skip(f"{ch.topic}: message cannot be decoded", str(err))
+            return
+        header = msg.header.stamp
+        stamp = int(header.sec) * 1_000_000_000 + int(header.nanosec) or log_ns
+        if kind == "info":
+            intr = intrinsics_from_camera_info(msg)
+            if intr is not None:
+                self._intrinsics = intr
+            return
+        if kind == "pose":
+            pose = pose_from_message(msg, ch.msgtype, stamp)
+            if pose is None:
+                self.stats.skip("invalid pose (NaN or zero quaternion)", ch.topic)
+                return
+            self._poses.append(pose)
+            self._track.append(pose)
+            self._track = [p for p in self._track if p.stamp_ns >= stamp - 5_000_000_000]
+        else:
+            try:
+                depth, scale = decode_depth(msg, ch.msgtype)
+            except ValueError as err:
+                self.stats.skip("unusable depth image", str(err))
+                return
+            self._depth.append((stamp, depth, scale))
+        self._newest_ns = max(self._newest_ns, stamp)
+
+    # ---------------------------------------------------------------- frames
+
+    def _pose_at(self, stamp_ns: int) -> Pose | None:
+        from isana.io.bags import MAX_POSE_GAP_NS, MAX_POSE_HOLD_NS
+
+        track = sorted(self._track, key=lambda p: p.stamp_ns)
+        before = [p for p in track if p.stamp_ns <= stamp_ns]
+        after = [p for p in track if p.stamp_ns >= stamp_ns]
+        if before and after:
+            a, b = before[-1], after[0]
+            if b.stamp_ns == a.stamp_ns:
+                return Pose(a.x_m, a.y_m, a.yaw_rad, a.level, stamp_ns, a.roll_rad, a.pitch_rad)
+            if b.stamp_ns - a.stamp_ns <= MAX_POSE_GAP_NS:
+                w = (stamp_ns - a.stamp_ns) / (b.stamp_ns - a.stamp_ns)
+                dyaw = math.atan2(math.sin(b.yaw_rad - a.yaw_rad), math.cos(b.yaw_rad - a.yaw_rad))
+                return Pose(
+                    a.x_m + (b.x_m - a.x_m) * w,
+                    a.y_m + (b.y_m - a.y_m) * w,
+                    a.yaw_rad + dyaw * w,
+                    a.level,
+                    stamp_ns,
+                    a.roll_rad + (b.roll_rad - a.roll_rad) * w,
+                    a.pitch_rad + (b.pitch_rad - a.pitch_rad) * w,
+                )
+        near = min(track, key=lambda p: abs(p.stamp_ns - stamp_ns), default=None)
+        if near is not None and abs(near.stamp_ns - stamp_ns) <= MAX_POSE_HOLD_NS:
+            return Pose(near.x_m, near.y_m, near.yaw_rad, near.level, stamp_ns, near.roll_rad, near.pitch_rad)
+        return None
+
+    def _ready(self, flush: bool) -> Iterator[Frame]:
+        watermark = None if flush else self._newest_ns - self.latency_ns
+        items: list[tuple[int, int, Any]] = []
+        keep_poses, keep_depth = [], []
+        for pose in self._poses:
+            if watermark is None or pose.stamp_ns <= watermark:
+                items.append((pose.stamp_ns, 1, pose))
+            else:
+                keep_poses.append(pose)
+        for entry in self._depth:
+            if watermark is None or entry[0] <= watermark:
+                items.append((entry[0], 0, entry))
+            else:
+                keep_depth.append(entry)
+        self._poses, self._depth = keep_poses, keep_depth
+        items.sort(key=lambda it: (it[0], it[1]))
+        i = 0
+        while i < len(items):
+            stamp, kind, payload = items[i]
+            if self._last_out_ns is not None and stamp <= self._last_out_ns:
+                self.stats.skip("arrived too late for stamp order", f"t={stamp / 1e9:.3f} s")
+                i += 1
+                continue
+            if kind == 0:
+                _, depth, scale = payload
+                pose = self._pose_at(stamp) if self.pose_topic else None
+                if self.pose_topic and pose is None:
+                    self.stats.skip("depth frame without a pose", f"t={stamp / 1e9:.3f} s")
+                    i += 1
+                    continue
+                if i + 1 < len(items) and items[i + 1][0] == stamp and items[i + 1][1] == 1:
+                    pose = items[i + 1][2]
+                    i += 1
+                if self._intrinsics is None:
+                    self.stats.skip("depth before any camera_info", f"t={stamp / 1e9:.3f} s")
+                    i += 1
+                    continue
+                intr = self._intrinsics
+                if (intr.width_px, intr.height_px) != (depth.shape[1], depth.shape[0]):
+                    sx, sy = depth.shape[1] / intr.width_px, depth.shape[0] / intr.height_px
+                    intr = Intrinsics(
+                        depth.shape[1], depth.shape[0], intr.fx * sx, intr.fy * sy, intr.cx * sx, intr.cy * sy
+                    )
+                frame = Frame(stamp, depth=DepthFrame(stamp, depth, intr, scale), pose=pose)
+            else:
+                frame = Frame(stamp, pose=payload)
+            self._last_out_ns = stamp
+            self.stats.count_frame(frame)
+            yield frame
+            i += 1
+
+    def __iter__(self) -> Iterator[Frame]:
+        start = self._clock()
+        while not self.path.exists():
+            if self._closed:
+                return
+            if self._clock() - start > self.wait_for_file_s:
+                raise SensorLost(
+                    f"{self.path}: the recording did not appear within {self.wait_for_file_s:g} s; "
+                    "start 'ros2 bag record -s mcap' first"
+                )
+            self._sleep(self.poll_s)
+        buf = b""
+        pos = 0
+        last_data = self._clock()
+        with self.path.open("rb") as fh:
+            while not self._closed:
+                chunk = fh.read(1 << 20)
+                if chunk:
+                    buf += chunk
+                    last_data = self._clock()
+                if pos == 0 and len(buf) >= len(MCAP_MAGIC):
+                    if not buf.startswith(MCAP_MAGIC):
+                        raise BagError(
+                            f"{self.path}: not an MCAP file (bad magic bytes); record with "
+                            "'ros2 bag record -s mcap'"
+                        )
+                    pos = len(MCAP_MAGIC)
+                if pos:
+                    try:
+                        records, pos = parse_mcap_records(buf, pos)
+                    except (struct.error, UnicodeDecodeError) as err:
+                        raise BagError(f"{self.path}: corrupt MCAP record ({err})") from None
+                    buf, pos = buf[pos:], 0
+                    buf = MCAP_MAGIC + buf if buf else MCAP_MAGIC
+                    pos = len(MCAP_MAGIC)
+                    finished = False
+                    for record in records:
+                        if not self._handle(record):
+                            finished = True
+                            break
+                    yield from self._ready(flush=finished)
+                    if finished:
+                        return
+                if not chunk:
+                    if self._clock() - last_data > self.idle_timeout_s:
+                        self.stats.warn(f"{self.path}: no new data for {self.idle_timeout_s:g} s; stopping")
+                        yield from self._ready(flush=True)
+                        return
+                    self._sleep(self.poll_s)
+        yield from self._ready(flush=True)
