@@ -1,0 +1,83 @@
+"""The facts the screens show, as plain sentences (pure: from the engine's state)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from isana.geometry import bearing_to_clock, map_to_user
+from isana.pipeline import Engine, EngineState
+
+__all__ = ["distance_words", "main_facts", "obstacle_facts"]
+
+VERBOSITY_NAMES = ("terse", "normal", "chatty")
+
+
+def distance_words(engine: Engine, distance_m: float) -> str:
+    """A distance in the user's units (steps or feet)."""
+    from isana.guidance.route_guide import GuideSettings, distance_text
+
+    return distance_text(distance_m, engine.settings.guide or GuideSettings())
+
+
+def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[str]:
+    """The nearest obstacles ahead as "Obstacle at 12 o'clock, 4 steps" lines."""
+    lines = []
+    for obs in sorted(state.obstacles, key=lambda o: o.range_m)[:limit]:
+        what = "Head-level obstacle" if obs.head_level else "Obstacle"
+        lines.append(f"{what} at {bearing_to_clock(obs.bearing_rad)} o'clock, "
+                     f"{distance_words(engine, max(0.0, obs.z_m - obs.length_m / 2))}")
+    return lines
+
+
+def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, listening: bool,
+               last_said: str | None, place_text: str | None) -> list[str]:
+    """Every fact of the trainer's main screen, one a line, most stable first."""
+    mode = "Navi-aid" if state.mode == "navi" else "Idle"
+    facts = [title]
+    if state.mode == "navi" and state.destination is not None:
+        facts.append(f"Mode: {mode}, going to {engine._spoken(state.destination)}")
+    else:
+        facts.append(f"Mode: {mode}")
+    if place_text:
+        facts.append(f"Where: {place_text}")
+    pose = state.pose
+    if pose is not None:
+        heading = round(math.degrees(pose.yaw_rad)) % 360
+        facts.append(f"Level {pose.level}, facing {_compass(heading)} ({heading} degrees)")
+    if state.mode == "navi" and state.route is not None:
+        guide: Any = engine.guide
+        route = state.route
+        facts.append(f"Route: {distance_words(engine, route.length_m)}, {route.turns} turns, "
+                     f"{len(route.waypoints)} waypoints")
+        nxt = guide.next_waypoint if guide is not None else None
+        if nxt is not None and pose is not None:
+            x_r, z_f = map_to_user(pose, nxt.x_m, nxt.y_m)
+            dist = math.hypot(x_r, z_f)
+            if nxt.level != pose.level:
+                facts.append(f"Next: take the connector to level {nxt.level}")
+            else:
+                facts.append(f"Next waypoint: {bearing_to_clock(math.atan2(x_r, z_f))} o'clock, "
+                             f"{distance_words(engine, dist)}")
+        if state.haptic is not None:
+            facts.append(f"Cane: {state.haptic.as_text()}")
+        obstacles = obstacle_facts(engine, state)
+        facts.extend(obstacles or ["Obstacles: none ahead"])
+    else:
+        pages = engine.pages
+        facts.append(f"Destinations, page {state.page + 1} of {pages}"
+                     + (" (0 for next page)" if pages > 1 else "") + ":")
+        for number, place in engine.destination_page(state.page):
+            chosen = " (chosen, Enter to go)" if state.selection == number else ""
+            facts.append(f"{number}. {engine._spoken(place)}, level {place.level}{chosen}")
+        obstacles = obstacle_facts(engine, state, limit=1)
+        facts.extend(obstacles)
+    verbosity = VERBOSITY_NAMES[min(max(engine.settings.verbosity, 0), 2)]
+    facts.append(f"Speech: {speech}; verbosity {verbosity}" + ("; listening" if listening else ""))
+    facts.append(f"Said: {last_said}" if last_said else "Said: nothing yet")
+    return facts
+
+
+def _compass(deg: int) -> str:
+    names = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
+    return names[round(deg / 45) % 8]
