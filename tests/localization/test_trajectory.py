@@ -62,7 +62,8 @@ def test_a_rigidly_moved_copy_has_no_error_after_alignment(theta, tx, tz):
     assert result.n == len(ref)
     assert result.rmse_m < 1e-9
     unaligned = evaluate_ape(est, ref, plane="xz", align=False)
-    assert unaligned.rmse_m > 0 or (abs(theta) < 1e-12 and tx == tz == 0)
+    shift = moved[:, [0, 2]] - p[:, [0, 2]]
+    assert unaligned.rmse_m == pytest.approx(math.sqrt(np.mean(np.sum(shift**2, axis=1))), abs=1e-9)
 
 
 def test_drift_shows_when_aligning_on_the_start_only():
