@@ -3,7 +3,8 @@
 OpenCV labels the occupied cells of the top view (8-connected). Each component's voxels give
 its height span; a component whose voxels leave a vertical gap of ``split_gap_layers`` empty
 layers or more (a sign hanging above a table) becomes one obstacle per stack, so a head-level
-obstacle is not hidden by what stands under it. Components with too few points or voxels are
+obstacle is not hidden by what stands under it; a gap that something nearer in the same
+columns may occlude does not split. Components with too few points or voxels are
 noise and are dropped (small-blob removal).
 """
 
@@ -34,15 +35,17 @@ class BoxRules:
     head_high_m: float
 
 
-def _layer_runs(profile: np.ndarray, min_gap: int) -> list[tuple[int, int]]:
-    """Runs (first, last) of occupied layers, merging runs separated by fewer than ``min_gap``."""
+def _layer_runs(profile: np.ndarray, min_gap: int, hidden: np.ndarray) -> list[tuple[int, int]]:
+    """Runs (first, last) of occupied layers, merging runs separated by fewer than ``min_gap``
+    empty layers or by a gap that ``hidden`` (per layer) says something nearer may occlude."""
     layers = np.flatnonzero(profile)
     if layers.size == 0:
         return []
     runs: list[tuple[int, int]] = []
     start = prev = int(layers[0])
     for layer in layers[1:].tolist():
-        if layer - prev - 1 >= min_gap:
+        gap = layer - prev - 1
+        if gap >= min_gap and not hidden[prev + 1:layer].any():
             runs.append((start, prev))
             start = layer
         prev = layer
@@ -70,7 +73,11 @@ def label_obstacles(occupied: np.ndarray, counts: np.ndarray, grid: VoxelGrid, r
         rows, cols = np.nonzero(block)
         vox = occupied[:, r0:r0 + h, c0:c0 + w][:, block]  # (ny, cells)
         pts = counts[:, r0:r0 + h, c0:c0 + w][:, block]
-        for first, last in _layer_runs(vox.any(axis=1), rules.split_gap_layers):
+        # Layers that something nearer, in the same columns, may hide: a gap there is not
+        # seen to be empty (a sign in front of a person must not cut the person in two).
+        rmin_all, cmin_all, cmax_all = r0 + int(rows.min()), c0 + int(cols.min()), c0 + int(cols.max())
+        hidden = occupied[:, :rmin_all, cmin_all:cmax_all + 1].any(axis=(1, 2))
+        for first, last in _layer_runs(vox.any(axis=1), rules.split_gap_layers, hidden):
             run_vox = vox[first:last + 1]
             in_run = run_vox.any(axis=0)
             n_points = int(pts[first:last + 1][run_vox].sum())
