@@ -238,9 +238,11 @@ def visible_truth(scene: Scene, intrinsics: Intrinsics, depth_m: np.ndarray, lab
 
     Only points above ``floor_clearance_m``, within ``max_range_m`` (planar) and, when the
     incidence ``cosine`` is given, seen less obliquely than ``grazing_deg`` (what the sensor
-    of :func:`add_kinect_noise` can measure at all) count; an object with none is left out. ``pixels`` is how many such points there are,
-    ``top_m`` the highest of them (capped at ``max_height_m``), ``head_level`` the truth of
-    the object's geometry (its bottom at or above ``head_low_m``).
+    of :func:`add_kinect_noise` can measure at all) count; an object with none is left out.
+    ``pixels`` is how many such points there are; the footprint is that of their largest
+    connected part (occlusion can split an object); ``top_m`` is the highest of them (capped at
+    ``max_height_m``); ``head_level`` is the truth of the object's geometry (its bottom at or
+    above ``head_low_m``).
     """
     rays = _rays(intrinsics, scene)
     pts = rays * np.where(np.isfinite(depth_m), depth_m, 0.0)[..., None]
