@@ -96,22 +96,31 @@ class EngineState:
 class Engine:
     """Runs the stages on one building; deterministic for the same frames and commands."""
 
-    def __init__(self, smap: SemanticMap, settings: EngineSettings | None = None) -> None:
-        from isana.localization.place import PlaceSettings, PlaceTracker
-        from isana.mapping.places import destinations
-        from isana.planning.planner import PlannerSettings, RoutePlanner
-
+    def __init__(self, smap: SemanticMap | None, settings: EngineSettings | None = None) -> None:
         self.smap = smap
         self.settings = settings or EngineSettings()
         self.language = self.settings.navigator.language
-        self.places = PlaceTracker(smap, self.settings.place or PlaceSettings())
-        self.planner = RoutePlanner(smap, self.settings.planner or PlannerSettings())
-        self.destinations: list[PlaceRef] = destinations(smap)
+        self.places: Any = None
+        self.planner: Any = None
+        self.destinations: list[PlaceRef] = []
+        if smap is not None:
+            from isana.localization.place import PlaceSettings, PlaceTracker
+            from isana.mapping.places import destinations
+            from isana.planning.planner import PlannerSettings, RoutePlanner
+
+            self.places = PlaceTracker(smap, self.settings.place or PlaceSettings())
+            self.planner = RoutePlanner(smap, self.settings.planner or PlannerSettings())
+            self.destinations = destinations(smap)
         self._detector: Any = None
         self._tracker: Any = None
         self._guide: Any = None
         self._policy: Any = None
         self._last_alert_ns: dict[str, int] = {}
+
+    @classmethod
+    def pose_only(cls, settings: EngineSettings | None = None) -> Engine:
+        """An engine without a map: poses, obstacles and tracks, no places or routes."""
+        return cls(None, settings)
 
     # -- stage objects created on first use (perception pulls in OpenCV) ------------------
     @property
@@ -177,8 +186,9 @@ class Engine:
         pose = replace(pose, stamp_ns=frame.stamp_ns)
         events.append(Event("pose", frame.stamp_ns, {
             "x_m": pose.x_m, "y_m": pose.y_m, "yaw_rad": pose.yaw_rad, "level": pose.level}))
-        for ann in self.places.update(pose):
-            self._say(events, replace(ann, stamp_ns=frame.stamp_ns))
+        if self.places is not None:
+            for ann in self.places.update(pose):
+                self._say(events, replace(ann, stamp_ns=frame.stamp_ns))
         if state.localization_lost:
             self._say(events, say(phrase("alerts.localization_back", self.language),
                                   Priority.WARNING, frame.stamp_ns, key="localization"))
@@ -366,8 +376,13 @@ class Engine:
         lang = self.language
         action = cmd.action
         if action == "where_am_i":
-            text = self.places.describe(state.pose) if state.pose is not None else \
-                phrase("idle.no_pose", lang)
+            if state.pose is None:
+                text = phrase("idle.no_pose", lang)
+            elif self.places is None:
+                text = phrase("idle.no_map", lang, x=round(state.pose.x_m, 1),
+                              y=round(state.pose.y_m, 1))
+            else:
+                text = self.places.describe(state.pose)
             self._say(events, say(text, Priority.INFO, now, key="where"))
         elif action == "whats_around":
             self._say(events, say(self._around_text(state), Priority.INFO, now, key="around"))
@@ -461,6 +476,9 @@ class Engine:
         from isana.errors import PlanningError
         from isana.mapping.places import resolve_place
 
+        if self.smap is None:
+            self._say(events, say(phrase("navi.no_map", self.language), Priority.INFO, state.stamp_ns))
+            return state
         try:
             place = resolve_place(self.smap, name, level=state.pose.level if state.pose else None)
         except PlanningError as err:
@@ -485,7 +503,7 @@ class Engine:
     # -- wording helpers ----------------------------------------------------------------
     def _around_text(self, state: EngineState) -> str:
         parts: list[str] = []
-        if state.pose is not None:
+        if state.pose is not None and self.places is not None:
             parts.append(self.places.around(state.pose, 5.0))
         if state.obstacles:
             obs = min(state.obstacles, key=lambda o: o.range_m)

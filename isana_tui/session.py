@@ -62,8 +62,9 @@ class TrainerSession:
                  on_line: Callable[[TranscriptLine], None] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         from isana.guidance.speech_queue import QueueSettings, SpeechQueue
+        from isana.io.sources.scene_file import load_scene
         from isana.io.sources.simulator import SimulatorSource
-        from isana.sim.scene import Scene, load_scene
+        from isana.sim.scene import Scene
         from isana.sim.settings import SimSettings
         from isana.sim.walker import Walker
 

@@ -32,6 +32,8 @@ __all__ = [
     "run_sim_session",
 ]
 
+#: a keyed walk runs this long after its last key unless it arrives first
+KEYS_LINGER_S = 20.0
 REPO = Path(__file__).resolve().parents[2]
 DEMO_MAP = REPO / "maps" / "demo" / "building.json"
 DEMO_SCENE = REPO / "maps" / "demo" / "scene.json"
@@ -131,9 +133,10 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
                     source_name: str = "sim", record_path: str | Path | None = None,
                     max_s: float = 900.0, speech: str | None = None) -> RunResult:
     """A simulated walk: the walker follows the guidance (or the keys) from one place to another."""
+    from isana.io.sources.scene_file import load_scene
     from isana.io.sources.simulator import SimulatorSource
     from isana.mapping.places import resolve_place
-    from isana.sim.scene import Scene, load_scene
+    from isana.sim.scene import Scene
     from isana.sim.settings import SimSettings
     from isana.sim.walker import Walker
 
@@ -167,6 +170,8 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
     runner = SessionRunner(engine, speech=speech_sink, log=log, walker=walker,
                            follow_route=not keys, commands=commands,
                            connectors=smap)
+    if keys:
+        max_s = min(max_s, keys[-1].t_s + KEYS_LINGER_S)
     pace = _pace(parse_speed(speed))
     recorder = None
     if record_path is not None:
@@ -202,3 +207,129 @@ def with_stamp(cmds: Sequence[Command], stamp_ns: int) -> list[Command]:
 def write_json_line(obj: Any) -> None:
     """One JSON line on stdout."""
     sys.stdout.write(json.dumps(obj) + "\n")
+
+
+def _alignment_from_meta(smap: SemanticMap) -> Any:
+    """The alignment saved in a map file (``isana align --save``), or None."""
+    from isana.localization.align import Alignment
+
+    data = smap.meta.get("alignment") if isinstance(smap.meta, dict) else None
+    if not isinstance(data, dict):
+        return None
+    try:
+        return Alignment(float(data["theta_rad"]), float(data["tx_m"]), float(data["ty_m"]),
+                         float(data.get("scale", 1.0)))
+    except (KeyError, TypeError, ValueError):
+        raise UsageError("the map's saved alignment is malformed; redo it with "
+                         "'isana align CONTROL.csv --save MAP.json'") from None
+
+
+class _Progress:
+    """A one-line progress report on stderr, only when stderr is a terminal."""
+
+    def __init__(self, total: int | None) -> None:
+        self.total = total
+        self.enabled = sys.stderr.isatty()
+        self.last = -1.0
+
+    def update(self, n: int, t_s: float) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if now - self.last < 0.5:
+            return
+        self.last = now
+        share = f" {100 * n / self.total:5.1f}%" if self.total else ""
+        sys.stderr.write(f"\rreplay: {n} frames, {t_s:7.1f} s of bag time{share}")
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
+                       align_path: str | Path | None, to_place: str | None,
+                       depth_topic: str | None, pose_topic: str | None,
+                       pose_frames: str | None, speed: str | None, log_path: str | Path | None,
+                       echo: bool) -> RunResult:
+    """Replay a bag through the engine; bag time drives everything."""
+    from isana.io.bags import open_bag_source
+
+    smap: SemanticMap | None = None
+    mpath: Path | None = None
+    if map_path is not None:
+        smap, mpath = load_map_or_demo(map_path)
+    alignment = None
+    if align_path is not None:
+        from isana.io.control_points import alignment_from_csv
+
+        alignment = alignment_from_csv(align_path)
+        for warning in alignment.warnings:
+            print(f"isana replay: {align_path}: {warning}", file=sys.stderr)
+    elif smap is not None:
+        alignment = _alignment_from_meta(smap)
+    if to_place is not None and smap is None:
+        raise UsageError("--to needs --map: a destination is a place on a map")
+    factor = parse_speed(speed)
+    source = open_bag_source(bag_path, depth_topic=depth_topic, pose_topic=pose_topic,
+                             pose_frames=pose_frames)
+    print(f"isana replay: {source.describe()}", file=sys.stderr)
+    frames = iter(source)
+    try:
+        first = next(frames, None)
+        if first is None:
+            raise UsageError(f"{bag_path}: the bag gave no usable frames "
+                             f"({source.stats.as_dict()})")
+        start_ns = first.stamp_ns
+        header = {"map": str(mpath) if mpath else None, "source": f"bag:{bag_path}",
+                  "align": str(align_path) if align_path else None, "to": to_place,
+                  "speed": speed or "max", "source_description": source.describe()}
+        speech_sink, backend = open_speech("silent", on_spoken=_echo if echo else None)
+        log = open_log(log_path, header)
+        settings = EngineSettings(perceive=True)
+        engine = Engine(smap, settings) if smap is not None else Engine.pose_only(settings)
+        runner = SessionRunner(engine, speech=speech_sink, log=log, start_ns=start_ns)
+        pace = _pace(factor)
+        progress = _Progress(None)
+        navigate_sent = to_place is None
+
+        def aligned(stream: Iterator[Frame]) -> Iterator[Frame]:
+            nonlocal navigate_sent
+            n = 0
+            for raw in stream:
+                if raw.stamp_ns < runner.state.stamp_ns:
+                    source.stats.skip("non-monotonic stamp", f"{raw.stamp_ns}")
+                    continue
+                frame = raw
+                if alignment is not None and raw.pose is not None:
+                    frame = Frame(raw.stamp_ns, raw.depth, alignment.apply_pose(raw.pose),
+                                  raw.battery_fraction)
+                if not navigate_sent and frame.pose is not None:
+                    navigate_sent = True
+                    runner.pending.insert(0, TimedCommand(
+                        runner.t_of(frame.stamp_ns),
+                        Command("navigate", source="script", destination=to_place)))
+                n += 1
+                pace(runner.t_of(frame.stamp_ns))
+                progress.update(n, runner.t_of(frame.stamp_ns))
+                yield frame
+
+        def chain() -> Iterator[Frame]:
+            yield first
+            yield from frames
+
+        result = runner.run(aligned(chain()), stop_on_arrival=False)
+        progress.done()
+        stats = source.stats.as_dict()
+        if log is not None:
+            log.write("source_stats", runner.t_of(runner.state.stamp_ns), **stats)
+            log.close()
+        backend.close()
+        skipped = source.stats.frames_skipped
+        if skipped:
+            print(f"isana replay: skipped {skipped} frames ({stats})", file=sys.stderr)
+        return result
+    finally:
+        source.close()
