@@ -276,11 +276,11 @@ def _decode_image(msg: Any) -> tuple[np.ndarray, float]:
     if data.size < height * step:
         raise _SkipFrame("depth image data too short", f"{data.size} bytes for {height} rows of {step}")
     dtype = np.dtype((">" if msg.is_bigendian else "<") + kind)
-    arr = np.frombuffer(data[: height * step].tobytes(), dtype=dtype).reshape(height, step // itemsize)
+    arr = data[: height * step].view(dtype).reshape(height, step // itemsize)
     arr = arr[:, :width]
     if kind == "u2":
         return np.ascontiguousarray(arr, dtype=np.uint16), scale
-    out = np.ascontiguousarray(arr, dtype=np.float32)
+    out = np.array(arr, dtype=np.float32, copy=True)
     out[~np.isfinite(out) | (out < 0)] = 0.0
     return out, scale
 
