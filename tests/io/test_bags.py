@@ -123,7 +123,7 @@ class BagBuilder:
             ),
         )
 
-    def pose_stamped(
+    def pose_stamped(  # noqa: PLR0917 - a message's fields, in order
         self,
         topic: str,
         stamp_ns: int,
@@ -370,7 +370,7 @@ def test_bad_paths_and_corrupt_files_are_clear_bag_errors(tmp_path: Path) -> Non
     with pytest.raises(BagError, match=r"is a folder but not a ROS 2 bag \(no metadata.yaml inside\)"):
         open_bag_source(folder)
     (tmp_path / "x.txt").write_text("hello")
-    with pytest.raises(BagError, match="unknown bag file type '.txt'"):
+    with pytest.raises(BagError, match=r"unknown bag file type '\.txt'"):
         open_bag_source(tmp_path / "x.txt")
     (tmp_path / "empty.bag").write_bytes(b"")
     with pytest.raises(BagError, match="the file is empty"):
