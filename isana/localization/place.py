@@ -86,8 +86,9 @@ def region_name(region: Region | None) -> str:
     if region.kind == "room" and label:
         if label.lower().startswith("room "):
             return "room " + label[5:].strip()
-        if any(ch.isdigit() for ch in label) and " " not in label:
-            return f"room {label}"
+        if any(ch.isdigit() for ch in label):
+            # "601" -> "room 601"; a numbered name ("Elevator 1", "Stair 2") takes no article
+            return f"room {label}" if " " not in label else label
         return f"the {label}"
     if region.kind == "hallway":
         return f"the {label}" if label else "the hallway"
@@ -203,7 +204,7 @@ class PlaceTracker:
         others = [r for r in joined if inside is None or r.region_id != inside.region_id]
         if others:
             return f"the door to {region_name(others[0])}"
-        return "a door"
+        return "an outside door"
 
     # ------------------------------------------------------------------ events
     def update(self, pose: Pose) -> list[Announcement]:
@@ -222,6 +223,7 @@ class PlaceTracker:
         key = (pose.level, region.region_id) if region is not None else None
         switched = False
         fresh = False
+        previous = st.place
         if not st.started or level_changed:
             st.started = True
             st.level = pose.level
@@ -242,6 +244,8 @@ class PlaceTracker:
         elif key == st.place:
             st.pending = None
         if switched:
+            if previous is not None and previous != st.place:
+                self._disarm_doors_of(previous, pose, idx)
             where = self.place
             if where is not None or level_changed:
                 text = f"You are in {region_name(where)}"
@@ -250,6 +254,13 @@ class PlaceTracker:
                 out.append(self._say(text, pose))
         out.extend(self._passing(pose, idx, region, fresh=fresh))
         return out
+
+    def _disarm_doors_of(self, left: tuple[int, int], pose: Pose, idx: _LevelIndex) -> None:
+        """The door just walked through is not "passed": silence the doors of the region left."""
+        for door in idx.lvl.doors:
+            if left[0] == pose.level and left[1] in door.region_ids \
+                    and math.hypot(door.x_m - pose.x_m, door.y_m - pose.y_m) <= self.settings.rearm_m:
+                self._state.marks.setdefault((pose.level, "door", door.door_id), _Mark()).armed = False
 
     def _say(self, text: str, pose: Pose, key: str = "place") -> Announcement:
         return Announcement(text, Priority.LOCATION, key=key, ttl_s=self.settings.ttl_s,

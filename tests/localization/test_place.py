@@ -150,3 +150,37 @@ def test_a_helper_names_a_control_point_in_words():
     assert (fountain.x_m, fountain.y_m) == (18.0, 1.0)
     with pytest.raises(PlanningError, match="unknown place 'room 909'"):
         locate_spoken_place(smap, "room 909's door")
+
+
+@pytest.fixture(scope="module")
+def demo_building():
+    from isana.io.mapfile import load_map
+    from tests.conftest import REPO
+
+    return load_map(REPO / "maps" / "demo" / "building.json")
+
+
+def test_on_the_demo_building_walking_out_of_the_lobby_changes_the_place_once(demo_building):
+    tracker = PlaceTracker(demo_building)
+    said = run(tracker, walk([(21.45, 3.0), (21.45, 7.0), (8.0, 7.0)], yaw=math.pi))
+    assert [s for s in said if s.startswith("You are")] == ["You are in the Lobby", "You are in the Corridor"]
+    assert "passing the Restroom" in said
+    assert said.count("passing Elevator 1") == 1
+
+
+def test_on_the_demo_building_dithering_in_a_doorway_keeps_one_place(demo_building):
+    tracker = PlaceTracker(demo_building)
+    run(tracker, walk([(21.45, 3.0), (21.45, 5.6)], yaw=NORTH))
+    dither = [Pose(21.45, 5.6 + 0.8 * ((i // 3) % 2), NORTH, 1, round((3 + i * 0.1) * 1e9))
+              for i in range(90)]
+    said = run(tracker, dither)
+    assert [s for s in said if s.startswith("You are")] == []
+    assert tracker.place is not None
+    assert tracker.place.label == "Lobby"
+
+
+def test_on_the_demo_building_where_am_i_in_the_lobby(demo_building):
+    tracker = PlaceTracker(demo_building)
+    text = tracker.describe(Pose(14.0, 4.5, math.pi, 1))
+    assert text.startswith("You are in the Lobby, on level 1, near the door to the Corridor")
+    assert tracker.describe(Pose(4.5, 3.0, 0.0, 6)).startswith("You are in room 601, on level 6")
