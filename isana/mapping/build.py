@@ -42,6 +42,7 @@ SLIVER_HALF_WIDTH_M = 0.2  # free strips narrower than 2× this (wall interiors)
 MARGIN_M = 1.0
 LABEL_SNAP_M = 0.6  # a label drawn on a wall line moves to the nearest free cell within this
 CONNECTOR_MATCH_M = 1.5
+GAP_CLOSE_M = 0.5  # gaps between walls narrower than this are drawing slips, not openings
 
 
 @dataclass(slots=True)
@@ -220,9 +221,15 @@ def build_level(
         segs.append(((hx - ux * ext, hy - uy * ext), (tx + ux * ext, ty + uy * ext)))
     draw_segments(doors1, frame, segs)
     doors1b = doors1.astype(bool)
+    walls1b, gap_issues = _close_gaps(walls1b, doors1b, frame, level)
+    issues += gap_issues
 
     # 3. regions: 4-connected components of what is neither wall nor door ----------------------
     barrier = walls1b | doors1b
+    if cls.boundaries:  # area outlines bound regions but do not block walking
+        zones1 = frame.empty()
+        draw_polylines(zones1, frame, ((s.points_m, s.closed) for s in cls.boundaries))
+        barrier = barrier | zones1.astype(bool)
     comps, n = label_regions(~barrier)
     border = np.unique(np.concatenate([comps[0, :], comps[-1, :], comps[:, 0], comps[:, -1]]))
     outside = np.zeros(n, dtype=bool)
@@ -549,6 +556,50 @@ def _parallel(a: _Opening, b: _Opening) -> bool:
     if na == 0 or nb == 0:
         return False
     return abs(ax * by - ay * bx) / (na * nb) < 0.2 and (ax * bx + ay * by) < 0
+
+
+def _close_gaps(
+    walls: np.ndarray, doors: np.ndarray, frame: GridFrame, level: int
+) -> tuple[np.ndarray, list[MapIssue]]:
+    """Bridge gaps narrower than GAP_CLOSE_M between walls (sloppy CAD), never at a door.
+
+    A morphological closing with a disc of that diameter; each bridge that joins two separate
+    wall pieces is reported as an ``open_wall`` issue at its place.
+    """
+    import cv2
+    from scipy import ndimage
+
+    g = max(1, round(GAP_CLOSE_M / 2 / frame.resolution_m))
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * g + 1, 2 * g + 1))
+    closed = cv2.morphologyEx(walls.astype(np.uint8), cv2.MORPH_CLOSE, k).astype(bool)
+    added = closed & ~walls & ~dilate(doors, g + 1)
+    if not added.any():
+        return walls, []
+    eight = np.ones((3, 3), dtype=bool)
+    pieces, _ = ndimage.label(walls, structure=eight)
+    blobs, _ = ndimage.label(added, structure=eight)
+    issues: list[MapIssue] = []
+    for i, sl in enumerate(ndimage.find_objects(blobs), start=1):
+        if sl is None:
+            continue
+        r0, r1 = max(sl[0].start - 1, 0), sl[0].stop + 1
+        c0, c1 = max(sl[1].start - 1, 0), sl[1].stop + 1
+        blob = blobs[r0:r1, c0:c1] == i
+        touching = np.unique(pieces[r0:r1, c0:c1][dilate(blob, 1)])
+        if np.count_nonzero(touching) >= 2:
+            rr, cc = np.nonzero(blob)
+            x, y = frame.centre_of(float(rr.mean() + r0), float(cc.mean() + c0))
+            span = max(rr.max() - rr.min(), cc.max() - cc.min()) * frame.resolution_m
+            issues.append(
+                MapIssue(
+                    "open_wall",
+                    f"closed a gap of about {max(span, frame.resolution_m):.1f} m between wall ends",
+                    level,
+                    round(x, 2),
+                    round(y, 2),
+                )
+            )
+    return walls | added, issues[:200]
 
 
 def _connector_symbols(cls: Classified, frame: GridFrame) -> list[tuple[str, float, float]]:

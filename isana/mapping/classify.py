@@ -52,7 +52,8 @@ _LAYER_RULES: tuple[tuple[str, str], ...] = (
         r"tptn|toilet part|furn|möbel|moebel|mobel|møbl|mueble|meuble|mobil|家具|inventar|desk|chair",
     ),
     ("furniture", r"table|sofa|\bbed|equip|eqpm|fixt|casework|storage|locker|mech|plumb|sanit|appl|kitchen"),
-    ("ignore", r"\barea|a-area|\bspace|\bzone|\bnote|anno|symb|elec|power|light|lighting|strom|\bpwr"),
+    ("boundary", r"\bareas?\b|a-area|\bspaces?\b|\bzones?\b|room.?bound|raumgrenze|\brooms?\b|\bpolygons?\b"),
+    ("ignore", r"\barea|\bspace|\bzone|\bnote|anno|symb|elec|power|light|lighting|strom|\bpwr"),
     ("wall", r"wall|wand|wände|waende|mauer|\bmurs?\b|muro|pared|væg|vaeg|vägg|墙|struct|partition"),
     ("wall", r"column|\bcols?\b|säule|saeule|pillar|stütze|stuetze|柱|\bshell|exterior|interior|core"),
 )
@@ -123,6 +124,7 @@ class Classified:
     stairs: list[PlanShape] = field(default_factory=list)
     elevators: list[PlanShape] = field(default_factory=list)
     ignored: list[PlanShape] = field(default_factory=list)
+    boundaries: list[PlanShape] = field(default_factory=list)
     labels: list[PlanText] = field(default_factory=list)
     rejected_texts: list[tuple[PlanText, str]] = field(default_factory=list)
     rules: dict[str, Counter[str]] = field(default_factory=dict)
@@ -244,6 +246,7 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             "elevator": out.elevators,
             "ignore": out.ignored,
             "label": out.ignored,
+            "boundary": out.boundaries,
         }[cat]
         bucket.append(s)
         out.count(cat if cat != "label" else "ignore", rule)
@@ -282,8 +285,13 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             out.door_symbols.append(s)
             out.count("door_symbol", f"{rule}: leaf or frame")
 
+    furniture_blocks = {s.block for s in out.furniture if s.block}
     for t in plan.texts:
         cat, rule = layer_cat[t.layer]
+        if t.block and cat != "label" and (t.block in furniture_blocks or geometry_mode):
+            out.rejected_texts.append((t, f"text inside block {t.block!r}: names an object, not a room"))
+            out.count("rejected_text", "text inside a block (an object's name)")
+            continue
         if cat in ("furniture", "door", "doorwindow", "stairs", "elevator") or (
             cat == "ignore" and re.search(_TEXT_REJECT_LAYER_RX, _norm(t.layer))
         ):

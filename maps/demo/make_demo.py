@@ -15,6 +15,9 @@ Level 6 is drawn in millimetres, level 1 in metres.
 from __future__ import annotations
 
 import math
+import os
+import re
+import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -293,7 +296,16 @@ def draw_level(level: int, path: Path) -> None:
     )
     msp.add_line(s((ex0, ey0)), s((ex1, ey1)), dxfattribs={"layer": "A-FLOR-EVTR"})
     msp.add_line(s((ex0, ey1)), s((ex1, ey0)), dxfattribs={"layer": "A-FLOR-EVTR"})
-    doc.saveas(path)
+    ezdxf.options.write_fixed_meta_data_for_testing = True  # same bytes on every run (no dates, GUIDs)
+    try:
+        doc.saveas(path)
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = False
+    text = path.read_text(encoding="utf-8")
+    path.write_text(
+        re.sub(r"(\d+\.\d+\.\d+ @ )\d{4}-\d\d-\d\dT[0-9:.+]+", r"\g<1>2000-01-01T00:00:00+00:00", text),
+        encoding="utf-8",
+    )
 
 
 def _draw_door(msp, dr: DoorSpec, k: int, scale: float) -> None:  # type: ignore[no-untyped-def]
@@ -334,6 +346,9 @@ def _draw_door(msp, dr: DoorSpec, k: int, scale: float) -> None:  # type: ignore
 
 def main() -> int:
     """Draw both floors, build the map, join the floors, add POIs and render it."""
+    if os.environ.get("PYTHONHASHSEED") != "0":  # ezdxf orders some DXF objects by hash: pin it
+        env = {**os.environ, "PYTHONHASHSEED": "0"}
+        return subprocess.run([sys.executable, __file__, *sys.argv[1:]], env=env, check=False).returncode
     sys.path.insert(0, str(REPO))
     from isana.cli import main as isana
 
