@@ -43,12 +43,12 @@ import numpy as np
 from isana.errors import UsageError
 
 __all__ = [
+    "KalmanSettings",
     "MEASUREMENT_SIZE",
-    "RATE_INDICES",
     "OBSERVATION_MATRIX",
     "OBSERVED_INDICES",
+    "RATE_INDICES",
     "STATE_SIZE",
-    "KalmanSettings",
     "bank_correct",
     "bank_from_state",
     "bank_initial",

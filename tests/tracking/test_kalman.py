@@ -142,12 +142,15 @@ _steps = st.lists(
 )
 
 
+_kalman_settings = st.builds(
+    KalmanSettings, acceleration_mps2=st.floats(0.0, 5.0), position_m=_noise, size_m=_noise,
+    initial_speed_mps=st.floats(0.0, 3.0), couple_size_rate=st.booleans(),
+)
+
+
 @settings(max_examples=60, deadline=None)
-@given(steps=_steps, acc=st.floats(0.0, 5.0), pos=_noise, size=_noise, v0=st.floats(0.0, 3.0),
-       couple=st.booleans())
-def test_covariance_stays_symmetric_positive_semidefinite(steps, acc, pos, size, v0, couple) -> None:
-    ks = KalmanSettings(acceleration_mps2=acc, position_m=pos, size_m=size, initial_speed_mps=v0,
-                        couple_size_rate=couple)
+@given(steps=_steps, ks=_kalman_settings)
+def test_covariance_stays_symmetric_positive_semidefinite(steps, ks: KalmanSettings) -> None:
     x, P = kalman.initial_state(np.array([0.0, 0.0, 0.5, 0.5]), ks)
     X, V = kalman.bank_initial(np.array([[0.0, 0.0, 0.5, 0.5]]), ks)
     for dt, zx, zy, sx, sy, seen in steps:

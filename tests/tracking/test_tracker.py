@@ -17,7 +17,7 @@ from isana.types import ns_from_s
 STEP_S = 0.2
 
 
-def _walk(tracker: Tracker, frames) -> list:  # noqa: ANN001
+def _walk(tracker: Tracker, frames) -> list:
     """Feed ``(t_s, detections)`` frames; the tracks after each."""
     return [tracker.update(dets, ns_from_s(t)) for t, dets in frames]
 
