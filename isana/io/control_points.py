@@ -13,15 +13,22 @@ import math
 import os
 from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from isana.errors import AlignmentError, InputFileError
 from isana.localization.align import Alignment, ControlPoint, align_control_points
+from isana.localization.place import locate_spoken_place
+
+if TYPE_CHECKING:
+    from isana.mapping.model import SemanticMap
+    from isana.types import Pose
 
 __all__ = [
     "COLUMNS",
     "alignment_from_csv",
     "append_control_point",
     "read_control_points",
+    "record_control_point",
     "write_control_points",
 ]
 
@@ -138,3 +145,17 @@ def alignment_from_csv(path: str | Path, *, allow_scale: bool = False) -> Alignm
         return align_control_points(points, allow_scale=allow_scale)
     except AlignmentError as err:
         raise AlignmentError(f"{Path(path)}: {err}") from None
+
+
+def record_control_point(path: str | Path, source_pose: Pose, smap: SemanticMap, spoken: str) -> ControlPoint:
+    """Record where the helper says the user stands ("I am at room 601's door") against the
+    pose source's own (unaligned) position, append it to ``path`` and return it.
+
+    ``source_pose`` is in the odometry / area-description frame; its level chooses among
+    same-named places. Raises ``PlanningError`` for an unknown place (with suggestions).
+    """
+    target = locate_spoken_place(smap, spoken, level=source_pose.level)
+    point = ControlPoint(source_pose.x_m, source_pose.y_m, target.x_m, target.y_m, target.name,
+                         target.level)
+    append_control_point(path, point)
+    return point

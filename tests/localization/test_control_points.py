@@ -15,6 +15,7 @@ from isana.io.control_points import (
     write_control_points,
 )
 from isana.localization.align import ControlPoint
+from isana.localization.place import locate_spoken_place
 
 THETA, TX, TY = 0.7, 12.0, -3.5
 
@@ -137,3 +138,26 @@ def test_align_with_scale_recovers_a_scale_drift(tmp_path, isana_cli):
     doc = json.loads(isana_cli("align", str(path), "--json", "--scale").stdout)
     assert doc["scale"] == pytest.approx(1.25)
     assert doc["rms_m"] < 1e-9
+
+
+def test_a_helper_records_control_points_by_naming_places_and_they_align(tmp_path):
+    from isana.io.control_points import record_control_point
+    from isana.types import Pose
+    from tests.localization._maps import build_demo_map
+
+    smap = build_demo_map()
+    path = tmp_path / "helper.csv"
+    inverse_theta = -THETA
+    said = ["I am at room 101's door", "door of the Lobby", "the water fountain", "102 door"]
+    for phrase in said:
+        target = locate_spoken_place(smap, phrase)
+        # the odometry frame is the map frame turned by -THETA: where the device would report
+        c, s = math.cos(inverse_theta), math.sin(inverse_theta)
+        pose = Pose(c * target.x_m - s * target.y_m, s * target.x_m + c * target.y_m, level=1)
+        point = record_control_point(path, pose, smap, phrase)
+        assert (point.x_map, point.y_map) == (target.x_m, target.y_m)
+    recorded = read_control_points(path)
+    assert [p.label for p in recorded] == ["door of 101", "door of Lobby", "water fountain", "door of 102"]
+    a = alignment_from_csv(path)
+    assert a.theta_rad == pytest.approx(THETA, abs=1e-9)
+    assert a.rms_m < 1e-9
