@@ -137,7 +137,7 @@ class DepthRenderer:
         k_in = np.where(k_in < k_wall, k_in, n)
         after = (np.arange(n)[None, :] > k_in[:, None]) & ~furn
         k_out = np.where(after.any(axis=1), after.argmax(axis=1), n)
-        d_in = self._refine(grid, x_m, y_m, c, s, row, col, k_in, ds)
+        d_in = self._refine(grid, x_m, y_m, c, s, row, col, k_in, ds, _FURNITURE)
         d_out = np.where(k_out < n, ds[np.minimum(k_out, n - 1)] - ds[0], np.inf)
         d_out = np.where(np.isfinite(d_in), np.maximum(d_out, d_in), np.inf)
         return d_wall, d_in, d_out
@@ -153,8 +153,14 @@ class DepthRenderer:
         col: np.ndarray,
         k: np.ndarray,
         ds: np.ndarray,
+        code: int = _WALL,
     ) -> np.ndarray:
-        """Exact entry distance of each ray into the cell where its samples first hit."""
+        """Exact entry distance of each ray into the first cell of ``code`` it crosses.
+
+        The first sample inside such a cell may sit one cell past where the ray entered the run
+        (it can cross a corner between samples), so the hit cell and its four neighbours are
+        intersected exactly and the nearest entry is kept.
+        """
         n = ds.size
         hit = k < n
         out = np.full(k.size, np.inf)
@@ -162,18 +168,25 @@ class DepthRenderer:
             return out
         idx = np.flatnonzero(hit)
         kk = k[idx]
-        r = row[idx, kk] - 1
-        q = col[idx, kk] - 1
-        x0 = grid.ox + q * grid.res
-        y0 = grid.oy + r * grid.res
+        r0 = row[idx, kk]
+        q0 = col[idx, kk]
         cc, ss = c[idx], s[idx]
+        best = np.full(idx.size, np.inf)
+        width = grid.cols + 2
         with np.errstate(divide="ignore", invalid="ignore"):
-            tx1, tx2 = (x0 - x_m) / cc, (x0 + grid.res - x_m) / cc
-            ty1, ty2 = (y0 - y_m) / ss, (y0 + grid.res - y_m) / ss
-        t_enter = np.maximum(np.fmin(tx1, tx2), np.fmin(ty1, ty2))
-        lo = ds[kk] - (ds[1] - ds[0] if n > 1 else ds[0])
-        t_enter = np.where(np.isfinite(t_enter), np.clip(t_enter, np.maximum(lo, 0.0), ds[kk]), ds[kk])
-        out[idx] = t_enter
+            for dr, dq in ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)):
+                r = np.clip(r0 + dr, 0, grid.rows + 1)
+                q = np.clip(q0 + dq, 0, grid.cols + 1)
+                is_code = grid.codes[r * width + q] == code
+                x0 = grid.ox + (q - 1) * grid.res
+                y0 = grid.oy + (r - 1) * grid.res
+                tx1, tx2 = (x0 - x_m) / cc, (x0 + grid.res - x_m) / cc
+                ty1, ty2 = (y0 - y_m) / ss, (y0 + grid.res - y_m) / ss
+                t_in = np.maximum(np.fmin(tx1, tx2), np.fmin(ty1, ty2))
+                t_out = np.minimum(np.fmax(tx1, tx2), np.fmax(ty1, ty2))
+                ok = is_code & (t_in <= t_out) & (t_out >= 0) & np.isfinite(t_in)
+                best = np.where(ok, np.minimum(best, np.maximum(t_in, 0.0)), best)
+        out[idx] = np.where(np.isfinite(best), best, ds[kk])
         return out
 
     # ---------------------------------------------------------------- images
