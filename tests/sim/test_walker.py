@@ -74,7 +74,7 @@ def test_a_start_inside_a_wall_snaps_to_free_floor_or_is_refused() -> None:
     w = Walker(room, 0.05, 3.0)
     assert w.is_free(w.x_m, w.y_m) and w.x_m > 0.2
     solid = box_room(10.0, 6.0, inner_walls=((0.0, 0.0, 10.0, 6.0),))
-    with pytest.raises(UsageError, match="inside walls or furniture with no free floor within 1.5 m"):
+    with pytest.raises(UsageError, match=r"inside walls or furniture with no free floor within 1\.5 m"):
         Walker(solid, 5.0, 3.0)
 
 
