@@ -15,6 +15,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import wave
 
 
@@ -35,6 +36,33 @@ def _pick_voice(engine, wanted: str) -> None:
         if any(wanted_l == n or n.endswith("/" + wanted_l) for n in names):
             engine.setProperty("voice", voice.id)
             return
+
+
+def _wav_seconds(path: str) -> float | None:
+    try:
+        with wave.open(path, "rb") as fh:
+            return fh.getnframes() / float(fh.getframerate())
+    except (OSError, EOFError, wave.Error):
+        return None
+
+
+def _render(engine, text: str, wav: str) -> float:
+    """Render ``text`` into ``wav``; returns its duration.
+
+    pyttsx3 2.99's ``runAndWait`` sometimes returns before its espeak callback has written the
+    file (seen under load), so wait for a complete file, and render once more if none comes.
+    """
+    for _attempt in range(2):
+        engine.save_to_file(text, wav)
+        engine.runAndWait()
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline:
+            seconds = _wav_seconds(wav)
+            if seconds is not None and seconds > 0:
+                time.sleep(0.02)  # let a writer in progress finish, then read the final length
+                return _wav_seconds(wav) or seconds
+            time.sleep(0.02)
+    raise RuntimeError("pyttsx3 wrote no audio file")
 
 
 def main(argv: list[str]) -> int:
@@ -58,10 +86,7 @@ def main(argv: list[str]) -> int:
             engine.setProperty("volume", float(req.get("volume", 0.8)))
             if req.get("voice"):
                 _pick_voice(engine, str(req["voice"]))
-            engine.save_to_file(req["text"], wav)
-            engine.runAndWait()
-            with wave.open(wav, "rb") as fh:
-                duration_s = fh.getnframes() / float(fh.getframerate())
+            duration_s = _render(engine, req["text"], wav)
             proto.write(f"begin {ident} {duration_s:.3f}\n")
             player_proc = subprocess.Popen(
                 [*player, wav], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE

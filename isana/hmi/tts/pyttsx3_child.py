@@ -95,7 +95,10 @@ class Pyttsx3Speech:
                 f"pyttsx3: no player for {self.output} audio (paplay/aplay not found): "
                 "'apt install pulseaudio-utils alsa-utils', or use --speech espeak"
             )
-        self._player = [player] + (["-q"] if player.rsplit("/", 1)[-1] == "aplay" else [])
+        if player.rsplit("/", 1)[-1] == "aplay":
+            self._player = [player, "-q"]
+        else:
+            self._player = [player, "--client-name=isana", "--stream-name=isana-speech"]
         self._worker: _Worker | None = _Worker(self._player)
         self._next_id = 0
         self._current: int | None = None
