@@ -1,0 +1,171 @@
+"""The Textual app driven through Pilot: keys, announcements, the cursor, the screens."""
+
+from __future__ import annotations
+
+import pytest
+
+from isana_tui.app import HelpScreen, IsanaApp, MainScreen, MapScreen, ReviewScreen, SettingsScreen
+from isana_tui.app import TranscriptScreen
+from isana_tui.session import SessionOptions
+from isana_tui.widgets import FactList
+
+
+class FakeClock:
+    """A clock the test moves by hand, so the simulated world only moves when told."""
+
+    def __init__(self) -> None:
+        self.t = 1000.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def make_app(tmp_path, **kw) -> tuple[IsanaApp, FakeClock]:
+    clock = FakeClock()
+    options = SessionOptions(log_path=str(tmp_path / "session.jsonl"), **kw)
+    return IsanaApp(options, speech=None, no_speech=True, clock=clock), clock
+
+
+def said(app: IsanaApp) -> list[str]:
+    return [line.text for line in app.transcript]
+
+
+async def test_w_answers_where_am_i_at_once_with_you_are(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("w")
+        await pilot.pause()
+        assert any(t.startswith("You are") and "Lobby" in t for t in said(app)), said(app)
+
+
+async def test_the_app_starts_in_idle_with_numbered_destinations(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        assert isinstance(app.screen, MainScreen)
+        lines = app.screen.query_one(FactList).lines
+        assert "Mode: Idle" in lines
+        assert any(line.startswith("1. ") for line in lines)
+        assert any(line.startswith("Where: You are") for line in lines)
+
+
+async def test_the_real_cursor_sits_on_the_focused_fact_line(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("w")
+        await pilot.pause()
+        facts = app.screen.query_one(FactList)
+        assert facts.has_focus
+        assert app.cursor_position == facts.cursor_offset()
+
+
+async def test_a_digit_then_enter_starts_navigation_and_speaks_the_route(tmp_path):
+    app, clock = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("1")
+        await pilot.pause()
+        assert any("Press Enter" in t for t in said(app))
+        await pilot.press("enter")
+        clock.t += 1.0
+        await pilot.pause(0.3)
+        assert app.session.state.mode == "navi"
+        lines = app.screen.query_one(FactList).lines
+        assert any(line.startswith("Mode: Navi-aid") for line in lines)
+        assert any(line.startswith("Route:") for line in lines)
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.session.state.mode == "idle"
+
+
+async def test_arrow_keys_walk_the_trainee(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        before = app.session.state.pose
+        await pilot.press("shift+left")
+        await pilot.press("up")
+        await pilot.pause()
+        after = app.session.state.pose
+        assert before is not None and after is not None
+        assert abs(after.yaw_rad - before.yaw_rad) == pytest.approx(1.5708, abs=1e-3)
+        assert (after.x_m, after.y_m) != (before.x_m, before.y_m)
+
+
+@pytest.mark.parametrize(("key", "screen"), [
+    ("h", HelpScreen), ("t", TranscriptScreen), ("m", MapScreen), ("o", SettingsScreen),
+    ("r", ReviewScreen),
+])
+async def test_every_screen_opens_by_its_key_and_escape_comes_back(tmp_path, key, screen):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press(key)
+        await pilot.pause()
+        assert isinstance(app.screen, screen)
+        facts = app.screen.query_one(FactList)
+        assert facts.has_focus and facts.lines
+        assert app.cursor_position == facts.cursor_offset()
+        await pilot.press("escape")
+        await pilot.pause()
+        assert isinstance(app.screen, MainScreen)
+
+
+async def test_help_lists_every_key(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("h")
+        await pilot.pause()
+        text = "\n".join(app.screen.query_one(FactList).lines)
+        for key in ("enter", "escape", "w:", "a:", "space", "c:", "v:", "plus", "minus", "up",
+                    "shift+left", "ctrl+q"):
+            assert key in text, key
+
+
+async def test_settings_change_units_and_say_so(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("o")
+        await pilot.pause()
+        assert app.setting_value("Units") == "steps"
+        await pilot.press("right")
+        await pilot.pause()
+        assert app.setting_value("Units") == "feet"
+        assert any(t == "Units: feet." for t in said(app))
+
+
+async def test_typed_command_runs_like_a_voice_command(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("colon")
+        await pilot.pause()
+        for ch in "where am i":
+            await pilot.press("space" if ch == " " else ch)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert any(t.startswith("You are") for t in said(app))
+
+
+async def test_ctrl_q_quits_with_status_0(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+    assert app.return_code in (0, None)
+
+
+async def test_nothing_repaints_while_idle(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.pause(0.5)
+        facts = app.screen.query_one(FactList)
+        before = list(facts.lines)
+        repaints = []
+        original = facts.refresh
+
+        def counting_refresh(*a, **k):
+            repaints.append(1)
+            return original(*a, **k)
+
+        facts.refresh = counting_refresh  # type: ignore[method-assign]
+        await pilot.pause(1.0)  # ticks run, the clock does not move: nothing changes
+        assert facts.lines == before
+        assert repaints == []
