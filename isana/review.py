@@ -163,7 +163,7 @@ class SessionReview:
     @property
     def time_off_course_s(self) -> float:
         """Total time off the route in force (every stretch, short ones included)."""
-        return sum(s.duration_s for s in self.stretches)
+        return sum((s.duration_s for s in self.stretches), 0.0)
 
     @property
     def trainee(self) -> str:
@@ -636,9 +636,14 @@ class TimelineCursor:
         return self.current
 
 
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def format_timeline(review: SessionReview, *, redact: bool = False) -> str:
     """The timeline as plain lines: ``  12.3 s  at 4.0, 2.5 (level 1)  text``."""
-    lines = [f"{review.name}: {len(review.timeline)} events, {review.walking_errors} walking errors"]
+    lines = [f"{review.name}: {_plural(len(review.timeline), 'event')}, "
+             f"{_plural(review.walking_errors, 'walking error')}"]
     for e in review.timeline:
         where = ""
         if not redact and e.x_m is not None and e.y_m is not None:
@@ -837,11 +842,11 @@ def format_comparison(comparison: Comparison) -> str:
     lines: list[str] = []
     other = "route" if comparison.by == "trainee" else "trainee"
     for key, sessions in comparison.groups.items():
-        lines.append(f"{comparison.by.capitalize()} {key}: {len(sessions)} sessions")
+        lines.append(f"{comparison.by.capitalize()} {key}: {_plural(len(sessions), 'session')}")
         for s in sessions:
             when = s.header.get("started_at") or "unknown time"
             label = s.route_name if other == "route" else s.trainee
-            lines.append(f"  {s.name}  {when}  {label}: {s.walking_errors} errors, "
+            lines.append(f"  {s.name}  {when}  {label}: {_plural(s.walking_errors, 'error')}, "
                          f"{s.travel_time_s:.1f} s, {'arrived' if s.arrived else 'did not arrive'}")
         if len(sessions) > 1:
             d_err = sessions[-1].walking_errors - sessions[0].walking_errors
