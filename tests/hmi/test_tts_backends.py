@@ -9,6 +9,7 @@ monitor with ``parec``.
 from __future__ import annotations
 
 import array
+import glob
 import io
 import json
 import os
@@ -116,6 +117,20 @@ def monitors(null_sink: str) -> Iterator[list[Monitor]]:
         m.close()
 
 
+def live_members(pgid: int) -> list[int]:
+    """Pids in process group ``pgid`` that are alive (zombies awaiting their reaper excluded)."""
+    pids = []
+    for stat in glob.glob("/proc/[0-9]*/stat"):
+        try:
+            with open(stat, encoding="utf-8") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            pids.append(int(stat.split("/")[2]))
+    return pids
+
+
 def open_or_skip(name: str) -> object:
     try:
         backend = open_backend(name)
@@ -211,9 +226,9 @@ def test_stop_kills_the_whole_espeak_process_group(null_sink) -> None:
         pgid = backend.pid
         assert pgid is not None and os.getpgid(pgid) == pgid  # its own group, not ours
         assert os.getpgid(pgid) != os.getpgrp()
+        assert live_members(pgid)
         backend.stop()
-        with pytest.raises(ProcessLookupError):
-            os.killpg(pgid, 0)
+        assert live_members(pgid) == []
     finally:
         backend.close()
 
@@ -224,9 +239,12 @@ def test_pyttsx3_stop_kills_its_worker_group_and_a_fresh_worker_speaks_next(null
         backend.say(LONG)
         assert backend.began(timeout_s=5.0)
         old_pid = backend._worker.proc.pid
+        deadline = time.monotonic() + 2.0
+        while len(live_members(old_pid)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert len(live_members(old_pid)) >= 2  # the worker and its player
         backend.stop()
-        with pytest.raises(ProcessLookupError):
-            os.killpg(old_pid, 0)
+        assert live_members(old_pid) == []
         backend.say("Next.")
         assert backend.began(timeout_s=10.0)
         assert backend._worker.proc.pid != old_pid
@@ -266,8 +284,6 @@ def test_an_unknown_espeak_voice_is_a_speech_error_naming_espeak(null_sink) -> N
 
 @pytest.mark.parametrize("name", ["espeak", "pyttsx3", "speechd"])
 def test_without_an_audio_device_opening_fails_fast_with_advice(name, monkeypatch) -> None:
-    import glob
-
     if glob.glob("/dev/snd/pcmC*D*p"):
         pytest.skip("this machine has an ALSA playback device")
     monkeypatch.setenv("PULSE_SERVER", "unix:/nonexistent/isana-no-pulse")
