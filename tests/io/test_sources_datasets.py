@@ -114,9 +114,9 @@ def test_tum_frames_import_with_interpolated_ground_truth(tmp_path: Path, isana_
 def test_dataset_folders_that_do_not_fit_are_refused(tmp_path: Path, isana_cli) -> None:
     with pytest.raises(UsageError, match="no such folder"):
         open_dataset("7scenes", tmp_path / "nothing")
-    with pytest.raises(InputFileError, match="no frame-NNNNNN.depth.png files"):
+    with pytest.raises(InputFileError, match=r"no frame-NNNNNN\.depth\.png files"):
         open_dataset("7scenes", tmp_path)
-    with pytest.raises(InputFileError, match="no depth.txt"):
+    with pytest.raises(InputFileError, match=r"no depth\.txt"):
         open_dataset("tum", tmp_path)
     folder = tmp_path / "tum"
     write_tum(folder)

@@ -149,7 +149,7 @@ def test_the_detector_finds_the_demo_buildings_chair_and_head_level_sign(repo_ro
         det = detector.detect(
             frame.depth.depth, frame.depth.intrinsics, depth_scale_m=0.001, pitch_rad=frame.pose.pitch_rad
         )
-        placed = [user_to_map(frame.pose, o.x_m, o.z_m) + (o,) for o in det.obstacles]
+        placed = [(*user_to_map(frame.pose, o.x_m, o.z_m), o) for o in det.obstacles]
         near = [(x, y, o) for x, y, o in placed if math.hypot(x - truth.x_m, y - truth.y_m) < 0.6]
         assert near, f"the {kind} at ({truth.x_m}, {truth.y_m}) was not detected: {placed}"
         assert near[0][2].head_level == (kind == "sign")
