@@ -106,12 +106,19 @@ class TimelineEntry:
 
     def as_dict(self, *, redact: bool = False) -> dict[str, Any]:
         """JSON form; ``redact`` drops the position."""
-        out: dict[str, Any] = {"t": self.t_s, "kind": self.kind, "text": self.text,
+        out: dict[str, Any] = {"t": self.t_s, "kind": self.kind, "text": self.shown_text(redact=redact),
                                "is_error": self.is_error}
         if not redact:
             out.update(x_m=self.x_m, y_m=self.y_m, level=self.level)
-        out.update({k: v for k, v in self.detail.items() if not (redact and k in _POSITION_KEYS)})
+        out.update({k: v for k, v in self.detail.items()
+                    if k != "redacted_text" and not (redact and k in _POSITION_KEYS)})
         return out
+
+    def shown_text(self, *, redact: bool = False) -> str:
+        """The entry's words; redacted, without map or source names."""
+        if redact:
+            return str(self.detail.get("redacted_text", self.text))
+        return self.text
 
 
 _POSITION_KEYS = frozenset({"x_m", "y_m", "z_m", "waypoints", "level"})
@@ -386,7 +393,8 @@ def review_records(
     encountered: set[Any] = set()
     closest: float | None = None
     timeline: list[TimelineEntry] = [
-        TimelineEntry(0.0, "session", _session_text(header))]
+        TimelineEntry(0.0, "session", _session_text(header),
+                      detail={"redacted_text": _session_text({"started_at": header.get("started_at")})})]
     trajectory: list[tuple[float, float, float, int, bool]] = []
     routes: list[tuple[float, str, tuple[tuple[float, float, int], ...]]] = []
     obstacles: list[tuple[float, float, float]] = []
@@ -649,7 +657,7 @@ def format_timeline(review: SessionReview, *, redact: bool = False) -> str:
         if not redact and e.x_m is not None and e.y_m is not None:
             where = f"  at {e.x_m:.1f}, {e.y_m:.1f}" + (f" (level {e.level})" if e.level is not None else "")
         mark = "  [error]" if e.is_error else ""
-        lines.append(f"{e.t_s:8.1f} s{where}  {e.text}{mark}")
+        lines.append(f"{e.t_s:8.1f} s{where}  {e.shown_text(redact=redact)}{mark}")
     return "\n".join(lines)
 
 

@@ -241,6 +241,9 @@ def test_redacting_strips_every_position(session):
     assert '"x_m"' not in dumped
     assert '"y_m"' not in dumped
     assert j["map"] is None
+    assert "building.json" not in dumped
+    assert "building.json" not in format_timeline(r, redact=True)
+    assert "building.json" in format_timeline(r)
     assert j["log"] == "trainee-a.jsonl"
     assert " at 5.0, 2.0" not in format_timeline(r, redact=True)
     assert "x_m" not in format_csv([r], redact=True)
