@@ -228,26 +228,35 @@ def _fmt(scores: TrackingScores) -> str:
             f"{scores.id_switches:6d} {scores.id_switches_per_pedestrian:7.2f}")
 
 
+def _mean_scores(seqs: list[Sequence], st: TrackerSettings) -> tuple[float, float, float, float]:
+    cov, ratio, vel, sw = [], [], [], []
+    for s in seqs:
+        out, _ = run_in_process(s, Tracker(st))
+        sc = score_tracks(s.truth, [frame_tracks(o) for o in out], GATE_M)
+        cov.append(sc.coverage)
+        ratio.append(sc.position_rmse_m / detection_rmse(s))
+        vel.append(sc.velocity_rmse_mps)
+        sw.append(sc.id_switches_per_pedestrian)
+    return float(np.mean(cov)), float(np.mean(ratio)), float(np.mean(vel)), float(np.mean(sw))
+
+
 def sweep(seqs: list[Sequence], base: TrackerSettings) -> None:
-    """Trade-off of confirmation and coasting on all sequences (library in process)."""
-    print("\nmeans over the four sequences")
-    print("confirm_hits max_misses(conf/tent)  coverage  pos/raw  vel_rmse  idsw/ped")
-    raws = {s.name: detection_rmse(s) for s in seqs}
-    for hits in (2, 3, 4, 5):
-        for conf_miss, tent_miss in ((1, 0), (2, 1), (4, 2), (6, 2), (8, 3)):
+    """Trade-offs of confirmation, coasting, process noise and gate (library in process)."""
+    print("means over the four sequences (library in process, same detections)\n")
+    print("confirm_hits  max_misses conf/tent  coverage  pos/raw  vel_rmse  idsw/ped")
+    for hits in (1, 2, 3, 4, 5):
+        for conf_miss, tent_miss in ((0, 0), (1, 0), (2, 1), (4, 2), (8, 3)):
             st = replace(
                 base, confirm_hits=hits, max_misses_confirmed=conf_miss, max_misses_tentative=tent_miss
             )
-            cov, ratio, vel, sw = [], [], [], []
-            for s in seqs:
-                out, _ = run_in_process(s, Tracker(st))
-                sc = score_tracks(s.truth, [frame_tracks(o) for o in out], GATE_M)
-                cov.append(sc.coverage)
-                ratio.append(sc.position_rmse_m / raws[s.name])
-                vel.append(sc.velocity_rmse_mps)
-                sw.append(sc.id_switches_per_pedestrian)
-            print(f"{hits:12d} {conf_miss:10d}/{tent_miss:<10d} {np.mean(cov):9.3f} {np.mean(ratio):8.3f} "
-                  f"{np.mean(vel):9.3f} {np.mean(sw):9.2f}")
+            cov, ratio, vel, sw = _mean_scores(seqs, st)
+            print(f"{hits:12d}  {conf_miss:10d}/{tent_miss:<9d} {cov:9.3f} {ratio:8.3f} {vel:9.3f} {sw:9.2f}")
+    print("\nacceleration_mps2  gate_chi2  coverage  pos/raw  vel_rmse  idsw/ped")
+    for acc in (0.2, 0.4, 0.7, 1.0):
+        for gate in (9.21, 20.0):
+            st = replace(base, kalman=replace(base.kalman, acceleration_mps2=acc), gate_chi2=gate)
+            cov, ratio, vel, sw = _mean_scores(seqs, st)
+            print(f"{acc:17.1f}  {gate:9.2f} {cov:9.3f} {ratio:8.3f} {vel:9.3f} {sw:9.2f}")
 
 
 def main() -> int:
