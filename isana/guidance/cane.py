@@ -59,10 +59,11 @@ KEY_ACTIONS: dict[str, str] = {
     "plus": "verbosity_up",
     "minus": "verbosity_down",
     "up": "step_forward",
+    "down": "step_back",
     "left": "turn_left",
     "right": "turn_right",
-    "shift+left": "turn_left",
-    "shift+right": "turn_right",
+    "shift+left": "turn_left_90",
+    "shift+right": "turn_right_90",
 }
 
 #: trainer turns: degrees per key (arrow 15°, shift+arrow 90°), carried in ``Command.value``.

@@ -32,7 +32,8 @@ MS = 1_000_000
     ("v", "push_to_talk", None), ("plus", "verbosity_up", None), ("+", "verbosity_up", None),
     ("minus", "verbosity_down", None), ("-", "verbosity_down", None), ("7", "select", 7),
     ("0", "select", 0), ("up", "step_forward", None), ("left", "turn_left", 15),
-    ("right", "turn_right", 15), ("shift+left", "turn_left", 90), ("shift+right", "turn_right", 90),
+    ("right", "turn_right", 15), ("shift+left", "turn_left_90", 90), ("shift+right", "turn_right_90", 90),
+    ("down", "step_back", None),
 ])
 def test_each_cane_key_becomes_its_command(key, action, value) -> None:
     cmd = command_for_key(key, stamp_ns=42)
