@@ -3,8 +3,9 @@
 After de-skewing with the pose's roll and pitch and the set camera height, floor points sit near
 height 0. Walking changes the camera height by a few centimetres and a pose's tilt is off by a
 degree or two, which at 5 m lifts the floor by 10 cm or more and would turn it into obstacles.
-So the points near height 0 are fitted with a plane ``y = a·x + b·z + c`` (least squares, twice,
-the second time on a narrower band) and, when the fit is well supported and small, subtracted.
+So the points near height 0 are fitted with a plane ``y = a·x + b·z + c`` (RANSAC among nearly
+level planes, then least squares on its inliers) and, when the fit is well supported and small,
+subtracted.
 Large corrections are refused: a big low table top must not become the floor.
 """
 
@@ -15,9 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from isana.types import Intrinsics
+
 __all__ = [
     "FloorFit",
+    "estimate_world_up",
     "fit_floor",
+    "floor_level_m",
+    "surface_normals",
 ]
 
 
@@ -50,33 +56,128 @@ def _plane(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float, float, f
 
 
 def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max_tilt_deg: float,
-              max_offset_m: float, min_points: int = 150) -> FloorFit:
+              max_offset_m: float, min_points: int = 150, inlier_m: float = 0.03,
+              trials: int = 64) -> FloorFit:
     """The floor plane among user-frame points (metres, 1-D arrays), or an unapplied fit.
 
-    Points within ``band_m`` of height 0 are the candidates. The fit is applied only with at
-    least ``min_points`` supporting points spread over 0.5 m forward and 0.3 m sideways, a tilt
-    of at most ``max_tilt_deg`` and an offset of at most ``max_offset_m``.
+    Points within ``band_m`` of height 0 are the candidates; they also hold the feet of walls,
+    cabinets and chair legs, so the plane is found by RANSAC (``trials`` planes through three
+    candidates, tilted at most ``max_tilt_deg``; the one with most points within ``inlier_m``)
+    and then fitted by least squares to its inliers. The random draws use a fixed seed: the
+    same points give the same floor. The fit is applied only with at least ``min_points``
+    inliers spread over 0.5 m forward and 0.3 m sideways, and an offset of at most
+    ``max_offset_m``.
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
     z = np.asarray(z, dtype=np.float64)
     sel = np.abs(y) < band_m
-    if int(sel.sum()) < min_points:
-        return FloorFit(n_points=int(sel.sum()))
-    plane = _plane(x[sel], y[sel], z[sel])
-    for narrow in (0.5, 0.25):
+    n_band = int(sel.sum())
+    if n_band < min_points:
+        return FloorFit(n_points=n_band)
+    pts = np.column_stack([x[sel], y[sel], z[sel]])
+    rng = np.random.default_rng(0)
+    tri = pts[rng.integers(0, len(pts), size=(trials, 3))]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    ny = normal[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = -normal[:, 0] / ny
+        b = -normal[:, 2] / ny
+        c = np.einsum("ij,ij->i", normal, tri[:, 0]) / ny
+    max_slope = math.tan(math.radians(max_tilt_deg))
+    ok = np.isfinite(a) & np.isfinite(b) & (np.hypot(a, b) <= max_slope)
+    if not ok.any():
+        return FloorFit(n_points=n_band)
+    a, b, c = a[ok], b[ok], c[ok]
+    residual = np.abs(pts[:, 1][None, :] - (a[:, None] * pts[:, 0] + b[:, None] * pts[:, 2] + c[:, None]))
+    best = int(np.argmax((residual < inlier_m).sum(axis=1)))
+    plane: tuple[float, float, float] | None = (float(a[best]), float(b[best]), float(c[best]))
+    inliers = residual[best] < inlier_m
+    for _ in range(2):
+        if plane is None or int(inliers.sum()) < min_points:
+            return FloorFit(n_points=int(inliers.sum()))
+        plane = _plane(pts[inliers, 0], pts[inliers, 1], pts[inliers, 2])
         if plane is None:
-            return FloorFit(n_points=int(sel.sum()))
-        a, b, c = plane
-        sel = np.abs(y - (a * x + b * z + c)) < band_m * narrow
-        if int(sel.sum()) < min_points:
-            return FloorFit(n_points=int(sel.sum()))
-        plane = _plane(x[sel], y[sel], z[sel])
-    if plane is None:
-        return FloorFit(n_points=int(sel.sum()))
-    a, b, c = plane
-    n = int(sel.sum())
-    xs, zs = x[sel], z[sel]
+            return FloorFit(n_points=int(inliers.sum()))
+        pa, pb, pc = plane
+        inliers = np.abs(pts[:, 1] - (pa * pts[:, 0] + pb * pts[:, 2] + pc)) < inlier_m
+    pa, pb, pc = plane  # type: ignore[misc]
+    n = int(inliers.sum())
+    if n < min_points:
+        return FloorFit(n_points=n)
+    xs, zs = pts[inliers, 0], pts[inliers, 2]
     spread_ok = float(np.ptp(zs)) >= 0.5 and float(np.ptp(xs)) >= 0.3
-    small = (math.degrees(math.atan(math.hypot(a, b))) <= max_tilt_deg and abs(c) <= max_offset_m)
-    return FloorFit(a, b, c, n, applied=spread_ok and small)
+    small = math.hypot(pa, pb) <= max_slope and abs(pc) <= max_offset_m
+    return FloorFit(pa, pb, pc, n, applied=spread_ok and small)
+
+
+# Levelling a posed sequence whose world frame is not gravity aligned (7-Scenes, KinectFusion and
+# most SLAM maps start from the first camera's axes). Floors and table tops share one normal,
+# the world's up; walls and cabinet fronts are perpendicular to it. Given a rough prior (within
+# 45°, e.g. the first camera's "image up"), the up cluster of surface normals is unambiguous.
+
+
+def surface_normals(depth_m: np.ndarray, intrinsics: Intrinsics,
+                    stride: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """(points, unit normals), both (n, 3) in the optical frame, from a float depth image in
+    metres sampled every ``stride`` pixels; normals face the camera, depth edges are skipped."""
+    h, w = depth_m.shape
+    fx, fy, cx, cy = intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy
+    v, u = np.mgrid[0:h:stride, 0:w:stride]
+    z = depth_m[::stride, ::stride].astype(np.float64)
+    pts = np.stack([(u - cx) / fx * z, (v - cy) / fy * z, z], axis=-1)
+    right = pts[:-1, 1:] - pts[:-1, :-1]
+    down = pts[1:, :-1] - pts[:-1, :-1]
+    normal = np.cross(right, down)
+    base = pts[:-1, :-1]
+    zz = z[:-1, :-1]
+    ok = (zz > 0) & (z[:-1, 1:] > 0) & (z[1:, :-1] > 0)
+    ok &= (np.abs(right[..., 2]) < 0.05 * zz) & (np.abs(down[..., 2]) < 0.05 * zz)
+    norm = np.linalg.norm(normal, axis=-1)
+    ok &= norm > 1e-12
+    n = normal[ok] / norm[ok][:, None]
+    p = base[ok]
+    flip = np.einsum("ij,ij->i", n, p) > 0
+    n[flip] *= -1
+    return p, n
+
+
+def estimate_world_up(normals_world: np.ndarray, prior_up: np.ndarray | tuple[float, float, float], *,
+                      max_prior_angle_deg: float = 45.0, tolerance_deg: float = 10.0) -> np.ndarray:
+    """The world's up (unit vector) as the dominant surface normal within ``max_prior_angle_deg``
+    of ``prior_up``, refined on the normals within ``tolerance_deg`` of it.
+
+    Raises ValueError when no normal is near the prior.
+    """
+    n = np.asarray(normals_world, dtype=np.float64)
+    prior = np.asarray(prior_up, dtype=np.float64)
+    prior = prior / np.linalg.norm(prior)
+    up = prior
+    for limit in (max_prior_angle_deg, 2 * tolerance_deg, tolerance_deg):
+        near = n[n @ up > math.cos(math.radians(limit))]
+        if len(near) < 10:
+            raise ValueError(f"no surface faces within {limit:g}° of the prior up {tuple(prior.round(3))}")
+        scatter = near.T @ near
+        _, vectors = np.linalg.eigh(scatter)
+        up = vectors[:, -1] if vectors[:, -1] @ prior > 0 else -vectors[:, -1]
+    return up
+
+
+def floor_level_m(points_world: np.ndarray, normals_world: np.ndarray, up: np.ndarray, *,
+                  tolerance_deg: float = 10.0, bin_m: float = 0.02, min_share: float = 0.05) -> float:
+    """Height (along ``up``) of the lowest horizontal surface holding at least ``min_share`` of
+    the horizontal points: the floor, not a table top."""
+    up = np.asarray(up, dtype=np.float64)
+    flat = np.asarray(normals_world) @ up > math.cos(math.radians(tolerance_deg))
+    heights = np.asarray(points_world)[flat] @ up
+    if heights.size == 0:
+        raise ValueError("no horizontal surface seen")
+    lo = float(heights.min())
+    counts = np.bincount(((heights - lo) / bin_m).astype(int))
+    smooth = np.convolve(counts, np.ones(3), mode="same")
+    need = min_share * heights.size
+    for i in range(len(smooth)):
+        if smooth[i] >= need and smooth[i] == smooth[max(0, i - 2):i + 3].max():
+            sel = np.abs(heights - (lo + (i + 0.5) * bin_m)) < 1.5 * bin_m
+            return float(np.median(heights[sel]))
+    return float(lo + (int(np.argmax(smooth)) + 0.5) * bin_m)
