@@ -332,8 +332,8 @@ class McapFollowSource:
                     "start 'ros2 bag record -s mcap' first"
                 )
             self._sleep(self.poll_s)
-        buf = b""
-        pos = 0
+        buf = b""  # bytes not parsed yet
+        started = False  # the magic bytes have been checked
         last_data = self._clock()
         with self.path.open("rb") as fh:
             while not self._closed:
@@ -341,26 +341,26 @@ class McapFollowSource:
                 if chunk:
                     buf += chunk
                     last_data = self._clock()
-                if pos == 0 and len(buf) >= len(MCAP_MAGIC):
+                if not started and len(buf) >= len(MCAP_MAGIC):
                     if not buf.startswith(MCAP_MAGIC):
                         raise BagError(
                             f"{self.path}: not an MCAP file (bad magic bytes); record with "
                             "'ros2 bag record -s mcap'"
                         )
-                    pos = len(MCAP_MAGIC)
-                if pos:
+                    buf, started = buf[len(MCAP_MAGIC) :], True
+                if started:
                     try:
-                        records, pos = parse_mcap_records(buf, pos)
+                        records, used = parse_mcap_records(buf, 0)
                     except (struct.error, UnicodeDecodeError) as err:
                         raise BagError(f"{self.path}: corrupt MCAP record ({err})") from None
-                    buf, pos = buf[pos:], 0
-                    buf = MCAP_MAGIC + buf if buf else MCAP_MAGIC
-                    pos = len(MCAP_MAGIC)
+                    buf = buf[used:]
                     finished = False
                     for record in records:
                         if not self._handle(record):
                             finished = True
                             break
+                        if record.opcode == _OP_MESSAGE:
+                            yield from self._ready(flush=False)  # in arrival order, as a live stream
                     yield from self._ready(flush=finished)
                     if finished:
                         return
