@@ -3,13 +3,17 @@
 The planner asks "will this person cross my route in the next 3 s?": a
 :class:`PredictedTrack` carries the predicted centre, velocity and the 2×2 position covariance,
 and answers with a covariance ellipse (:meth:`PredictedTrack.ellipse`), a Mahalanobis distance
-(:meth:`PredictedTrack.mahalanobis_m`) or a point-in-ellipse test (:meth:`PredictedTrack.contains`).
+(:meth:`PredictedTrack.mahalanobis_m`), a point-in-ellipse test (:meth:`PredictedTrack.contains`)
+or a route test (:meth:`PredictedTrack.intersects_polyline`);
+:meth:`isana.tracking.tracker.Tracker.tracks_crossing` runs the route test over a horizon.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 __all__ = ["CovarianceEllipse", "PredictedTrack", "chi2_2dof_quantile", "ellipse_from_covariance"]
 
@@ -85,3 +89,34 @@ class PredictedTrack:
         if a <= 0.0 or b <= 0.0:
             return u == 0.0 and v == 0.0
         return (u / a) ** 2 + (v / b) ** 2 <= 1.0
+
+    def intersects_polyline(
+        self, points_xy: Sequence[tuple[float, float]], confidence: float = 0.95, margin_m: float = 0.0
+    ) -> bool:
+        """Whether a route (map points in order) passes through the ellipse grown by ``margin_m``.
+
+        The ellipse is mapped onto the unit circle (rotate, then scale by the grown semi-axes), which
+        keeps segments straight; the route touches it when a segment comes within 1 of the origin.
+        """
+        if not points_xy:
+            return False
+        ell = self.ellipse(confidence)
+        a, b = ell.semi_major_m + margin_m, ell.semi_minor_m + margin_m
+        c, s = math.cos(ell.angle_rad), math.sin(ell.angle_rad)
+        if a <= 0.0 or b <= 0.0:  # a point: does the route pass through the centre itself?
+            a = b = 1e-9
+        unit = []
+        for x_m, y_m in points_xy:
+            dx, dy = x_m - self.x_m, y_m - self.y_m
+            unit.append(((dx * c + dy * s) / a, (-dx * s + dy * c) / b))
+        if len(unit) == 1:
+            u, v = unit[0]
+            return u * u + v * v <= 1.0
+        for (px, py), (qx, qy) in pairwise(unit):
+            dx, dy = qx - px, qy - py
+            length2 = dx * dx + dy * dy
+            t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, -(px * dx + py * dy) / length2))
+            cx, cy = px + t * dx, py + t * dy
+            if cx * cx + cy * cy <= 1.0:
+                return True
+        return False

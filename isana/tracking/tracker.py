@@ -182,6 +182,37 @@ class Tracker:
             )
         )
 
+    def tracks_crossing(
+        self,
+        route_xy: Sequence[tuple[float, float]],
+        horizon_s: float = 3.0,
+        *,
+        step_s: float = 0.25,
+        confidence: float = 0.95,
+        margin_m: float = 0.3,
+        confirmed_only: bool = True,
+    ) -> tuple[int, ...]:
+        """Ids of tracks whose predicted ellipse touches the route now or within ``horizon_s``.
+
+        The route is map points in order (e.g. the waypoints ahead); predictions are taken every
+        ``step_s`` from 0 to ``horizon_s``; ``margin_m`` grows each ellipse by the walker's and the
+        obstacle's clearance. A lower ``confidence`` gives tighter ellipses (fewer, surer alarms).
+        """
+        if not (math.isfinite(step_s) and step_s > 0.0):
+            raise UsageError(f"crossing step {step_s!r} s: must be a finite number > 0")
+        n = max(0, math.floor(horizon_s / step_s + 1e-9))
+        horizons = [k * step_s for k in range(n + 1)]
+        if horizons[-1] < horizon_s:
+            horizons.append(horizon_s)
+        hit: set[int] = set()
+        for h in horizons:
+            for p in self.predict(h):
+                if p.track_id in hit or (confirmed_only and not p.confirmed):
+                    continue
+                if p.intersects_polyline(route_xy, confidence, margin_m):
+                    hit.add(p.track_id)
+        return tuple(sorted(hit))
+
     def covariance(self, track_id: int) -> np.ndarray:
         """The 8×8 state covariance Σ of one live track (a copy); KeyError when it is not live."""
         where = np.flatnonzero(self._ids == track_id)

@@ -50,3 +50,13 @@ def test_a_degenerate_covariance_only_contains_its_centre() -> None:
     assert p.contains(1.0, 2.0)
     assert not p.contains(1.0, 2.1)
     assert p.mahalanobis_m(1.0, 2.1) == math.inf
+
+
+def test_a_route_through_the_ellipse_intersects_and_one_beside_it_does_not() -> None:
+    p = _predicted(0.04, 0.0, 0.04)  # sigma 0.2 m around (1, 2): 95 % radius about 0.49 m
+    assert p.intersects_polyline([(-5.0, 2.3), (5.0, 2.3)])
+    assert not p.intersects_polyline([(-5.0, 3.0), (5.0, 3.0)])
+    assert p.intersects_polyline([(-5.0, 3.0), (5.0, 3.0)], margin_m=0.6)
+    assert p.intersects_polyline([(1.0, 2.2)])  # a single route point inside
+    assert not p.intersects_polyline([(0.0, 0.0), (0.0, 5.0), (0.1, 5.0)])  # bends around it
+    assert not p.intersects_polyline([])

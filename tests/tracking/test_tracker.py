@@ -261,3 +261,18 @@ def test_every_track_covariance_stays_symmetric_positive_semidefinite(frames, ga
             P = tracker.covariance(tr.track_id)
             np.testing.assert_allclose(P, P.T, atol=1e-12)
             assert np.linalg.eigvalsh(P).min() >= -1e-9
+
+
+def test_a_person_walking_toward_the_route_is_reported_as_crossing_within_the_horizon() -> None:
+    tracker = Tracker()
+    for k in range(15):
+        t = k * STEP_S
+        tracker.update([(2.0, -4.0 + 1.2 * t, 0.5, 0.4), (8.0, 3.0, 0.5, 0.4), (-3.0, 3.0, 0.5, 0.4)],
+                       ns_from_s(t))
+    route = [(-10.0, 0.0), (10.0, 0.0)]  # the walker's route along y = 0; person 1 is at y = -0.6
+    assert tracker.tracks_crossing(route, horizon_s=3.0, confidence=0.5, margin_m=0.3) == (1,)
+    assert tracker.tracks_crossing(route, horizon_s=0.0, confidence=0.5, margin_m=0.0) == ()
+    assert tracker.tracks_crossing([(-10.0, 3.0), (10.0, 3.0)], horizon_s=0.0) == (2, 3)  # standing on it
+    tracker.update([(30.0, 0.0, 0.5, 0.5)], ns_from_s(15 * STEP_S))  # a tentative newcomer on the route
+    assert 4 not in tracker.tracks_crossing(route, horizon_s=0.0)
+    assert 4 in tracker.tracks_crossing([(25.0, 0.0), (35.0, 0.0)], horizon_s=0.0, confirmed_only=False)
