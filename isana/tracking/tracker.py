@@ -7,10 +7,11 @@ in a fixed world frame (the map frame in the pipeline), and its stamp:
 2. association: a detection may go to a track only inside both gates, the Mahalanobis gate on the
    position innovation (``d² ≤ gate_chi2`` with the innovation covariance ``Σ̂_pp + R_pp``) and
    the metric gate (centre distance ≤ ``gate_distance_m``, so a long-coasting track with a wide
-   covariance cannot grab a far detection). A pair that is alone in its row and column of the gate
-   matrix is the unambiguous nearest neighbour of the paper's section 7.2 and is taken directly;
-   the ambiguous rest is solved optimally (``scipy.optimize.linear_sum_assignment``) on the
-   negative log-likelihood ``d² + ln det S``, maximising the number of gated pairs first;
+   covariance cannot grab a far detection). When every gated pair is alone in its row and column
+   of the gate matrix, each is the unambiguous nearest neighbour of the paper's section 7.2 and the
+   pairs are taken as they are; otherwise the frame is solved optimally
+   (``scipy.optimize.linear_sum_assignment``) on the negative log-likelihood ``d² + ln det S``,
+   maximising the number of gated pairs first (it keeps every unambiguous pair);
 3. matched tracks are corrected (eqs. (13), (16)); the others coast on their prediction;
 4. lifecycle: a track is *tentative* until ``confirm_hits`` detections, then *confirmed*. A
    tentative track is deleted after more than ``max_misses_tentative`` consecutive misses, a
