@@ -112,6 +112,20 @@ class UtteranceRecord:
     reason: str = ""
     requested: bool = False
 
+    def log_fields(self) -> dict[str, object]:
+        """Fields of the session log's ``announce`` record (add ``x_m``/``y_m`` and ``t`` = ``closed_t``)."""
+        return {
+            "text": self.text,
+            "priority": self.priority.label,
+            "end": self.end,
+            "key": self.key,
+            "queued_t": self.queued_t,
+            "start_t": self.start_t,
+            "end_t": self.end_t,
+            "reason": self.reason,
+            "requested": self.requested,
+        }
+
     def as_json(self) -> dict[str, object]:
         """The CONTRACT.md ``isana speak`` line (plus ``key``, ``closed_t`` and ``reason``)."""
         return {

@@ -8,7 +8,8 @@
 ``BACKENDS`` maps each name to its class (speech-dispatcher, espeak-ng, pyttsx3 in a child
 process, text lines, silent). Every child process has its streams redirected and its own process
 group, killed to interrupt. :func:`open_with_fallback` wraps a backend so that a failure
-mid-session moves speech to the transcript and says so.
+mid-session moves speech to the transcript and says so; :class:`SpeechService` runs the
+priority queue on wall time on a background thread for interactive apps.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from isana.hmi.tts.espeak import EspeakSpeech
 from isana.hmi.tts.fallback import FallbackSpeech
 from isana.hmi.tts.profile import VoiceProfile, available_profiles, load_profile
 from isana.hmi.tts.pyttsx3_child import Pyttsx3Speech
+from isana.hmi.tts.service import SpeechService
 from isana.hmi.tts.silent import SilentSpeech
 from isana.hmi.tts.speechd import SpeechdSpeech
 from isana.hmi.tts.text import TextSpeech
@@ -34,6 +36,7 @@ __all__ = [
     "Pyttsx3Speech",
     "SilentSpeech",
     "SpeechBackend",
+    "SpeechService",
     "SpeechdSpeech",
     "TextSpeech",
     "VoiceProfile",

@@ -83,6 +83,10 @@ class EspeakSpeech:
         self._n = 0
         self.closed = False
 
+    def apply_profile(self, profile: VoiceProfile) -> None:
+        """Use ``profile`` (rate, volume, voice) from the next utterance on."""
+        self.profile = profile
+
     def voice_args(self) -> list[str]:
         """espeak-ng flags for the profile: voice, words per minute, amplitude, pitch."""
         p = self.profile

@@ -53,6 +53,17 @@ class FallbackSpeech:
         if replay and self._last_text:
             self.fallback.say(self._last_text)
 
+    def apply_profile(self, profile: object) -> None:
+        """Pass voice settings to both backends (those that take them)."""
+        for backend in (self.primary, self.fallback):
+            apply = getattr(backend, "apply_profile", None)
+            if callable(apply):
+                try:
+                    apply(profile)
+                except SpeechError as err:
+                    if backend is self.primary and self.failure is None:
+                        self._switch(err, replay=False)
+
     def say(self, text: str) -> None:
         """Say ``text`` on the active backend; on failure, on the fallback."""
         self._last_text = text

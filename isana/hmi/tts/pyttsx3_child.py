@@ -104,6 +104,10 @@ class Pyttsx3Speech:
         self._current: int | None = None
         self.closed = False
 
+    def apply_profile(self, profile: VoiceProfile) -> None:
+        """Use ``profile`` (rate, volume, voice) from the next utterance on."""
+        self.profile = profile
+
     def wait_ready(self, timeout_s: float = _READY_TIMEOUT_S) -> None:
         """Block until the worker has loaded pyttsx3 (tests and benchmarks call this)."""
         worker = self._ensure_worker()

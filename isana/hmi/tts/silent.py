@@ -26,6 +26,10 @@ class SilentSpeech:
         self.closed = False
         self._speaking = False
 
+    def apply_profile(self, profile: VoiceProfile) -> None:
+        """Use ``profile`` (rate, volume, voice) from the next utterance on."""
+        self.profile = profile
+
     @property
     def rate_wpm(self) -> float:
         """Words per minute of the timing model."""

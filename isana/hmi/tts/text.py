@@ -28,6 +28,10 @@ class TextSpeech:
         self.prefix = prefix
         self.closed = False
 
+    def apply_profile(self, profile: VoiceProfile) -> None:
+        """Use ``profile`` (rate, volume, voice) from the next utterance on."""
+        self.profile = profile
+
     @property
     def stream(self) -> TextIO:
         """Where lines go (stdout unless given)."""
