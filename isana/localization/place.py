@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -98,12 +99,18 @@ def region_name(region: Region | None) -> str:
 
 
 def format_distance(distance_m: float, unit: DistanceUnit = "steps", step_m: float = 0.7) -> str:
-    """A spoken distance: "3 steps", "10 feet", "2.5 meters" (never zero steps)."""
-    if unit == "steps":
-        n = max(1, round(distance_m / step_m))
-        return f"{n} step" if n == 1 else f"{n} steps"
-    if unit == "feet":
-        n = max(1, round(distance_m / _FOOT_M))
+    """A spoken distance: "3 steps", "10 feet", "2.5 meters" (never zero steps).
+
+    Steps and feet are whole numbers, rounded to 5 from 20 up, as the guidance phrasebook
+    (:meth:`isana.guidance.phrases.Phrasebook.distance`) words them.
+    """
+    if unit in ("steps", "feet"):
+        raw = distance_m / (step_m if unit == "steps" else _FOOT_M)
+        n = max(1, round(raw))
+        if n >= 20:
+            n = 5 * round(raw / 5)
+        if unit == "steps":
+            return f"{n} step" if n == 1 else f"{n} steps"
         return f"{n} foot" if n == 1 else f"{n} feet"
     value = round(distance_m, 1) if distance_m < 10 else round(distance_m)
     return f"{value:g} meter" if value == 1 else f"{value:g} meters"
@@ -160,9 +167,13 @@ class _State:
 class PlaceTracker:
     """Where the user is on the semantic map, with hysteresis, and what to say about it."""
 
-    def __init__(self, smap: SemanticMap, settings: PlaceSettings | None = None) -> None:
+    def __init__(self, smap: SemanticMap, settings: PlaceSettings | None = None, *,
+                 distance_words: Callable[[float], str] | None = None) -> None:
+        """``distance_words`` words a distance in metres (e.g. the guidance phrasebook's, so
+        answers and guidance agree); by default :func:`format_distance` with the settings."""
         self.smap = smap
         self.settings = settings or PlaceSettings()
+        self._distance_words = distance_words
         self._index: dict[int, _LevelIndex] = {}
         self._state = _State()
 
@@ -336,10 +347,14 @@ class PlaceTracker:
         items.sort(key=lambda it: (it[0], it[1]))
         return items
 
+    def _words(self, distance_m: float) -> str:
+        if self._distance_words is not None:
+            return self._distance_words(distance_m)
+        return format_distance(distance_m, self.settings.distance_unit, self.settings.step_m)
+
     def _direction(self, pose: Pose, x: float, y: float, d: float) -> str:
-        s = self.settings
         right, forward = map_to_user(pose, x, y)
-        dist = format_distance(d, s.distance_unit, s.step_m)
+        dist = self._words(d)
         if d < 0.3:
             return "right here"
         return f"{dist} at {bearing_to_clock(math.atan2(right, forward))} o'clock"
@@ -373,7 +388,7 @@ class PlaceTracker:
         """The "what is around" answer: nearest doors, POIs and connectors, nearest first."""
         s = self.settings
         radius = s.around_m if radius_m is None else radius_m
-        reach = format_distance(radius, s.distance_unit, s.step_m)
+        reach = self._words(radius)
         region = self.region_at(pose) or self.place
         items = self._nearby(pose, radius, region)
         if not items:

@@ -184,3 +184,11 @@ def test_on_the_demo_building_where_am_i_in_the_lobby(demo_building):
     text = tracker.describe(Pose(14.0, 4.5, math.pi, 1))
     assert text.startswith("You are in the Lobby, on level 1, near the door to the Corridor")
     assert tracker.describe(Pose(4.5, 3.0, 0.0, 6)).startswith("You are in room 601, on level 6")
+
+
+def test_long_distances_round_to_fives_like_guidance_and_a_phrasebook_can_word_them():
+    assert format_distance(14.7, "steps", 0.7) == "20 steps"
+    assert format_distance(16.1, "steps", 0.7) == "25 steps"
+    tracker = PlaceTracker(build_demo_map(), distance_words=lambda d: f"{d:.0f} m")
+    text = tracker.around(Pose(7.5, 1.0, NORTH, 1), 2.0)
+    assert text == "Within 2 m: the door of room 102, 1 m at 12 o'clock."
