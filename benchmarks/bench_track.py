@@ -259,6 +259,54 @@ def sweep(seqs: list[Sequence], base: TrackerSettings) -> None:
             print(f"{acc:17.1f}  {gate:9.2f} {cov:9.3f} {ratio:8.3f} {vel:9.3f} {sw:9.2f}")
 
 
+def draw_figure(seq: Sequence, settings: TrackerSettings, out: Path, first: int = 300, n: int = 12) -> None:
+    """The paper's Fig. 16 on real data: detections, estimates and 95 % ellipses over ``n`` frames."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse
+
+    tracker = Tracker(settings)
+    stamps = [ns_from_s(t) for t in seq.t_s]
+    for k in range(first):
+        tracker.update(seq.detections[k], stamps[k])
+    fig, ax = plt.subplots(figsize=(7, 6), dpi=110)
+    cmap = plt.get_cmap("tab20")
+    for k in range(first, first + n):
+        gt = seq.truth[k]
+        ax.plot(gt.xy_m[:, 0], gt.xy_m[:, 1], "+", color="0.6", ms=6, label="truth" if k == first else None)
+        det = np.asarray(seq.detections[k]).reshape(-1, 4)
+        ax.plot(det[:, 0], det[:, 1], ".", color="k", ms=3, label="detections" if k == first else None)
+        tracks = tracker.update(seq.detections[k], stamps[k])
+        pred = {p.track_id: p for p in tracker.predict(0.0)}
+        for tr in tracks:
+            if not tr.confirmed:
+                continue
+            e = pred[tr.track_id].ellipse(0.95)
+            color = cmap(tr.track_id % 20)
+            ax.add_patch(Ellipse((tr.x_m, tr.y_m), 2 * e.semi_major_m, 2 * e.semi_minor_m,
+                                 angle=np.degrees(e.angle_rad), fill=False, color=color, lw=0.8))
+            ax.plot(tr.x_m, tr.y_m, "o", color=color, ms=3)
+    for p in tracker.predict(1.0):
+        if p.confirmed:
+            e = p.ellipse(0.95)
+            ax.add_patch(Ellipse((p.x_m, p.y_m), 2 * e.semi_major_m, 2 * e.semi_minor_m,
+                                 angle=np.degrees(e.angle_rad), fill=False, color="r", ls="--", lw=1.0))
+    ax.plot([], [], "--", color="r", label="predicted 1 s ahead (95 %)")
+    ax.plot([], [], "o-", color=cmap(0), label="confirmed estimate + 95 % ellipse")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    t0, t1 = seq.t_s[first], seq.t_s[first + n - 1]
+    ax.set_title(f"UCY zara01, t = {t0:.1f}–{t1:.1f} s: TSM-KF tracks (0.15 m noise, 10 % dropped)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out)
+    print(f"wrote {out}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -267,6 +315,8 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the detection noise and drops")
     parser.add_argument("--runs", type=int, default=3, help="interleaved timing runs (median)")
     parser.add_argument("--sweep", action="store_true", help="print the confirmation/coasting trade-off")
+    parser.add_argument("--figure", type=Path, default=None, metavar="PNG",
+                        help="draw tracks with covariance ellipses on a stretch of zara01 and exit")
     args = parser.parse_args()
     if not args.data.is_dir():
         print(f"no trajectory data at {args.data}", file=sys.stderr)
@@ -276,6 +326,9 @@ def main() -> int:
     if args.sweep:
         sweep(seqs, settings)
         return 0
+    if args.figure is not None:
+        draw_figure(seqs[2], settings, args.figure)
+        return 0
     print(f"detections: truth + N(0, {NOISE_M} m) per axis, {DROP:.0%} dropped, seed {args.seed}; "
           f"match gate {GATE_M} m; timing median of {args.runs} interleaved runs\n")
     print(f"{'sequence':8s} {'tracker':7s} {'coverage':>8s} {'pos_rmse':>8s} {'vel_rmse':>8s} "
@@ -283,7 +336,7 @@ def main() -> int:
     sw_ours, sw_plain, total_ours, total_plain = [], [], 0.0, 0.0
     for name, seq in zip(SEQUENCES, seqs):
         raw = detection_rmse(seq)
-        cli_tracks, _ = run_cli(seq)
+        cli_tracks, cli_wall_s = run_cli(seq)
         ours = score_tracks(seq.truth, cli_tracks, GATE_M)
         plain_out, _ = run_in_process(seq, PlainTracker())
         plain = score_tracks(seq.truth, [frame_tracks(o) for o in plain_out], GATE_M)
@@ -297,7 +350,8 @@ def main() -> int:
         print(f"{'':8s} {'plain':7s} {_fmt(plain)} {plain.position_rmse_m / raw:7.3f} {t_plain:8.3f} "
               f"{1.0:6.2f}")
         print(f"{'':8s} {'raw det':7s} {'':8s} {raw:8.3f}  ({ours.truth_points} truth points, "
-              f"{ours.pedestrians} pedestrians, {len(seq.t_s)} frames)")
+              f"{ours.pedestrians} pedestrians, {len(seq.t_s)} frames; "
+              f"isana track CLI wall time {cli_wall_s:.2f} s incl. start-up and JSON)")
     print(f"\nidentity switches per pedestrian, mean over sequences: isana {np.mean(sw_ours):.2f}, "
           f"plain {np.mean(sw_plain):.2f}")
     print(f"run time, all sequences: isana {total_ours:.3f} s, plain {total_plain:.3f} s, "
