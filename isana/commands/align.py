@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -70,6 +71,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _indent_of(text: str) -> int | None:
+    """The indentation the file was written with (None: compact), so a save keeps its style."""
+    match = re.search(r"\n( +)\S", text[:4096])
+    return len(match.group(1)) if match else None
+
+
 def save_alignment(map_path: Path, record: dict[str, Any], source: str) -> None:
     """Load the map JSON, set its top-level ``"alignment"``, write it back atomically."""
     if not map_path.is_file():
@@ -86,8 +93,8 @@ def save_alignment(map_path: Path, record: dict[str, Any], source: str) -> None:
 
     saved = dict(record)
     saved["source"] = source
-    data["alignment"] = to_jsonable(saved, digits=9)
-    indent = 2 if text.lstrip().startswith("{\n") or "\n  " in text[:200] else None
+    data["alignment"] = to_jsonable(saved, digits=12)
+    indent = _indent_of(text)
     tmp = map_path.with_name(map_path.name + ".tmp")
     try:
         with tmp.open("w", encoding="utf-8") as fh:

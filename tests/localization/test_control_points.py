@@ -121,7 +121,9 @@ def test_align_saves_into_a_map_file_keeping_its_other_keys(tmp_path, isana_cli)
     map_path.write_text(json.dumps({"schema": 1, "levels": [], "custom": {"keep": True}}, indent=2))
     proc = isana_cli("align", str(cp), "--json", "--save", str(map_path))
     assert proc.returncode == 0, proc.stderr
-    saved = json.loads(map_path.read_text())
+    text = map_path.read_text()
+    assert text.startswith('{\n  "schema"')  # the file keeps its indentation
+    saved = json.loads(text)
     assert saved["custom"] == {"keep": True}
     assert saved["alignment"]["theta_rad"] == pytest.approx(THETA, abs=1e-9)
     assert saved["alignment"]["source"] == str(cp)
