@@ -54,6 +54,8 @@ DEFAULT_OFF_COURSE_M = 1.0
 DEFAULT_ENCOUNTER_M = 2.0
 #: commands that end the route in force (navigation stopped by the user)
 _ROUTE_ENDING_ACTIONS = frozenset({"cancel", "reset"})
+#: stamps are floats: a stretch of "exactly" the limit (e.g. 0.3 + 3.0 - 0.3) is not an error
+_STAMP_EPS_S = 1e-6
 #: utterance end states, in the order they are reported
 END_STATES = ("finished", "interrupted", "replaced", "expired", "dropped")
 
@@ -408,7 +410,7 @@ def review_records(
         if open_start is None:
             return
         t0, x0, y0, lvl0 = open_start
-        is_error = (t_end - t0) > error_s
+        is_error = (t_end - t0) > error_s + _STAMP_EPS_S
         stretches.append(OffCourseStretch(t0, t_end, open_max, x0, y0, lvl0, is_error, open_reason))
         x, y, lvl = where()
         if is_error:

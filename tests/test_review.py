@@ -10,7 +10,7 @@ import struct
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from isana.io.log import SessionLogWriter
@@ -291,3 +291,33 @@ def test_bad_thresholds_are_refused(session):
         review_log(session, off_course_m=0.0)
     with pytest.raises(ValueError, match="error_s must be a non-negative"):
         review_log(session, error_s=-1.0)
+
+
+excursion_lists = st.lists(st.tuples(st.integers(1, 80), st.integers(2, 40), st.floats(1.05, 5.0)),
+                           max_size=6)
+
+
+@settings(max_examples=60, deadline=None)
+@example([(30, 5, 2.0), (31, 7, 2.0), (29, 3, 1.5)] * 2)
+@given(excursion_lists)
+def test_walking_errors_are_exactly_the_excursions_longer_than_the_limit(excursions):
+    """Random excursions (duration and gap in 0.1 s ticks, distance in m) along a straight route."""
+    records: list[dict] = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0,
+                            "reason": "start"}]
+    tick = 0
+    expected_errors = 0
+    expected_off = 0.0
+    for duration, gap, off in excursions:
+        for _ in range(gap):
+            records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": 0.0, "level": 1})
+            tick += 1
+        for _ in range(duration):
+            records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": off, "level": 1})
+            tick += 1
+        expected_errors += duration > 30  # "more than 3 s", exactly 3.0 s is not an error
+        expected_off += duration / 10
+    records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": 0.0, "level": 1})
+    r = review_log(records)
+    assert r.walking_errors == expected_errors
+    assert len(r.stretches) == len(excursions)
+    assert r.time_off_course_s == pytest.approx(expected_off)
