@@ -374,11 +374,12 @@ class ObstacleDetector:
         occupied = counts >= s.min_points_per_voxel
         occupied &= self._in_range
         obstacles, kept = label_obstacles(occupied, counts, g, self._rules, stamp_ns)
-        horizontal = OccupancyMap(stamp_ns, "horizontal", counts.sum(axis=0), kept.any(axis=0),
+        top_counts = counts.sum(axis=0)
+        horizontal = OccupancyMap(stamp_ns, "horizontal", top_counts, kept.any(axis=0),
                                   g.cell_m, g.x0_m, g.z0_m)
         vertical = OccupancyMap(stamp_ns, "vertical", counts.sum(axis=1), kept.any(axis=1),
                                 g.cell_m, g.x0_m, g.y0_m)
-        seen_cells = padded[:, 1:-1, 1:-1].sum(axis=0).ravel() > 0
+        seen_cells = (top_counts + padded[0, 1:-1, 1:-1] + padded[-1, 1:-1, 1:-1]).ravel() > 0
         seen_sectors = np.bincount(self._cell_sector[seen_cells], minlength=self._n_sectors + 1)
         rays = self._rays_for(intrinsics)
         rot = camera_to_user_rotation(roll_rad, pitch_rad)

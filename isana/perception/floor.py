@@ -20,9 +20,11 @@ from isana.types import Intrinsics
 
 __all__ = [
     "FloorFit",
+    "LevelledPose",
     "estimate_world_up",
     "fit_floor",
     "floor_level_m",
+    "level_sequence",
     "surface_normals",
 ]
 
@@ -181,3 +183,44 @@ def floor_level_m(points_world: np.ndarray, normals_world: np.ndarray, up: np.nd
             sel = np.abs(heights - (lo + (i + 0.5) * bin_m)) < 1.5 * bin_m
             return float(np.median(heights[sel]))
     return float(lo + (int(np.argmax(smooth)) + 0.5) * bin_m)
+
+
+@dataclass(frozen=True, slots=True)
+class LevelledPose:
+    """Roll, pitch (down > 0) and camera height of one posed frame, once levelled."""
+
+    roll_rad: float
+    pitch_rad: float
+    camera_height_m: float
+
+
+def level_sequence(depths_m: list[np.ndarray], world_from_camera: list[np.ndarray], intrinsics: Intrinsics,
+                   prior_up_world: np.ndarray | None = None) -> tuple[np.ndarray, list[LevelledPose]]:
+    """The world's up and each frame's roll, pitch and height for a posed depth sequence.
+
+    ``world_from_camera`` are 4×4 camera-to-world poses (optical frame) whose world need not
+    be gravity aligned; ``prior_up_world`` defaults to the first camera's image up (-y),
+    which is right to within 45° for a hand-held or worn camera. Floor and table normals
+    give the up; the lowest well-filled horizontal level gives the floor.
+    """
+    from isana.perception.deskew import tilt_from_up_vector
+
+    if not depths_m or len(depths_m) != len(world_from_camera):
+        raise ValueError("level_sequence needs as many poses as depth frames, at least one")
+    points, normals = [], []
+    for depth, pose in zip(depths_m, world_from_camera):
+        p, n = surface_normals(depth, intrinsics)
+        rot, t = np.asarray(pose)[:3, :3], np.asarray(pose)[:3, 3]
+        points.append(p @ rot.T + t)
+        normals.append(n @ rot.T)
+    all_points, all_normals = np.concatenate(points), np.concatenate(normals)
+    prior = (np.asarray(world_from_camera[0])[:3, :3] @ np.array([0.0, -1.0, 0.0])
+             if prior_up_world is None else np.asarray(prior_up_world, dtype=float))
+    up = estimate_world_up(all_normals, prior)
+    floor = floor_level_m(all_points, all_normals, up)
+    levelled = []
+    for pose in world_from_camera:
+        rot, t = np.asarray(pose)[:3, :3], np.asarray(pose)[:3, 3]
+        roll, pitch = tilt_from_up_vector(rot.T @ up)
+        levelled.append(LevelledPose(roll, pitch, float(up @ t - floor)))
+    return up, levelled
