@@ -233,13 +233,24 @@ _RATE = np.array(RATE_INDICES)
 
 
 @lru_cache(maxsize=64)
-def _pair_constants(dt_s: float, s: KalmanSettings) -> tuple[np.ndarray, ...]:
-    """Per pair: the coupling of A (Δt or 0) and the three entries of Q."""
-    size_k = dt_s if s.couple_size_rate else 0.0
-    k = np.array([dt_s, dt_s, size_k, size_k])
+def _pair_constants(dt_s: float, s: KalmanSettings, steps: int = 1) -> tuple[np.ndarray, ...]:
+    """Per pair: the coupling of A over ``dt_s`` (Δt or 0) and the three entries of the noise Q
+    accumulated over ``steps`` equal sub-steps of Δ = dt_s / steps, in closed form.
+
+    With ``g = [Δ²/2, Δ]`` and ``A(kΔ) g = Δ [Δ(k + ½), 1]``, the sum over k < n of
+    ``A(kΔ) Q(Δ) A(kΔ)ᵀ`` is ``σ² Δ² [[Δ² n(4n² − 1)/12, Δ n²/2], [Δ n²/2, n]]`` (n = 1 gives Q(Δ));
+    an uncoupled pair (A = I) just adds n copies of Q(Δ).
+    """
+    n = steps
+    d = dt_s / n
     var = np.array([s.acceleration_mps2**2] * 2 + [s.size_rate_mps2**2] * 2)
-    dt2 = dt_s * dt_s
-    out = (k, 0.25 * dt2 * dt2 * var, 0.5 * dt2 * dt_s * var, dt2 * var)
+    d2 = d * d
+    coupled = np.array([True, True, s.couple_size_rate, s.couple_size_rate])
+    k = np.where(coupled, dt_s, 0.0)
+    q_vv = np.where(coupled, d2 * d2 * n * (4 * n * n - 1) / 12.0, 0.25 * d2 * d2 * n) * var
+    q_vr = np.where(coupled, 0.5 * d2 * d * n * n, 0.5 * d2 * d * n) * var
+    q_rr = d2 * n * var
+    out = (k, q_vv, q_vr, q_rr)
     for a in out:
         a.setflags(write=False)
     return out
@@ -266,10 +277,17 @@ def bank_initial(z: np.ndarray, settings: KalmanSettings | None = None) -> tuple
 
 
 def bank_predict(
-    X: np.ndarray, V: np.ndarray, dt_s: float, settings: KalmanSettings | None = None
+    X: np.ndarray, V: np.ndarray, dt_s: float, settings: KalmanSettings | None = None, steps: int = 1
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Prediction (10) in bank form: ``value += k·rate`` and Σ̂ = A Σ Aᵀ + Q entry by entry."""
-    k, q_vv, q_vr, q_rr = _pair_constants(float(dt_s), settings or _DEFAULT)
+    """Prediction (10) in bank form: ``value += k·rate`` and Σ̂ = A Σ Aᵀ + Q entry by entry.
+
+    ``steps > 1`` gives exactly ``steps`` successive predictions of ``dt_s / steps`` in one call
+    (the white-acceleration noise of each sub-step accumulated in closed form), so a long gap costs
+    no more than a frame.
+    """
+    if steps < 1:
+        raise ValueError(f"steps={steps!r}: must be at least 1")
+    k, q_vv, q_vr, q_rr = _pair_constants(float(dt_s), settings or _DEFAULT, int(steps))
     Xn = X.copy()
     Xn[:, 0] += k * X[:, 1]
     p_vv, p_vr, p_rr = V[:, 0], V[:, 1], V[:, 2]

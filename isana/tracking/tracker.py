@@ -225,10 +225,7 @@ class Tracker:
 
     def _propagated(self, x: np.ndarray, P: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         steps = max(1, math.ceil(dt_s / self.settings.max_step_s - 1e-9))
-        step_s = dt_s / steps
-        for _ in range(steps):
-            x, P = kalman.bank_predict(x, P, step_s, self.settings.kalman)
-        return x, P
+        return kalman.bank_predict(x, P, dt_s, self.settings.kalman, steps=steps)
 
     @staticmethod
     def _validated(detections: Sequence[tuple[float, float, float, float]]) -> np.ndarray:

@@ -162,3 +162,18 @@ def test_covariance_stays_symmetric_positive_semidefinite(steps, ks: KalmanSetti
             X, V = kalman.bank_correct(X, V, z[None, :], ks)
         _assert_spd(P)
         _assert_spd(kalman.state_from_bank(X, V)[1][0])
+
+
+@pytest.mark.parametrize("couple", [True, False])
+def test_a_prediction_in_sub_steps_equals_the_steps_taken_one_by_one(couple: bool) -> None:
+    ks = KalmanSettings(couple_size_rate=couple, acceleration_mps2=0.9, size_rate_mps2=0.3)
+    X, V = kalman.bank_initial(np.array([[1.0, 2.0, 0.5, 0.4], [-3.0, 0.0, 0.7, 0.2]]), ks)
+    X, V = kalman.bank_correct(*kalman.bank_predict(X, V, 0.3, ks), np.array([[1.2, 2.1, 0.5, 0.4]] * 2), ks)
+    X1, V1 = kalman.bank_predict(X, V, 3.7, ks, steps=9)
+    Xs, Vs = X, V
+    for _ in range(9):
+        Xs, Vs = kalman.bank_predict(Xs, Vs, 3.7 / 9, ks)
+    np.testing.assert_allclose(X1, Xs, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(V1, Vs, rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="steps=0: must be at least 1"):
+        kalman.bank_predict(X, V, 1.0, ks, steps=0)
