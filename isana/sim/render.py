@@ -58,6 +58,8 @@ class DepthRenderer:
         alpha = np.arctan2(left[None, :], fwd[:, None])  # azimuth relative to the heading, CCW
         step = math.radians(s.azimuth_step_deg)
         self._alpha0 = float(alpha.min())
+        self._alpha1 = float(alpha.max())
+        self._fwd_min, self._fwd_max = float(fwd.min()), float(fwd.max())
         n_bins = math.ceil((float(alpha.max()) - self._alpha0) / step) + 1
         self._bin_alpha = self._alpha0 + np.arange(n_bins) * step
         self._bins = np.rint((alpha - self._alpha0) / step).astype(np.intp).ravel()
@@ -229,6 +231,37 @@ class DepthRenderer:
         top = np.where((s_top >= s_in) & (s_top <= s_out), top_t, np.float32(np.inf))
         flat[idx] = np.minimum(flat[idx], np.minimum(front, top))
 
+    def _columns_of(
+        self, box: SceneBox, cf: float, cl: float, cp: float, sp: float
+    ) -> tuple[int, int] | None:
+        """Image columns a box close to or partly behind the camera can cover (None: out of view)."""
+        s = self.settings
+        corners = [
+            (cf + a * cp - b * sp, cl + a * sp + b * cp)
+            for a in (-box.length_m / 2, box.length_m / 2)
+            for b in (-box.width_m / 2, box.width_m / 2)
+        ]
+        # the camera inside the footprint (or touching it): every column may see the box
+        rel_f, rel_l = -cf * cp - cl * sp, cf * sp - cl * cp
+        if abs(rel_f) <= box.length_m / 2 + 0.05 and abs(rel_l) <= box.width_m / 2 + 0.05:
+            return (0, s.width_px)
+        nearest = min(math.hypot(fw, lf) for fw, lf in corners)
+        if nearest > self._max_s:
+            return None
+        centre = math.atan2(cl, cf)
+        offsets = [
+            math.atan2(math.sin(math.atan2(lf, fw) - centre), math.cos(math.atan2(lf, fw) - centre))
+            for fw, lf in corners
+        ]
+        lo, hi = centre + min(offsets), centre + max(offsets)
+        if hi < self._alpha0 - 0.01 or lo > self._alpha1 + 0.01:
+            return None
+        if self._fwd_min <= 0.05 or lo <= -math.pi / 2 + 0.05 or hi >= math.pi / 2 - 0.05:
+            return (0, s.width_px)
+        us = [s.cx - s.fx * math.tan(a) * f for a in (lo, hi) for f in (self._fwd_min, self._fwd_max)]
+        u0, u1 = max(0, math.floor(min(us)) - 1), min(s.width_px, math.ceil(max(us)) + 2)
+        return None if u0 >= u1 else (u0, u1)
+
     def _box(self, t: np.ndarray, box: SceneBox, x_m: float, y_m: float, yaw_rad: float) -> None:
         s = self.settings
         theta = s.tilt_down_rad
@@ -253,17 +286,18 @@ class DepthRenderer:
                         continue
                     us.append(s.cx + s.fx * xo / zo)
                     vs.append(s.cy + s.fy * yo / zo)
-        if behind:
-            if not us and cf < -max(box.length_m, box.width_m):
-                return
-            u0, u1, v0, v1 = 0, s.width_px, 0, s.height_px
-        else:
+        if not behind:
             u0 = max(0, math.floor(min(us)))
             u1 = min(s.width_px, math.ceil(max(us)) + 1)
             v0 = max(0, math.floor(min(vs)))
             v1 = min(s.height_px, math.ceil(max(vs)) + 1)
             if u0 >= u1 or v0 >= v1:
                 return
+        else:
+            window = self._columns_of(box, cf, cl, cp, sp)
+            if window is None:
+                return
+            (u0, u1), v0, v1 = window, 0, s.height_px
         fwd = self._fwd[v0:v1, None]
         left = self._left[None, u0:u1]
         up = self._up[v0:v1, None]

@@ -142,3 +142,25 @@ def test_horizontal_rays_hit_the_walls_of_a_rectangle_exactly(
     horizontal = min(dists)
     expected_z = horizontal / math.hypot(1.0, xn)
     assert float(depth[240, col]) == pytest.approx(expected_z, abs=0.02 + 0.004 * expected_z)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    dx=st.floats(-3.0, 3.0),
+    dy=st.floats(-3.0, 3.0),
+    yaw=st.floats(-math.pi, math.pi),
+    box_yaw=st.floats(-math.pi, math.pi),
+    top=st.floats(0.3, 2.0),
+)
+def test_the_pixel_window_of_a_near_box_loses_none_of_it(
+    dx: float, dy: float, yaw: float, box_yaw: float, top: float
+) -> None:
+    """Boxes beside, behind or around the camera render as if every pixel had been intersected."""
+    room = box_room(12.0, 12.0)
+    box = SceneBox("person", "p", 6.0 + dx, 6.0 + dy, box_yaw, 0.5, 0.3, 0.0, top, 0)
+    fast = DepthRenderer(SimSettings())
+    full = DepthRenderer(SimSettings())
+    full._columns_of = lambda *a: (0, 640)  # type: ignore[method-assign]  # every column, every row
+    a = fast.render_metres(room, 6.0, 6.0, yaw, [box])
+    b = full.render_metres(room, 6.0, 6.0, yaw, [box])
+    assert np.array_equal(a, b)
