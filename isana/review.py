@@ -26,7 +26,7 @@ from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePath
-from typing import Any
+from typing import Any, cast
 
 __all__ = [
     "DEFAULT_ENCOUNTER_M",
@@ -297,7 +297,7 @@ def _obstacle_positions(record: Mapping[str, Any], pose: tuple[float, float, flo
     Tracks in the map frame carry ``x_m``/``y_m``; tracks in the user frame carry ``x_m``/``z_m``
     (right / forward of the walker), whose distance is measured directly.
     """
-    out = []
+    out: list[tuple[Any, float, float | None, float | None]] = []
     for i, tr in enumerate(record.get("tracks") or ()):
         if not isinstance(tr, Mapping) or not tr.get("confirmed", True):
             continue
@@ -330,7 +330,7 @@ def _describe(record: Mapping[str, Any]) -> tuple[str, str, dict[str, Any]] | No
         to = f" to {dest}" if dest else ""
         words = {"start": "Route", "replan": "Re-planned route", "reroute": "Re-routed"}
         text = f"{words.get(reason, 'Route (' + reason + ')')}{to}: {length:.1f} m, {n} waypoints"
-        detail = {"reason": reason, "length_m": length}
+        detail: dict[str, Any] = {"reason": reason, "length_m": length}
         if dest:
             detail["destination"] = dest
         return ("route", text, detail)
@@ -348,7 +348,7 @@ def _describe(record: Mapping[str, Any]) -> tuple[str, str, dict[str, Any]] | No
         action = str(record.get("action", "unknown"))
         dest = record.get("destination")
         text = f"Command ({source}): {action}" + (f" {dest}" if dest else "")
-        detail: dict[str, Any] = {"source": source, "action": action}
+        detail = {"source": source, "action": action}
         if dest:
             detail["destination"] = dest
         return ("command", text, detail)
@@ -412,15 +412,15 @@ def review_records(
         t0, x0, y0, lvl0 = open_start
         is_error = (t_end - t0) > error_s + _STAMP_EPS_S
         stretches.append(OffCourseStretch(t0, t_end, open_max, x0, y0, lvl0, is_error, open_reason))
-        x, y, lvl = where()
+        ex, ey, elvl = where()
         if is_error:
             timeline.append(TimelineEntry(
                 t_end, "back_on_course",
                 f"Back on course after {t_end - t0:.1f} s off course (walking error, "
-                f"up to {open_max:.1f} m away)", x, y, lvl, True))
+                f"up to {open_max:.1f} m away)", ex, ey, elvl, True))
         else:
             timeline.append(TimelineEntry(
-                t_end, "back_on_course", f"Back on course after {t_end - t0:.1f} s", x, y, lvl))
+                t_end, "back_on_course", f"Back on course after {t_end - t0:.1f} s", ex, ey, elvl))
         open_start, open_max = None, 0.0
 
     for rec in recs:
@@ -456,18 +456,18 @@ def review_records(
                     obstacles.append((t, mx, my))
                 if dist <= encounter_m and tid not in encountered:
                     encountered.add(tid)
-                    x, y, lvl = where()
+                    ex, ey, elvl = where()
                     timeline.append(TimelineEntry(
-                        t, "obstacle", f"Obstacle {tid} within {dist:.1f} m", x, y, lvl,
+                        t, "obstacle", f"Obstacle {tid} within {dist:.1f} m", ex, ey, elvl,
                         detail={"track_id": tid, "distance_m": dist}))
             continue
         described = _describe(rec)
         if described is None:
             continue
         kind, text, detail = described
-        x, y, lvl = where()
+        ex, ey, elvl = where()
         if rtype == "announce" and "x_m" in rec and "y_m" in rec:
-            x, y = _num(rec["x_m"]), _num(rec["y_m"])
+            ex, ey = _num(rec["x_m"]), _num(rec["y_m"])
         if rtype == "route":
             waypoints = _waypoints_of(rec)
             reason = str(rec.get("reason", "start"))
@@ -506,7 +506,7 @@ def review_records(
             close_stretch(t)
             if arrived_t is None:
                 arrived_t = t
-        timeline.append(TimelineEntry(t, kind, text, x, y, lvl, detail=detail))
+        timeline.append(TimelineEntry(t, kind, text, ex, ey, elvl, detail=detail))
     close_stretch(trajectory[-1][0] if trajectory else last_t)
     if first_route_t is None:
         travel = 0.0
@@ -585,7 +585,7 @@ def review_log(
                               error_s=error_s, off_course_m=off_course_m, encounter_m=encounter_m,
                               truncated=bool(getattr(slog, "truncated", False)),
                               skipped_lines=int(getattr(slog, "skipped_lines", 0)))
-    records = list(path_or_records)
+    records = list(cast("Iterable[Mapping[str, Any]]", path_or_records))
     header: Mapping[str, Any] = {}
     if records and isinstance(records[0], Mapping) and records[0].get("type") == "session":
         header, records = records[0], records[1:]

@@ -116,8 +116,8 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None) -> N
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     status = "arrived" if review.arrived else "did not arrive"
-    errors = "1 walking error" if review.walking_errors == 1 else f"{review.walking_errors} walking errors"
-    ax.set_title(f"{review.name}: {errors}, "
+    n_err = review.walking_errors
+    ax.set_title(f"{review.name}: {n_err} walking error{'' if n_err == 1 else 's'}, "
                  f"{review.travel_time_s:.0f} s, {review.distance_m:.0f} m, {status}", fontsize=9)
     ax.legend(loc="best", fontsize=7, framealpha=0.8)
 
