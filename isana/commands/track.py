@@ -110,25 +110,40 @@ def parse_line(obj: dict[str, Any], where: str) -> tuple[float, list[tuple[float
     return t, detections
 
 
-def _settings(args: argparse.Namespace):
-    from dataclasses import replace
+#: command-line flag -> (settings object, field) it sets
+_FLAGS = {
+    "position_noise_m": ("kalman", "position_m"),
+    "acceleration_mps2": ("kalman", "acceleration_mps2"),
+    "confirm_hits": ("tracker", "confirm_hits"),
+    "max_misses": ("tracker", "max_misses_confirmed"),
+    "max_misses_tentative": ("tracker", "max_misses_tentative"),
+    "gate_distance_m": ("tracker", "gate_distance_m"),
+    "max_tracks": ("tracker", "max_tracks"),
+}
 
+
+def _settings(args: argparse.Namespace):  # -> TrackerSettings (imported lazily)
+    """TrackerSettings from the flags; a bad value is reported under its flag's name."""
+    from isana.errors import UsageError
     from isana.tracking.kalman import KalmanSettings
     from isana.tracking.tracker import TrackerSettings
 
-    kalman_changes = {}
-    if args.position_noise_m is not None:
-        kalman_changes["position_m"] = args.position_noise_m
-    if args.acceleration_mps2 is not None:
-        kalman_changes["acceleration_mps2"] = args.acceleration_mps2
-    changes: dict[str, Any] = {"kalman": replace(KalmanSettings(), **kalman_changes)}
-    for flag, name in (("confirm_hits", "confirm_hits"), ("max_misses", "max_misses_confirmed"),
-                       ("max_misses_tentative", "max_misses_tentative"),
-                       ("gate_distance_m", "gate_distance_m"), ("max_tracks", "max_tracks")):
+    changes: dict[str, dict[str, Any]] = {"kalman": {}, "tracker": {}}
+    for flag, (group, name) in _FLAGS.items():
         value = getattr(args, flag)
         if value is not None:
-            changes[name] = value
-    return TrackerSettings(**changes)
+            changes[group][name] = value
+    try:
+        kalman = KalmanSettings(**changes["kalman"])
+        return TrackerSettings(kalman=kalman, **changes["tracker"])
+    except UsageError as err:
+        text = str(err)
+        for flag, (_, name) in _FLAGS.items():
+            if f".{name}=" in text:
+                value = getattr(args, flag)
+                reason = text.split(": ", 1)[-1]
+                raise UsageError(f"--{flag.replace('_', '-')} {value}: {reason}") from None
+        raise
 
 
 def _plain_line(t: float, tracks: list[dict[str, Any]]) -> str:

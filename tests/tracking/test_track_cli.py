@@ -92,3 +92,27 @@ def test_track_help_describes_the_input_format(isana_cli) -> None:
     proc = isana_cli("track", "--help")
     assert proc.returncode == 0
     assert '"detections"' in proc.stdout and "--confirm-hits" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    ("flag", "value", "message"),
+    [
+        ("--max-tracks", "0", r"isana: --max-tracks 0: must be at least 1"),
+        ("--position-noise-m", "0", r"isana: --position-noise-m 0.0: measurement noise must be"),
+        ("--max-misses", "-1", r"isana: --max-misses -1: must be 0 or more"),
+        ("--horizon-s", "-2", r"isana: --horizon-s -2.0: must be a number of seconds >= 0"),
+    ],
+)
+def test_track_names_the_flag_with_a_bad_value(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flag: str, value: str, message: str
+) -> None:
+    path = _write(tmp_path / "d.jsonl", _walk_lines(2))
+    assert main(["track", str(path), flag, value]) == 2
+    assert re.match(message, capsys.readouterr().err)
+
+
+def test_track_prints_nothing_for_an_empty_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "empty.jsonl"
+    path.write_text("")
+    assert main(["track", str(path), "--json"]) == 0
+    assert capsys.readouterr().out == ""
