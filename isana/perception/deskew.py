@@ -14,6 +14,9 @@ Conventions (the simulator and every depth source must use the same ones):
   ``user_from_camera = Rx(pitch) · Rz(-roll) · diag(1, -1, 1)``.
 
 A point seen at optical-frame coordinates ``p`` is at ``user_from_camera @ p + (0, h, 0)``.
+With height up, the user frame (x right, y up, z forward) is left-handed while the optical
+frame is right-handed, so ``user_from_camera`` is orthogonal with determinant -1 (a rotation
+followed by the flip of y); its inverse is still its transpose.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ __all__ = [
 
 
 def camera_to_user_rotation(roll_rad: float = 0.0, pitch_rad: float = 0.0) -> np.ndarray:
-    """The 3×3 rotation taking optical-frame vectors to the user frame (x right, y up, z forward).
+    """The 3×3 orthogonal matrix taking optical-frame vectors to the user frame (x right, y up, z forward).
 
     ``pitch_rad`` > 0 tilts the camera down; ``roll_rad`` > 0 turns it clockwise as the wearer
     sees it (right side lower). See the module docstring for the full convention.
