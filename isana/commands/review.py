@@ -146,8 +146,11 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         docs = [r.as_json(redact=args.redact, timeline=args.timeline) for r in reviews]
         print_json(docs[0] if len(docs) == 1 else docs)
-    elif args.timeline:
-        print("\n\n".join(rv.format_timeline(r, redact=args.redact) for r in reviews))
-    elif args.table or not (args.csv or args.plot):
+        return 0
+    if args.table or not (args.timeline or args.csv or args.plot):
         print(rv.format_table(reviews))
+    if args.timeline:
+        if args.table:
+            print()
+        print("\n\n".join(rv.format_timeline(r, redact=args.redact) for r in reviews))
     return 0

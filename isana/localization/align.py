@@ -93,7 +93,8 @@ class Alignment:
         """Source-frame points (N×2) in the map frame."""
         pts = np.asarray(xy, dtype=float)
         a = self.matrix
-        return pts @ a[:2, :2].T + a[:2, 2]
+        out: np.ndarray = pts @ a[:2, :2].T + a[:2, 2]
+        return out
 
     def apply_pose(self, pose: Pose) -> Pose:
         """A source-frame pose in the map frame: position transformed, yaw turned by theta."""
