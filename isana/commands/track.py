@@ -7,10 +7,13 @@ import json
 import math
 import sys
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from isana.commands._common import dump_json, read_jsonl
 from isana.errors import InputFileError
+
+if TYPE_CHECKING:
+    from isana.tracking.tracker import TrackerSettings
 
 NAME = "track"
 
@@ -25,7 +28,7 @@ deleted after --max-misses of them (--max-misses-tentative before it is confirme
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``isana track`` to the command line."""
     p = sub.add_parser(
         NAME,
@@ -122,7 +125,7 @@ _FLAGS = {
 }
 
 
-def _settings(args: argparse.Namespace):  # -> TrackerSettings (imported lazily)
+def _settings(args: argparse.Namespace) -> TrackerSettings:
     """TrackerSettings from the flags; a bad value is reported under its flag's name."""
     from isana.errors import UsageError
     from isana.tracking.kalman import KalmanSettings

@@ -219,7 +219,8 @@ class Tracker:
         where = np.flatnonzero(self._ids == track_id)
         if not where.size:
             raise KeyError(f"no live track with id {track_id}")
-        return kalman.state_from_bank(self._X[where], self._V[where])[1][0]
+        P: np.ndarray = kalman.state_from_bank(self._X[where], self._V[where])[1][0]
+        return P
 
     # -- internals -------------------------------------------------------------------------
 
