@@ -104,10 +104,29 @@ def walk(smap, scene, settings: SimSettings, seconds: float) -> tuple[SimulatorS
     return src, frames
 
 
+def write_image(renderer: DepthRenderer, level, boxes, path: Path) -> None:
+    """Side by side: the view down the east corridor toward the chair, and the north corridor's sign."""
+    import cv2
+
+    views = [(28.6, 12.5, math.pi / 2), (14.5, 24.6, 0.0)]
+    tiles = []
+    for x, y, yaw in views:
+        mm = renderer.render(level, x, y, yaw, boxes).astype(np.float32)
+        scaled = np.clip(mm / (renderer.settings.max_range_m * 1000.0) * 255.0, 0, 255).astype(np.uint8)
+        colour = cv2.applyColorMap(255 - scaled, cv2.COLORMAP_TURBO)
+        colour[mm == 0] = 0
+        cv2.putText(colour, f"({x:g}, {y:g}) yaw {math.degrees(yaw):.0f} deg", (10, 470),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+        tiles.append(colour)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), np.hstack(tiles))
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="length of the simulated walk")
     parser.add_argument("--repeat", type=int, default=15, help="repetitions per timing")
+    parser.add_argument("--image", metavar="PNG", help="write a false-colour demo render")
     args = parser.parse_args()
 
     smap = load_map(REPO / "maps" / "demo" / "building.json")
@@ -142,6 +161,10 @@ def main() -> int:
         f"  median |ours − baseline| where both see a surface: {1000 * statistics.median(diffs):.1f} mm "
         "(baseline's own step is 50 mm)"
     )
+
+    if args.image:
+        write_image(renderer, level, boxes, Path(args.image))
+        print(f"  wrote {args.image}")
 
     print(f"\n== simulator: a {args.seconds:g} s walk on level 6 (30 Hz pose, 5 Hz depth, following a route)")
     t0 = time.perf_counter()
