@@ -59,7 +59,7 @@ def _less(heap_f, heap_g, i, j):  # pragma: no cover - compiled
 
 
 @_jit
-def _swap(heap_n, heap_f, heap_g, pos, i, j):  # pragma: no cover - compiled
+def _swap(heap_n, heap_f, heap_g, pos, i, j):  # noqa: PLR0917  # pragma: no cover - compiled
     ni = heap_n[i]
     nj = heap_n[j]
     heap_n[i] = nj
@@ -86,7 +86,7 @@ def _sift_up(heap_n, heap_f, heap_g, pos, i):  # pragma: no cover - compiled
 
 
 @_jit
-def _sift_down(heap_n, heap_f, heap_g, pos, size, i):  # pragma: no cover - compiled
+def _sift_down(heap_n, heap_f, heap_g, pos, size, i):  # noqa: PLR0917  # pragma: no cover - compiled
     while True:
         left = 2 * i + 1
         if left >= size:
@@ -103,7 +103,7 @@ def _sift_down(heap_n, heap_f, heap_g, pos, size, i):  # pragma: no cover - comp
 
 
 @_jit
-def _search(free, width, start, goal, mode, field, n_lm, g, parent, seen, pos, stamp,
+def _search(free, width, start, goal, mode, field, n_lm, g, parent, seen, pos, stamp,  # noqa: PLR0917
             heap_n, heap_f, heap_g):  # pragma: no cover - compiled
     """Search the padded flat grid ``free`` from ``start``; returns (cost to goal, expansions).
 
@@ -249,13 +249,12 @@ def _alt(lm, n_lm, base_v, base_goal):  # pragma: no cover - compiled
     for k in range(n_lm):
         dv = lm[base_v + k]
         dg = lm[base_goal + k]
-        if dv == np.inf or dg == np.inf:
+        if np.inf in (dv, dg):
             if dv != dg:
                 return np.inf  # one is in the landmark's component and the other is not
             continue
         d = dv - dg if dv > dg else dg - dv
-        if d > best:
-            best = d
+        best = max(best, d)
     return best
 
 
@@ -278,13 +277,12 @@ def _field_from(g, seen, stamp, out):  # pragma: no cover - compiled
 
 
 @_jit
-def _store_landmark(g, seen, stamp, lm, n_lm, k, nearest):  # pragma: no cover - compiled
+def _store_landmark(g, seen, stamp, lm, n_lm, k, nearest):  # noqa: PLR0917  # pragma: no cover
     """Copy a Dijkstra result into landmark column ``k``; keep ``nearest`` = min over landmarks."""
     for u in range(g.shape[0]):
         d = g[u] if seen[u] == stamp else np.inf
         lm[u * n_lm + k] = d
-        if d < nearest[u]:
-            nearest[u] = d
+        nearest[u] = min(nearest[u], d)
 
 
 class GridSearch:
@@ -346,13 +344,14 @@ class GridSearch:
             self._stamp = 1
         return self._stamp
 
-    def _run(self, start: int, goal: int, mode: int, field: np.ndarray | None,
+    def _run(self, start: int, goal: int, mode: int, field: np.ndarray | None, *,
              kernel: Callable[..., Any] | None = None, n_lm: int = 0) -> float:
         stamp = self._next_stamp()
         field_arr = field if field is not None else self._g[:1]
         fn = kernel or _search
-        cost, expanded = fn(self._free, self._width, start, goal, mode, field_arr, n_lm, self._g, self._parent,
-                            self._seen, self._pos, stamp, self._heap_n, self._heap_f, self._heap_g)
+        cost, expanded = fn(self._free, self._width, start, goal, mode, field_arr, n_lm, self._g,
+                            self._parent, self._seen, self._pos, stamp, self._heap_n, self._heap_f,
+                            self._heap_g)
         self.expanded = int(expanded)
         return float(cost)
 

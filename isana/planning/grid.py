@@ -49,14 +49,34 @@ def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
 
 def carve_doors(inflated: np.ndarray, blocked: np.ndarray, door_cells: np.ndarray,
                 radius_cells: float) -> np.ndarray:
-    """``inflated`` with the inflation lifted within ``radius_cells`` + 1 of any door cell.
+    """``inflated`` with every door that inflation closed opened again, as wide as it allows.
 
-    Raw ``blocked`` cells stay blocked: only the safety margin near a door is given up.
+    A door (a connected group of door cells) is closed when none of its cells is free after
+    inflation. Near such a door (within ``radius_cells`` + 1 of its cells) the blocked cells
+    are inflated only by the radius the opening leaves room for (half its width less one
+    cell), so the passage runs through the middle of the doorway. Raw ``blocked`` cells stay
+    blocked.
     """
+    door_cells = np.asarray(door_cells, dtype=bool)
     if not door_cells.any():
         return inflated
-    near_door = inflate(door_cells, radius_cells + 1.0)
-    return inflated & ~(near_door & ~blocked)
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(door_cells, structure=np.ones((3, 3), dtype=bool))
+    out = inflated.copy()
+    by_radius: dict[float, list[int]] = {}
+    for k, sl in enumerate(ndimage.find_objects(labels), 1):
+        if sl is None:
+            continue
+        mine = labels[sl] == k
+        if (~inflated[sl] & mine).any():
+            continue  # still open
+        width = max(sl[0].stop - sl[0].start, sl[1].stop - sl[1].start)
+        by_radius.setdefault(max(0.0, min(radius_cells, width / 2.0 - 1.0)), []).append(k)
+    for small, ids in by_radius.items():
+        zone = inflate(np.isin(labels, ids), radius_cells + 1.0) & ~blocked
+        out[zone] = inflate(blocked, small)[zone]
+    return out
 
 
 def traversable(blocked: np.ndarray, radius_cells: float, door_cells: np.ndarray | None = None) -> np.ndarray:
@@ -64,7 +84,7 @@ def traversable(blocked: np.ndarray, radius_cells: float, door_cells: np.ndarray
     blocked = np.asarray(blocked, dtype=bool)
     grown = inflate(blocked, radius_cells)
     if door_cells is not None:
-        grown = carve_doors(grown, blocked, np.asarray(door_cells, dtype=bool), radius_cells)
+        grown = carve_doors(grown, blocked, door_cells, radius_cells)
     return ~grown
 
 

@@ -40,7 +40,8 @@ def parse_map(text: str, name: str = "map") -> np.ndarray:
             header[parts[0].lower()] = parts[1]
         i += 1
     if i >= len(lines):
-        raise InputFileError(f"{name}: no 'map' line; expected a MovingAI .map file (type, height, width, map)")
+        raise InputFileError(f"{name}: no 'map' line; expected a MovingAI .map file "
+                             "(type, height, width, map)")
     try:
         height, width = int(header["height"]), int(header["width"])
     except (KeyError, ValueError):

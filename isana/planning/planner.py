@@ -52,12 +52,19 @@ class PlannerSettings:
     """A start or goal inside a wall moves to the nearest free cell within this distance."""
     turn_min_deg: float = 30.0
     """A waypoint is a turn when the walking direction changes by at least this."""
+    turn_merge_m: float = 2.0
+    """Direction changes joined by legs shorter than this count as one turn."""
     alert_range_m: float = 3.0
     """Obstacles nearer than this that do not block the route give an alert only."""
     elevator_cost_m: float = 15.0
     """Walking distance an elevator ride is worth (waiting included), per ride."""
     stairs_cost_m_per_level: float = 8.0
     """Walking distance one flight of stairs is worth."""
+    min_leg_m: float = 1.0
+    """Waypoints closer than this to the next one are merged when the line of sight allows."""
+    smooth_radius_fraction: float = 0.5
+    """Merging waypoints may cut corners down to this fraction of the safety radius."""
+    """Waypoints closer than this to the next one are merged when the line of sight allows."""
     fallback_radii: tuple[float, ...] = (0.5, 0.0)
     """Fractions of the safety radius tried, in order, when no route keeps the full clearance."""
     field_cache_size: int = 8
@@ -199,7 +206,6 @@ class RoutePlanner:
                   extra_blocked: Sequence[tuple[float, float, float]], via: Connector | None) -> Leg:
         grids = self.grids(level)
         lvl = grids.level
-        res = lvl.resolution_m
         s = self._snap(grids, a[0], a[1], "start")
         t = self._snap(grids, b[0], b[1], "goal")
         extra = self._disc_cells(grids, extra_blocked, (s, t))
@@ -223,13 +229,26 @@ class RoutePlanner:
         if len(extra):
             free = free.copy()
             free.ravel()[extra] = False
-        cells = prune_path(free, path)
+        relaxed = self._fallback(grids, self.settings.smooth_radius_fraction).free \
+            if search is grids.search else free
+        if len(extra):
+            relaxed = relaxed.copy()
+            relaxed.ravel()[extra] = False
+        cells = prune_path(free, path, relaxed=relaxed,
+                           min_leg_cells=self.settings.min_leg_m / lvl.resolution_m,
+                           straight_rad=math.radians(self.settings.turn_min_deg))
         points = [lvl.centre_of(int(r), int(c)) for r, c in cells]
+        # unsnapped ends keep the exact requested point (it lies in the same free cell)
+        if lvl.cell_of(*a) == (int(cells[0][0]), int(cells[0][1])):
+            points[0] = a
+        if lvl.cell_of(*b) == (int(cells[-1][0]), int(cells[-1][1])):
+            points[-1] = b
         if len(points) == 1:
             points = [points[0], points[0]]
         pts = tuple((float(x), float(y)) for x, y in points)
         return Leg(level, pts, polyline_length(pts),
-                   count_turns(pts, math.radians(self.settings.turn_min_deg)), via)
+                   count_turns(pts, math.radians(self.settings.turn_min_deg), self.settings.turn_merge_m),
+                   via)
 
     def _disc_cells(self, grids: _LevelGrids, discs: Sequence[tuple[float, float, float]],
                     keep_clear: Sequence[tuple[int, int]], fraction: float = 1.0) -> np.ndarray:
@@ -310,10 +329,7 @@ class RoutePlanner:
                     continue
                 nodes_on.setdefault(lv, []).append(i)
         goal_grids = self.grids(goal.level)
-        try:
-            goal_cell = self._snap(goal_grids, goal.x_m, goal.y_m, "goal")
-        except PlanningError:
-            raise
+        goal_cell = self._snap(goal_grids, goal.x_m, goal.y_m, "goal")
         dist: dict[tuple[int, ...], float] = {("S",): 0.0}
         prev: dict[tuple[int, ...], tuple[int, ...]] = {}
         heap: list[tuple[float, tuple[int, ...]]] = [(0.0, ("S",))]
@@ -374,17 +390,18 @@ class RoutePlanner:
                 last = legs[-1]
                 legs[-1] = Leg(last.level, last.points, last.length_m, last.turns, c)
                 pos_level = lv
-        return _merge_pass_through(legs)
+        return _merge_pass_through(legs, math.radians(self.settings.turn_min_deg), self.settings.turn_merge_m)
 
 
-def _merge_pass_through(legs: list[Leg]) -> list[Leg]:
+def _merge_pass_through(legs: list[Leg], min_turn_rad: float, merge_m: float) -> list[Leg]:
     """Join consecutive legs on one level (walking past a connector without riding it)."""
     out: list[Leg] = []
     for leg in legs:
         if out and out[-1].level == leg.level and out[-1].via is None:
             prev = out[-1]
             pts = prev.points + leg.points[1:]
-            out[-1] = Leg(leg.level, pts, polyline_length(pts), prev.turns + leg.turns, leg.via)
+            out[-1] = Leg(leg.level, pts, polyline_length(pts), count_turns(pts, min_turn_rad, merge_m),
+                          leg.via)
         else:
             out.append(leg)
     return out

@@ -67,24 +67,63 @@ def _sight(free, r0, c0, r1, c1):  # pragma: no cover - compiled
 
 @jit
 def _pull(free, pts, keep):  # pragma: no cover - compiled
-    """Greedy string pulling over ``pts`` (n, 2); marks kept indices in ``keep``; returns count."""
+    """String pulling over ``pts`` (n, 2): from each kept point, the farthest point in sight.
+
+    Marks kept indices in ``keep``; returns their count.
+    """
     n = pts.shape[0]
     keep[0] = True
     count = 1
     i = 0
     while i < n - 1:
-        j = i + 1
-        best = j
-        while j < n:
+        best = i + 1
+        j = n - 1
+        while j > i + 1:
             if _sight(free, pts[i, 0], pts[i, 1], pts[j, 0], pts[j, 1]):
                 best = j
-                j += 1
-            else:
                 break
+            j -= 1
         keep[best] = True
         count += 1
         i = best
     return count
+
+
+@jit
+def _smooth(free, pts, keep, min_leg2, cos_straight):  # pragma: no cover - compiled
+    """Drop kept points that make a short leg or hardly turn, when their neighbours see each other.
+
+    ``min_leg2``: squared shortest leg (cells²); ``cos_straight``: cosine of the largest
+    heading change still counted as straight on. Returns the number of points dropped.
+    """
+    n = pts.shape[0]
+    dropped = 0
+    changed = True
+    while changed:
+        changed = False
+        prev = -1
+        cur = -1
+        for k in range(n):
+            if not keep[k]:
+                continue
+            if prev >= 0 and cur >= 0:
+                ax = pts[cur, 1] - pts[prev, 1]
+                ay = pts[cur, 0] - pts[prev, 0]
+                bx = pts[k, 1] - pts[cur, 1]
+                by = pts[k, 0] - pts[cur, 0]
+                la = ax * ax + ay * ay
+                lb = bx * bx + by * by
+                cosang = (ax * bx + ay * by) / np.sqrt(max(la * lb, 1e-12))
+                if (la < min_leg2 or lb < min_leg2 or cosang > cos_straight) and _sight(
+                        free, pts[prev, 0], pts[prev, 1], pts[k, 0], pts[k, 1]):
+                    keep[cur] = False
+                    dropped += 1
+                    changed = True
+                    cur = k
+                    continue
+            prev = cur
+            cur = k
+    return dropped
 
 
 def line_of_sight(free: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
@@ -103,13 +142,22 @@ def corner_cells(path: np.ndarray) -> np.ndarray:
     return path[keep]
 
 
-def prune_path(free: np.ndarray, path: np.ndarray) -> np.ndarray:
-    """Waypoint cells of a cell path: start, goal and the fewest line-of-sight corners between."""
+def prune_path(free: np.ndarray, path: np.ndarray, *, relaxed: np.ndarray | None = None,
+               min_leg_cells: float = 0.0, straight_rad: float = 0.0) -> np.ndarray:
+    """Waypoint cells of a cell path: start, goal and few line-of-sight corners between.
+
+    Then, when ``relaxed`` (a grid with less clearance, e.g. half the safety radius) is given,
+    a waypoint that makes a leg shorter than ``min_leg_cells`` or turns less than
+    ``straight_rad`` is dropped if its neighbours see each other on ``relaxed``.
+    """
     pts = corner_cells(path)
     if len(pts) <= 2:
         return pts
     keep = np.zeros(len(pts), dtype=bool)
     _pull(np.ascontiguousarray(free, dtype=bool), pts, keep)
+    if relaxed is not None and (min_leg_cells > 0 or straight_rad > 0):
+        _smooth(np.ascontiguousarray(relaxed, dtype=bool), pts, keep, float(min_leg_cells) ** 2,
+                float(math.cos(straight_rad)))
     return pts[keep]
 
 
@@ -132,6 +180,25 @@ def turn_angles_rad(points: Sequence[tuple[float, float]] | np.ndarray) -> list[
     return out
 
 
-def count_turns(points: Sequence[tuple[float, float]] | np.ndarray, min_turn_rad: float) -> int:
-    """How many interior points change the walking direction by at least ``min_turn_rad``."""
-    return sum(1 for a in turn_angles_rad(points) if abs(a) >= min_turn_rad)
+def count_turns(points: Sequence[tuple[float, float]] | np.ndarray, min_turn_rad: float,
+                merge_leg: float = 0.0) -> int:
+    """How many times the walking direction changes by at least ``min_turn_rad``.
+
+    Heading changes at points joined by legs shorter than ``merge_leg`` add up to one turn
+    (a corner cut in two 45° chamfers is one right-angle turn for the walker).
+    """
+    arr = np.asarray(points, dtype=float)
+    angles = turn_angles_rad(arr)
+    if not angles:
+        return 0
+    legs = np.hypot(*np.diff(arr, axis=0).T) if len(arr) > 1 else np.zeros(0)
+    turns = 0
+    acc = angles[0]
+    for k in range(1, len(angles)):
+        if legs[k] < merge_leg:  # leg k joins interior points k-1 and k (point indices k and k+1)
+            acc += angles[k]
+            continue
+        turns += abs(acc) >= min_turn_rad
+        acc = angles[k]
+    turns += abs(acc) >= min_turn_rad
+    return int(turns)

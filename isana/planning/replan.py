@@ -45,8 +45,9 @@ class Assessment:
     """Obstacle discs within ``alert_range_m`` that do not block the route."""
 
 
-def segment_distance_m(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
-    """Distance from point P to the segment AB."""
+def segment_distance_m(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    """Distance from point ``p`` to the segment ``a``–``b``."""
+    (px, py), (ax, ay), (bx, by) = p, a, b
     dx, dy = bx - ax, by - ay
     den = dx * dx + dy * dy
     t = 0.0 if den == 0 else max(0.0, min(1.0, ((px - ax) * dx + (py - ay) * dy) / den))
@@ -135,7 +136,7 @@ class ReplanPolicy:
         for disc, predicted in [(d, False) for d in now_discs] + [(d, True) for d in ahead]:
             x, y, r = disc
             if on_level and target is not None:
-                gap = segment_distance_m(x, y, pose.x_m, pose.y_m, target.x_m, target.y_m)
+                gap = segment_distance_m((x, y), (pose.x_m, pose.y_m), (target.x_m, target.y_m))
                 if gap < r + s.safety_radius_m:
                     blocking.append(disc)
                     continue
@@ -165,7 +166,7 @@ def _distance_to_route(route: Route, pose: Pose) -> tuple[float, int]:
         a, b = wps[i - 1], wps[i]
         if a.level != pose.level or b.level != pose.level:
             continue
-        d = segment_distance_m(pose.x_m, pose.y_m, a.x_m, a.y_m, b.x_m, b.y_m)
+        d = segment_distance_m((pose.x_m, pose.y_m), (a.x_m, a.y_m), (b.x_m, b.y_m))
         if d < best - 1e-9:
             best, best_next = d, i
     if len(wps) == 1 and wps[0].level == pose.level:

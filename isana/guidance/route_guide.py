@@ -1,0 +1,478 @@
+"""Waypoint guidance along a planned route: the description at the start, one instruction per
+waypoint, a few approach reminders at set distances, floor changes and arrival (section 6.1).
+
+Messages are event triggered (a waypoint reached, a threshold crossed, a floor changed), never
+a running commentary. Distances are spoken in steps or feet and directions as clock positions
+or left/right, per the user's settings; the words come from ``voices/<language>/guidance.toml``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from isana.geometry import heading_error_rad as _heading_error
+from isana.guidance.phrases import Phrasebook, load_phrasebook
+from isana.mapping.model import Connector, SemanticMap
+from isana.types import Announcement, Pose, Priority, Route, Waypoint
+
+__all__ = [
+    "GuideSettings",
+    "RouteGuide",
+    "instructions_for",
+]
+
+_STRAIGHT_RAD = math.radians(15.0)
+
+
+@dataclass(frozen=True, slots=True)
+class GuideSettings:
+    """How guidance is worded and when it is spoken (distances in metres)."""
+
+    units: Literal["steps", "feet"] = "steps"
+    step_m: float = 0.7
+    """The user's step length (DESIGN.md: 0.7 m by default)."""
+    direction_style: Literal["clock", "leftright"] = "clock"
+    announce_distances_m: tuple[float, ...] = (6.0, 2.0)
+    """Approach reminders ("In 3 steps, turn right") when the next waypoint is this near; a
+    reminder is skipped on a leg shorter than 1.5 times its distance."""
+    waypoint_reach_m: float = 1.0
+    """A waypoint counts as reached within this distance."""
+    language: str = "en"
+    approach_ttl_s: float = 3.0
+    """An approach reminder not yet spoken after this long is stale."""
+
+    def __post_init__(self) -> None:
+        if self.units not in ("steps", "feet"):
+            raise ValueError(f"units {self.units!r}: expected 'steps' or 'feet'")
+        if self.direction_style not in ("clock", "leftright"):
+            raise ValueError(f"direction style {self.direction_style!r}: expected 'clock' or 'leftright'")
+        if not self.step_m > 0:
+            raise ValueError(f"step length {self.step_m} m: must be positive")
+
+
+@dataclass(frozen=True, slots=True)
+class _Part:
+    """The waypoints of one level (indices into the route) and the connector ridden after it."""
+
+    level: int
+    indices: tuple[int, ...]
+    connector: Connector | None
+    length_m: float
+
+
+class RouteGuide:
+    """Guides the user along one route. Create a new guide for every new route.
+
+    ``smap`` (optional) names the start place ("You are in the lobby") and the connectors
+    ridden between floors; ``destination`` overrides ``route.destination`` in the wording.
+    """
+
+    def __init__(self, route: Route, settings: GuideSettings | None = None, *,
+                 smap: SemanticMap | None = None, destination: str | None = None) -> None:
+        if not route.waypoints:
+            raise ValueError("a route needs at least one waypoint")
+        self.route = route
+        self.settings = settings or GuideSettings()
+        self.smap = smap
+        self.words: Phrasebook = load_phrasebook(self.settings.language)
+        self.destination = destination or route.destination
+        self._parts = _split(route, smap)
+        self._next = 1 if len(route.waypoints) > 1 else 0
+        self._reminded: set[float] = set()
+        self._riding: Connector | None = None
+        self._ride_to: int | None = None
+        self.arrived = False
+        self._last_text = ""
+
+    # ----------------------------------------------------------------- state
+    @property
+    def next_waypoint(self) -> Waypoint | None:
+        """The waypoint the user is heading for (None once arrived)."""
+        if self.arrived:
+            return None
+        return self.route.waypoints[self._next]
+
+    @property
+    def next_index(self) -> int:
+        """Index of :attr:`next_waypoint` in ``route.waypoints``."""
+        return self._next
+
+    def heading_error_rad(self, pose: Pose) -> float:
+        """Signed turn (positive = left) from the user's heading to the next waypoint; 0 when
+        arrived, riding between floors or on another level (for the haptic cue)."""
+        wp = self.next_waypoint
+        if wp is None or self._riding is not None or wp.level != pose.level:
+            return 0.0
+        if pose.distance_to(wp.x_m, wp.y_m) < 1e-6:
+            return 0.0
+        return _heading_error(pose, wp.x_m, wp.y_m)
+
+    def repeat_text(self) -> str:
+        """The last guidance said (for "repeat"), else the route description."""
+        if self._last_text:
+            return self._last_text
+        return " ".join(a.text for a in self.describe())
+
+    def how_far_text(self, pose: Pose) -> str:
+        """How far the destination and the next waypoint are, as one spoken line."""
+        w, s = self.words, self.settings
+        dest = self._dest_name()
+        if self.arrived:
+            return w.text("status.arrived", destination=dest)
+        remaining = self.remaining_m(pose)
+        to_go = len(self.route.waypoints) - self._next
+        text = w.text("status.how_far", destination=_capital(dest),
+                      distance=w.distance(remaining, s.units, s.step_m),
+                      waypoints=w.count(to_go, "route.waypoint_one", "route.waypoints"))
+        wp = self.route.waypoints[self._next]
+        if self._riding is None and wp.level == pose.level:
+            d = pose.distance_to(wp.x_m, wp.y_m)
+            text += " " + w.text("status.how_far_next", distance=w.distance(d, s.units, s.step_m),
+                                 direction=w.direction(-self.heading_error_rad(pose), s.direction_style))
+        return text
+
+    def remaining_m(self, pose: Pose) -> float:
+        """Walking distance left: to the next waypoint, then along the route (rides count 0)."""
+        wps = self.route.waypoints
+        if self.arrived:
+            return 0.0
+        wp = wps[self._next]
+        total = pose.distance_to(wp.x_m, wp.y_m) if wp.level == pose.level and self._riding is None else 0.0
+        for i in range(self._next + 1, len(wps)):
+            a, b = wps[i - 1], wps[i]
+            if a.level == b.level:
+                total += math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
+        return total
+
+    # ---------------------------------------------------------- description
+    def describe(self, pose: Pose | None = None) -> list[Announcement]:
+        """What to say when the route starts: the overview, then the first instruction.
+
+        With ``pose`` the first instruction is relative to the user's heading ("Turn to 2
+        o'clock, then walk 12 steps"); without it, the distance only.
+        """
+        w, s = self.words, self.settings
+        stamp = pose.stamp_ns if pose is not None else 0
+        out: list[Announcement] = []
+        dest = self._dest_name()
+        if self.route.reason != "start":
+            first = self._parts[0]
+            out.append(self._say(w.text("route.new_route", destination=dest,
+                                        waypoints=self._waypoint_count(first)), stamp))
+        else:
+            place = self._place_at(self.route.waypoints[0])
+            if place:
+                out.append(Announcement(w.text("route.location", place=place), Priority.LOCATION,
+                                        key="location", stamp_ns=stamp))
+            parts = self._parts
+            if len(parts) == 1:
+                p = parts[0]
+                turns = w.count(self.route.turns, "route.turn_one", "route.turns", "route.turn_none")
+                key = "route.single" if self.destination else "route.single_unnamed"
+                out.append(self._say(w.text(key, destination=dest, waypoints=self._waypoint_count(p),
+                                            turns=turns,
+                                            distance=w.distance(self.route.length_m, s.units, s.step_m)),
+                                     stamp))
+            else:
+                last_level = parts[-1].level
+                pieces = [w.text("route.destination_floor", destination=dest, floor=w.floor(last_level))]
+                for k, p in enumerate(parts):
+                    dist = w.distance(p.length_m, s.units, s.step_m)
+                    if k < len(parts) - 1:
+                        conn = self._connector_words(p.connector)
+                        if k == 0:
+                            pieces.append(w.text("route.first_part", waypoints=self._waypoint_count(p),
+                                                 connector=conn, distance=dist))
+                        elif p.length_m > 0.5:
+                            pieces.append(w.text("route.last_part", waypoints=self._waypoint_count(p),
+                                                 destination=conn, distance=dist))
+                        pieces.append(w.text("route.middle_part", connector=conn,
+                                             floor=w.floor(parts[k + 1].level)))
+                    else:
+                        pieces.append(w.text("route.last_part", waypoints=self._waypoint_count(p),
+                                             destination=dest, distance=dist))
+                out.append(self._say(" ".join(pieces), stamp))
+        if len(self.route.waypoints) == 1 or self.route.length_m < 1e-6:
+            out.append(self._arrive(stamp))
+            return out
+        out.append(self._say(self._leg_instruction(0, pose, first=True), stamp))
+        return out
+
+    # -------------------------------------------------------------- updates
+    def update(self, pose: Pose) -> list[Announcement]:
+        """Announcements triggered by the user's new pose (usually none)."""
+        if self.arrived:
+            return []
+        w, s = self.words, self.settings
+        wps = self.route.waypoints
+        stamp = pose.stamp_ns
+        out: list[Announcement] = []
+        if self._riding is not None:
+            if pose.level != self._ride_to:
+                return out
+            # off the elevator or stairs: the leg on the new floor starts at the connector
+            self._riding, self._ride_to = None, None
+            self._next += 1
+            self._reminded.clear()
+            if self._next >= len(wps) - 1 and _leg_len(wps, self._next - 1) < s.waypoint_reach_m:
+                out.append(self._arrive(stamp))
+                return out
+            text = w.text("step.on_floor", floor=w.floor(pose.level))
+            out.append(self._say(text + " " + self._leg_instruction(self._next - 1, pose), stamp))
+            return out
+        for _ in range(len(wps)):  # several waypoints may be reached at once
+            wp = wps[self._next]
+            if wp.level != pose.level:
+                return out
+            d = pose.distance_to(wp.x_m, wp.y_m)
+            if not (d <= s.waypoint_reach_m or self._overshot(pose, d)):
+                break
+            if self._next == len(wps) - 1:
+                out.append(self._arrive(stamp))
+                return out
+            after = wps[self._next + 1]
+            if after.level != wp.level:  # at a connector: ride it
+                conn = self._connector_after(self._next)
+                self._riding, self._ride_to = conn or _placeholder(wp, after), after.level
+                out.append(self._say(w.text("step.at_connector", connector=self._connector_words(conn),
+                                            way=_way(w, wp.level, after.level),
+                                            floor=w.floor(after.level)), stamp))
+                return out
+            self._next += 1
+            self._reminded.clear()
+            out = [a for a in out if a.key != "guidance"]
+            out.append(self._say(self._leg_instruction(self._next - 1, pose), stamp))
+        out.extend(self._reminders(pose))
+        return out
+
+    def obstacle_alert(self, x_m: float, y_m: float, radius_m: float, pose: Pose, *,
+                       kind: Literal["on_route", "beside", "predicted"] = "on_route") -> Announcement:
+        """A warning about an obstacle disc relative to the route, worded with the user's settings."""
+        w, s = self.words, self.settings
+        bearing = -_heading_error(pose, x_m, y_m)
+        d = max(0.0, pose.distance_to(x_m, y_m) - radius_m)
+        dist = w.distance(d, s.units, s.step_m)
+        if s.direction_style == "clock":
+            hour = 12 if math.hypot(x_m - pose.x_m, y_m - pose.y_m) < 1e-6 else _hour(bearing)
+            text = w.text(f"obstacles.{kind}", hour=hour, distance=dist)
+        else:
+            text = w.text(f"obstacles.{kind}_leftright",
+                          direction=w.direction(bearing, "leftright"), distance=dist)
+        return Announcement(text, Priority.WARNING, key=f"obstacle_{kind}", ttl_s=2.0, stamp_ns=pose.stamp_ns)
+
+    def instructions(self) -> tuple[str, ...]:
+        """The whole route as a list of instructions, turns from the route's own geometry."""
+        return instructions_for(self)
+
+    # -------------------------------------------------------------- helpers
+    def _say(self, text: str, stamp_ns: int, key: str = "guidance") -> Announcement:
+        self._last_text = text
+        return Announcement(text, Priority.GUIDANCE, key=key, stamp_ns=stamp_ns)
+
+    def _arrive(self, stamp_ns: int) -> Announcement:
+        self.arrived = True
+        if self.destination:
+            return self._say(self.words.text("step.arrived", destination=self._dest_name()), stamp_ns,
+                             key="arrived")
+        return self._say(self.words.text("step.arrived_unnamed"), stamp_ns, key="arrived")
+
+    def _dest_name(self) -> str:
+        if self.destination:
+            return _place_words(self.words, self.destination)
+        return self.words.text("route.destination_default")
+
+    def _waypoint_count(self, part: _Part) -> str:
+        return self.words.count(max(1, len(part.indices) - 1), "route.waypoint_one", "route.waypoints")
+
+    def _connector_words(self, conn: Connector | None) -> str:
+        if conn is None:
+            return self.words.text("connectors.generic")
+        return self.words.connector(conn.kind, conn.name)
+
+    def _connector_after(self, index: int) -> Connector | None:
+        for p in self._parts:
+            if p.indices and p.indices[-1] == index:
+                return p.connector
+        return None
+
+    def _place_at(self, wp: Waypoint) -> str | None:
+        if self.smap is None:
+            return None
+        try:
+            lvl = self.smap.level(wp.level)
+        except KeyError:
+            return None
+        region = lvl.region_at(wp.x_m, wp.y_m)
+        if region is None or not region.label:
+            return None
+        return _place_words(self.words, region.label)
+
+    def _leg_instruction(self, index: int, pose: Pose | None, *, first: bool = False) -> str:
+        """The instruction for the leg from waypoint ``index`` to ``index + 1``."""
+        w, s = self.words, self.settings
+        wps = self.route.waypoints
+        a, b = wps[index], wps[index + 1]
+        if pose is not None and pose.level == a.level:
+            dist_m = pose.distance_to(b.x_m, b.y_m)
+            bearing = -_heading_error(pose, b.x_m, b.y_m) if dist_m > 1e-6 else 0.0
+            known = True
+        else:
+            dist_m = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
+            bearing, known = 0.0, False
+        dist = w.distance(dist_m, s.units, s.step_m)
+        if not known:
+            if index + 1 == len(wps) - 1:
+                return w.text("step.walk_only", distance=dist, destination=self._dest_name())
+            return w.text("step.walk_first", distance=dist)
+        if abs(bearing) < _STRAIGHT_RAD:
+            return w.text("step.ahead_walk", distance=dist)
+        return w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
+
+    def _overshot(self, pose: Pose, d: float) -> bool:
+        """Past the waypoint along the current leg without coming within reach of it."""
+        wps = self.route.waypoints
+        if self._next == 0 or d > 2.0 * self.settings.waypoint_reach_m:
+            return False
+        a, b = wps[self._next - 1], wps[self._next]
+        if a.level != b.level:
+            return False
+        dx, dy = b.x_m - a.x_m, b.y_m - a.y_m
+        den = dx * dx + dy * dy
+        if den < 1e-12:
+            return True
+        return ((pose.x_m - a.x_m) * dx + (pose.y_m - a.y_m) * dy) / den >= 1.0
+
+    def _reminders(self, pose: Pose) -> list[Announcement]:
+        w, s = self.words, self.settings
+        wps = self.route.waypoints
+        wp = wps[self._next]
+        d = pose.distance_to(wp.x_m, wp.y_m)
+        leg = _leg_len(wps, self._next - 1) if self._next > 0 else d
+        due = [t for t in sorted(s.announce_distances_m, reverse=True)
+               if t not in self._reminded and d <= t and leg >= 1.5 * t]
+        if not due:
+            return []
+        self._reminded.update(t for t in s.announce_distances_m if t >= due[-1])
+        dist = w.distance(d, s.units, s.step_m)
+        if self._next == len(wps) - 1:
+            text = w.text("step.approach_arrival", distance=dist, destination=self._dest_name())
+        elif wps[self._next + 1].level != wp.level:
+            text = w.text("step.approach_connector", distance=dist,
+                          connector=self._connector_words(self._connector_after(self._next)))
+        else:
+            after = wps[self._next + 1]
+            turn = _turn_at(wps[self._next - 1], wp, after) if self._next > 0 else 0.0
+            if abs(turn) < _STRAIGHT_RAD:
+                return []
+            soon = w.turn(-turn, s.direction_style, soon=True)
+            text = w.text("step.approach_turn", distance=dist, soon=soon)
+        return [Announcement(text, Priority.GUIDANCE, key="approach", ttl_s=s.approach_ttl_s,
+                             stamp_ns=pose.stamp_ns)]
+
+
+def instructions_for(guide: RouteGuide) -> tuple[str, ...]:
+    """Every instruction of a guide's route in order, from its geometry (no pose needed)."""
+    w, s = guide.words, guide.settings
+    wps = guide.route.waypoints
+    out: list[str] = []
+    if len(wps) == 1 or guide.route.length_m < 1e-6:
+        return (w.text("step.arrived", destination=guide._dest_name()),)
+    for k, part in enumerate(guide._parts):
+        idx = part.indices
+        for j in range(len(idx) - 1):
+            i = idx[j]
+            a, b = wps[i], wps[i + 1]
+            dist = w.distance(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m), s.units, s.step_m)
+            prefix = ""
+            if j == 0 and k > 0:
+                prefix = w.text("step.on_floor", floor=w.floor(part.level)) + " "
+            if j == 0:
+                if i + 1 == len(wps) - 1 and k == 0:
+                    text = w.text("step.walk_only", distance=dist, destination=guide._dest_name())
+                else:
+                    text = w.text("step.walk_first", distance=dist)
+            else:
+                turn = _turn_at(wps[i - 1], a, b)
+                if abs(turn) < _STRAIGHT_RAD:
+                    text = w.text("step.ahead_walk", distance=dist)
+                else:
+                    text = w.text("step.turn_then_walk", turn=w.turn(-turn, s.direction_style), distance=dist)
+            out.append(prefix + text)
+        if part.connector is not None or k < len(guide._parts) - 1:
+            nxt = guide._parts[k + 1].level
+            out.append(w.text("step.at_connector", connector=guide._connector_words(part.connector),
+                              way=_way(w, part.level, nxt), floor=w.floor(nxt)))
+    out.append(w.text("step.arrived", destination=guide._dest_name()))
+    return tuple(out)
+
+
+def _split(route: Route, smap: SemanticMap | None) -> tuple[_Part, ...]:
+    wps = route.waypoints
+    parts: list[_Part] = []
+    start = 0
+    for i in range(1, len(wps) + 1):
+        if i == len(wps) or wps[i].level != wps[i - 1].level:
+            idx = tuple(range(start, i))
+            conn = None
+            if i < len(wps):
+                conn = _find_connector(smap, wps[i - 1], wps[i])
+            length = sum(_leg_len(wps, j) for j in idx[:-1])
+            parts.append(_Part(wps[start].level, idx, conn, length))
+            start = i
+    return tuple(parts)
+
+
+def _find_connector(smap: SemanticMap | None, a: Waypoint, b: Waypoint) -> Connector | None:
+    if smap is None:
+        return None
+    best, best_d = None, math.inf
+    for c in smap.connectors:
+        if a.level in c.levels and b.level in c.levels:
+            d = math.hypot(c.x_m - a.x_m, c.y_m - a.y_m)
+            if d < best_d:
+                best, best_d = c, d
+    return best if best_d < 3.0 else None
+
+
+def _placeholder(a: Waypoint, b: Waypoint) -> Connector:
+    return Connector("", "elevator", a.x_m, a.y_m, (a.level, b.level))
+
+
+def _leg_len(wps: Sequence[Waypoint], i: int) -> float:
+    if i < 0 or i + 1 >= len(wps):
+        return 0.0
+    a, b = wps[i], wps[i + 1]
+    if a.level != b.level:
+        return 0.0
+    return math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
+
+
+def _turn_at(a: Waypoint, b: Waypoint, c: Waypoint) -> float:
+    """Signed heading change at ``b`` (positive = left)."""
+    h1 = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
+    h2 = math.atan2(c.y_m - b.y_m, c.x_m - b.x_m)
+    return (h2 - h1 + math.pi) % (2 * math.pi) - math.pi
+
+
+def _hour(bearing_rad: float) -> int:
+    hour = round(math.degrees(bearing_rad) / 30.0) % 12
+    return 12 if hour == 0 else hour
+
+
+def _place_words(words: Phrasebook, label: str) -> str:
+    """A place label as spoken: bare numbers become "room 601", other labels stay as they are."""
+    text = label.strip()
+    if text.isdigit():
+        return words.text("route.room_number", label=text)
+    return text
+
+
+def _way(words: Phrasebook, from_level: int, to_level: int) -> str:
+    return words.text("connectors.up" if to_level > from_level else "connectors.down")
+
+
+def _capital(text: str) -> str:
+    return text[:1].upper() + text[1:]
