@@ -46,14 +46,16 @@ def run(args: argparse.Namespace) -> int:
 
     path = existing_file(args.control, "control-point file")
     points = read_control_points(path)
+    map_data = _load_map_json(Path(args.save)) if args.save else None
     try:
-        alignment = align_control_points(points, allow_scale=args.scale, outlier_m=args.outlier_m)
+        alignment = align_control_points(points, allow_scale=args.scale, outlier_m=args.outlier_m,
+                                         floor_span_m=_floor_span_m(map_data) if map_data else None)
     except AlignmentError as err:
         raise AlignmentError(f"{path}: {err}") from None
     for warning in alignment.warnings:
         print(f"isana: warning: {path}: {warning}", file=sys.stderr)
     if args.save:
-        save_alignment(Path(args.save), alignment.as_dict(), source=str(path))
+        save_alignment(Path(args.save), alignment.as_dict(), source=str(path), data=map_data)
         print(f"isana: saved the alignment in {args.save}", file=sys.stderr)
     if args.json:
         print_json(alignment.as_dict(), digits=12)
@@ -77,8 +79,8 @@ def _indent_of(text: str) -> int | None:
     return len(match.group(1)) if match else None
 
 
-def save_alignment(map_path: Path, record: dict[str, Any], source: str) -> None:
-    """Load the map JSON, set its top-level ``"alignment"``, write it back atomically."""
+def _load_map_json(map_path: Path) -> tuple[dict[str, Any], str]:
+    """The map file's JSON object and its text; MapError when it is missing or not a map."""
     if not map_path.is_file():
         raise MapError(f"{map_path}: no such map file; build one with 'isana map build' first")
     try:
@@ -89,16 +91,35 @@ def save_alignment(map_path: Path, record: dict[str, Any], source: str) -> None:
                        "'isana map build'") from None
     if not isinstance(data, dict):
         raise MapError(f"{map_path}: expected a JSON object at the top level of a map file")
+    return data, text
+
+
+def _floor_span_m(map_data: tuple[dict[str, Any], str]) -> float | None:
+    """The larger side of the largest level's grid, metres (None when the file does not say)."""
+    spans = []
+    for level in map_data[0].get("levels") or ():
+        try:
+            rows, cols = level["shape"]
+            spans.append(max(rows, cols) * float(level["resolution_m"]))
+        except (KeyError, TypeError, ValueError):
+            continue
+    return max(spans) if spans else None
+
+
+def save_alignment(map_path: Path, record: dict[str, Any], source: str,
+                   data: tuple[dict[str, Any], str] | None = None) -> None:
+    """Set the map JSON's top-level ``"alignment"`` and write the file back atomically."""
     from isana.commands._common import to_jsonable
 
+    obj, text = data if data is not None else _load_map_json(map_path)
     saved = dict(record)
     saved["source"] = source
-    data["alignment"] = to_jsonable(saved, digits=12)
+    obj["alignment"] = to_jsonable(saved, digits=12)
     indent = _indent_of(text)
     tmp = map_path.with_name(map_path.name + ".tmp")
     try:
         with tmp.open("w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=indent, separators=None if indent else (",", ":"))
+            json.dump(obj, fh, indent=indent, separators=None if indent else (",", ":"))
             fh.write("\n")
         os.replace(tmp, map_path)
     except OSError as err:

@@ -21,6 +21,7 @@ from isana.types import Pose
 
 __all__ = [
     "MERGE_TOL_M",
+    "MIN_FLOOR_FRACTION",
     "MIN_SPREAD_M",
     "Alignment",
     "ControlPoint",
@@ -33,6 +34,8 @@ __all__ = [
 MERGE_TOL_M = 1e-3
 #: below this RMS distance from the centroid (metres) the rotation is poorly determined: warn
 MIN_SPREAD_M = 2.0
+#: warn when the points' extent is below this share of the floor's larger side
+MIN_FLOOR_FRACTION = 0.25
 #: smallest residual (metres) ever flagged as an outlier by the robust rule
 MIN_OUTLIER_M = 0.05
 #: the robust rule flags residuals above this many noise sigmas (from the median residual)
@@ -184,6 +187,7 @@ def align_points(
     allow_scale: bool = False,
     outlier_m: float | None = None,
     min_spread_m: float = MIN_SPREAD_M,
+    floor_span_m: float | None = None,
 ) -> Alignment:
     """The least-squares transform ``dst ≈ scale · R(theta) · src + t`` (paper eq. (1)).
 
@@ -204,6 +208,8 @@ def align_points(
 
     ``outlier_m`` flags residuals above that many metres; by default a robust rule flags residuals
     above ``max(5 cm, 3.5 σ)`` with σ estimated from the median residual (only with 4+ points).
+    ``floor_span_m`` (the floor's larger side) adds a warning when the map points cover less
+    than a quarter of it: the rotation error grows with the distance from the points.
     """
     P = _as_points(src, "source")
     L = _as_points(dst, "map")
@@ -246,6 +252,12 @@ def align_points(
         warnings.append(
             f"control points span only {spread:.2f} m around their centre (less than "
             f"{min_spread_m:g} m): the rotation may be poor far from them; add points across the floor")
+    if floor_span_m is not None and floor_span_m > 0:
+        span = float(np.max(np.ptp(L, axis=0)))
+        if span < MIN_FLOOR_FRACTION * floor_span_m:
+            warnings.append(
+                f"control points cover {span:.1f} m of a {floor_span_m:.1f} m floor: positions far "
+                "from them will be less accurate; add points at the far ends of the floor")
     if outliers:
         shown = ", ".join(f"{i + 1} ({residuals[i]:.2f} m)" for i in outliers[:5])
         warnings.append(f"control point(s) {shown} fit badly: check or re-record them")
@@ -275,10 +287,10 @@ def _find_outliers(residuals: np.ndarray, outlier_m: float | None) -> tuple[int,
 
 
 def align_control_points(points: Sequence[ControlPoint], *, allow_scale: bool = False,
-                         outlier_m: float | None = None) -> Alignment:
+                         outlier_m: float | None = None, floor_span_m: float | None = None) -> Alignment:
     """:func:`align_points` over :class:`ControlPoint` records."""
     if not points:
         raise AlignmentError("no control points; record at least two points a few metres apart")
     src = np.array([[p.x_src, p.y_src] for p in points], dtype=float)
     dst = np.array([[p.x_map, p.y_map] for p in points], dtype=float)
-    return align_points(src, dst, allow_scale=allow_scale, outlier_m=outlier_m)
+    return align_points(src, dst, allow_scale=allow_scale, outlier_m=outlier_m, floor_span_m=floor_span_m)

@@ -182,3 +182,11 @@ def test_an_alignment_round_trips_through_its_dict():
     assert b == a
     with pytest.raises(AlignmentError, match="expected numbers theta_rad"):
         Alignment.from_dict({"theta_rad": 1.0})
+
+
+def test_points_covering_a_small_part_of_the_floor_warn_only_when_the_floor_is_known():
+    pts = np.array([[0.0, 0.0], [6.0, 0.0], [0.0, 6.0]])
+    assert not any("cover" in w for w in align_points(pts, pts).warnings)
+    warned = align_points(pts, pts, floor_span_m=40.0).warnings
+    assert any("cover 6.0 m of a 40.0 m floor" in w for w in warned)
+    assert not any("cover" in w for w in align_points(pts, pts, floor_span_m=20.0).warnings)

@@ -163,3 +163,14 @@ def test_a_helper_records_control_points_by_naming_places_and_they_align(tmp_pat
     a = alignment_from_csv(path)
     assert a.theta_rad == pytest.approx(THETA, abs=1e-9)
     assert a.rms_m < 1e-9
+
+
+def test_saving_beside_a_large_floor_warns_when_the_points_cover_little_of_it(tmp_path, isana_cli):
+    cp = tmp_path / "corner.csv"
+    cp.write_text("x_src,y_src,x_map,y_map\n0,0,0,0\n4,0,4,0\n0,3,0,3\n")
+    map_path = tmp_path / "floor.json"
+    map_path.write_text(json.dumps({"levels": [{"level": 1, "shape": [350, 371], "resolution_m": 0.1}]}))
+    proc = isana_cli("align", str(cp), "--json", "--save", str(map_path))
+    assert proc.returncode == 0, proc.stderr
+    assert "cover 4.0 m of a 37.1 m floor" in proc.stderr
+    assert "cover" in " ".join(json.loads(proc.stdout)["warnings"])
