@@ -331,7 +331,7 @@ class ObstacleDetector:
         counts = np.bincount(flat, minlength=n_bins).reshape(g.ny + 2, g.nz + 2, g.nx + 2)
         # A zero (invalid) pixel maps to x = z = 0, height = the camera's: a padding bin before
         # min_range_m that no real point reaches. Its count is the number of invalid pixels.
-        zero_bin = [min(max(math.floor(offset), 0), n + 1) for _, offset, n, _ in axes]
+        zero_bin = [min(max(int(np.floor(np.float32(offset))), 0), n + 1) for _, offset, n, _ in axes]
         zero_bin[1] = 0
         n_invalid = int(counts[tuple(zero_bin)])
         counts[tuple(zero_bin)] = 0

@@ -187,6 +187,9 @@ def render_depth(scene: Scene, intrinsics: Intrinsics) -> tuple[np.ndarray, np.n
         depth = np.where(nearer, t, depth)
         label = np.where(nearer, i + 1, label).astype(np.int16)
         cosine = np.where(nearer, cos, cosine)
+    far = depth > 1.0e6  # grazing floor rays: farther than float32 can say, and than any sensor sees
+    depth = np.where(far, np.inf, depth)
+    label = np.where(far, -1, label).astype(np.int16)
     return depth.astype(np.float32), label, cosine.astype(np.float32)
 
 
