@@ -56,6 +56,9 @@ DEFAULT_ENCOUNTER_M = 2.0
 _ROUTE_ENDING_ACTIONS = frozenset({"cancel", "reset"})
 #: stamps are floats: a stretch of "exactly" the limit (e.g. 0.3 + 3.0 - 0.3) is not an error
 _STAMP_EPS_S = 1e-6
+#: the trainer's walking keys: counted as commands, but not listed one by one in the timeline
+_WALK_ACTIONS = frozenset({"step_forward", "step_back", "turn_left", "turn_right", "turn_left_90",
+                           "turn_right_90"})
 #: utterance end states, in the order they are reported
 END_STATES = ("finished", "interrupted", "replaced", "expired", "dropped")
 
@@ -279,6 +282,10 @@ def _num(value: Any, default: float = 0.0) -> float:
     return out if math.isfinite(out) else default
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _waypoints_of(record: Mapping[str, Any]) -> tuple[tuple[float, float, int | None], ...]:
     out = []
     for wp in record.get("waypoints") or ():
@@ -466,8 +473,15 @@ def review_records(
             continue
         kind, text, detail = described
         ex, ey, elvl = where()
-        if rtype == "announce" and "x_m" in rec and "y_m" in rec:
-            ex, ey = _num(rec["x_m"]), _num(rec["y_m"])
+        entry_t = t
+        if rtype == "announce":
+            if _is_number(rec.get("x_m")) and _is_number(rec.get("y_m")):
+                ex, ey = float(rec["x_m"]), float(rec["y_m"])
+            # an utterance is logged when it ends; the timeline shows when it was said
+            for key in ("start_t", "queued_t"):
+                if _is_number(rec.get(key)):
+                    entry_t = float(rec[key])
+                    break
         if rtype == "route":
             waypoints = _waypoints_of(rec)
             reason = str(rec.get("reason", "start"))
@@ -502,11 +516,13 @@ def review_records(
             if action in _ROUTE_ENDING_ACTIONS and route is not None:
                 close_stretch(t)
                 route = None
+            if action in _WALK_ACTIONS:
+                continue
         elif rtype == "arrived":
             close_stretch(t)
             if arrived_t is None:
                 arrived_t = t
-        timeline.append(TimelineEntry(t, kind, text, ex, ey, elvl, detail=detail))
+        timeline.append(TimelineEntry(entry_t, kind, text, ex, ey, elvl, detail=detail))
     close_stretch(trajectory[-1][0] if trajectory else last_t)
     if first_route_t is None:
         travel = 0.0

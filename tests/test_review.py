@@ -321,3 +321,19 @@ def test_walking_errors_are_exactly_the_excursions_longer_than_the_limit(excursi
     assert r.walking_errors == expected_errors
     assert len(r.stretches) == len(excursions)
     assert r.time_off_course_s == pytest.approx(expected_off)
+
+
+def test_pipeline_style_records_review_sensibly():
+    """Utterances are logged when they end, sometimes without a position; walking keys are many."""
+    records = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0, "reason": "start"},
+               {"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1}]
+    records += [{"t": 0.1 * i, "type": "command", "source": "key", "action": "step_forward"}
+                for i in range(1, 30)]
+    records.append({"t": 2.5, "type": "announce", "text": "Walk ahead", "priority": "guidance",
+                    "end": "finished", "queued_t": 0.2, "start_t": 0.3, "end_t": 2.5,
+                    "x_m": None, "y_m": None})
+    r = review_log(records)
+    said = [e for e in r.timeline if e.kind == "announce"]
+    assert [(e.t_s, e.x_m, e.y_m) for e in said] == [(0.3, 0.0, 0.0)]
+    assert r.commands_by_action == {"step_forward": 29}
+    assert not any(e.kind == "command" for e in r.timeline)
