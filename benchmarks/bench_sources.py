@@ -115,8 +115,16 @@ def write_image(renderer: DepthRenderer, level, boxes, path: Path) -> None:
         scaled = np.clip(mm / (renderer.settings.max_range_m * 1000.0) * 255.0, 0, 255).astype(np.uint8)
         colour = cv2.applyColorMap(255 - scaled, cv2.COLORMAP_TURBO)
         colour[mm == 0] = 0
-        cv2.putText(colour, f"({x:g}, {y:g}) yaw {math.degrees(yaw):.0f} deg", (10, 470),
-                    cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+        cv2.putText(
+            colour,
+            f"({x:g}, {y:g}) yaw {math.degrees(yaw):.0f} deg",
+            (10, 470),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.6,
+            (255, 255, 255),
+            1,
+            cv2.LINE_AA,
+        )
         tiles.append(colour)
     path.parent.mkdir(parents=True, exist_ok=True)
     cv2.imwrite(str(path), np.hstack(tiles))

@@ -13,7 +13,7 @@ from isana.errors import UsageError
 NAME = "import"
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add the ``import`` subcommand."""
     p = sub.add_parser(
         NAME,

@@ -40,6 +40,9 @@ __all__ = [
     "COMPRESSED_IMAGE",
     "DEPTH_ENCODINGS",
     "IMAGE",
+    "MAX_POSE_GAP_NS",
+    "MAX_POSE_HOLD_NS",
+    "MAX_TF_HOLD_NS",
     "ODOMETRY",
     "POSE_STAMPED",
     "POSE_WITH_COVARIANCE",
@@ -1291,8 +1294,8 @@ class BagRecorder:
 
     def _serialize(self, msg: Any, msgtype: str) -> bytes:
         if self._ros1:
-            return self._store.serialize_ros1(msg, msgtype)
-        return self._store.serialize_cdr(msg, msgtype)
+            return bytes(self._store.serialize_ros1(msg, msgtype))
+        return bytes(self._store.serialize_cdr(msg, msgtype))
 
     def write(self, frame: Frame) -> None:
         """Append one frame: its depth (with camera info) and its pose, at the frame's stamp."""

@@ -294,10 +294,10 @@ class DepthRenderer:
             if u0 >= u1 or v0 >= v1:
                 return
         else:
-            window = self._columns_of(box, cf, cl, cp, sp)
-            if window is None:
+            columns = self._columns_of(box, cf, cl, cp, sp)
+            if columns is None:
                 return
-            (u0, u1), v0, v1 = window, 0, s.height_px
+            (u0, u1), v0, v1 = columns, 0, s.height_px
         fwd = self._fwd[v0:v1, None]
         left = self._left[None, u0:u1]
         up = self._up[v0:v1, None]

@@ -9,6 +9,7 @@ y left, z up). Everything except talking to the device is tested with a stand-in
 from __future__ import annotations
 
 import contextlib
+import importlib
 import math
 from collections.abc import Callable, Iterator
 from types import ModuleType
@@ -25,7 +26,7 @@ __all__ = ["RealSenseSource", "pose_from_realsense"]
 
 def _load_rs() -> ModuleType:
     try:
-        import pyrealsense2 as rs  # type: ignore[import-not-found]
+        rs = importlib.import_module("pyrealsense2")
     except ImportError:
         raise BackendUnavailable(
             "pyrealsense2 is not installed: pip install 'isana[realsense]', or use --source sim or a bag"

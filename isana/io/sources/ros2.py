@@ -12,6 +12,7 @@ On the robot: ``ros2 bag record -s mcap -o live /camera/depth/image_rect_raw
 
 from __future__ import annotations
 
+import importlib
 import math
 import struct
 import time
@@ -60,14 +61,13 @@ def _decompress(kind: str, data: bytes, size: int) -> bytes:
         return data
     if kind == "zstd":
         try:
-            from compression import zstd  # type: ignore[import-not-found]  # Python 3.14
+            zstd = importlib.import_module("compression.zstd")  # Python 3.14
         except ImportError:
-            from backports import zstd  # type: ignore[no-redef]
-        return zstd.decompress(data)
+            zstd = importlib.import_module("backports.zstd")
+        return bytes(zstd.decompress(data))
     if kind == "lz4":
-        import lz4.frame
-
-        return lz4.frame.decompress(data)
+        lz4_frame = importlib.import_module("lz4.frame")
+        return bytes(lz4_frame.decompress(data))
     raise BagError(f"MCAP chunk compression {kind!r} is not supported (expected none, zstd or lz4)")
 
 
@@ -273,12 +273,13 @@ class McapFollowSource:
     def _ready(self, flush: bool) -> Iterator[Frame]:
         watermark = None if flush else self._newest_ns - self.latency_ns
         items: list[tuple[int, int, Any]] = []
-        keep_poses, keep_depth = [], []
-        for pose in self._poses:
-            if watermark is None or pose.stamp_ns <= watermark:
-                items.append((pose.stamp_ns, 1, pose))
+        keep_poses: list[Pose] = []
+        keep_depth: list[tuple[int, np.ndarray, float]] = []
+        for sample in self._poses:
+            if watermark is None or sample.stamp_ns <= watermark:
+                items.append((sample.stamp_ns, 1, sample))
             else:
-                keep_poses.append(pose)
+                keep_poses.append(sample)
         for entry in self._depth:
             if watermark is None or entry[0] <= watermark:
                 items.append((entry[0], 0, entry))
