@@ -200,13 +200,13 @@ def main() -> int:
     watch = SinkWatch(sink)
     watch.start()
     rng = random.Random(args.seed)
-    print(f"null sink {sink}; {args.trials} trials per backend, baseline {args.baseline_trials}")
+    print(f"null sink {sink}; {args.trials} trials per backend, baseline {args.baseline_trials}", flush=True)
     try:
         for name in args.backends.split(","):
             try:
                 backend = open_backend(name)
             except BackendUnavailable as err:
-                print(f"{name:8s} skipped: {err}")
+                print(f"{name:8s} skipped: {err}", flush=True)
                 continue
             if hasattr(backend, "wait_ready"):
                 backend.wait_ready()
@@ -220,11 +220,11 @@ def main() -> int:
                 fifo = [trial_fifo(name, backend, watch, rng) for _ in range(args.baseline_trials)]
             finally:
                 backend.close()
-            print(f"{name:8s} preemptive stop()    {ms(stops)}")
+            print(f"{name:8s} preemptive stop()    {ms(stops)}", flush=True)
             if streams:
-                print(f"{name:8s} preemptive stream cut {ms(streams)}")
+                print(f"{name:8s} preemptive stream cut {ms(streams)}", flush=True)
             cut = streams or stops
-            print(f"{name:8s} FIFO baseline        {ms(fifo)}")
+            print(f"{name:8s} FIFO baseline        {ms(fifo)}", flush=True)
             ratio = statistics.median(fifo) / statistics.median(cut)
             print(f"{name:8s} ratio baseline/preemptive (medians) {ratio:7.1f}x"
                   f"   under 50 ms: {sum(v < 0.05 for v in cut)}/{len(cut)}")

@@ -140,6 +140,7 @@ def run(args: argparse.Namespace) -> int:
     seq_of_line: dict[int, int] = {}
     records: dict[int, Any] = {}
     order = sorted(script, key=lambda line: (line.t_s, line.index))
+    start = time.monotonic()
     try:
         if clock == "sim":
             for line in order:
@@ -151,7 +152,6 @@ def run(args: argparse.Namespace) -> int:
             for rec in queue.drain(last_t):
                 records[rec.seq] = rec
         else:
-            start = time.monotonic()
             for line in order:
                 while (now := time.monotonic() - start) < line.t_s:
                     for rec in queue.advance(now):
@@ -166,7 +166,8 @@ def run(args: argparse.Namespace) -> int:
             for rec in queue.advance(time.monotonic() - start):
                 records[rec.seq] = rec
     except KeyboardInterrupt:
-        for rec in queue.flush(time.monotonic()):
+        stop_s = time.monotonic() - start if clock == "wall" else (order[-1].t_s if order else 0.0)
+        for rec in queue.flush(stop_s):
             records[rec.seq] = rec
         raise
     finally:

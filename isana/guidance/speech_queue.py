@@ -78,6 +78,7 @@ class Voice(Protocol):
     """What the queue needs of a speech backend (``isana.hmi.tts.SpeechBackend`` fits).
 
     ``duration_s`` may be absent or return ``None``: the queue then polls ``is_speaking``.
+    A ``set_priority(priority)`` method, when present, is called before each ``say``.
     """
 
     def say(self, text: str) -> None:
@@ -439,5 +440,8 @@ class SpeechQueue:
             self._current = best
             if best.priority == Priority.GUIDANCE:
                 self._last_guidance = best
+            set_priority = getattr(self._voice, "set_priority", None)
+            if callable(set_priority):  # speech-dispatcher: its native priority too
+                set_priority(best.priority)
             self._voice.say(best.text)
             return

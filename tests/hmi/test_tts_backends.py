@@ -339,3 +339,44 @@ def test_isana_speak_with_espeak_really_interrupts(isana_cli, tmp_path, null_sin
     assert walk["end_t"] == pytest.approx(stop["start_t"], abs=0.05)
     assert 0.8 <= stop["start_t"] < 1.0
     assert stop["end_t"] - stop["start_t"] > 0.3  # it was played for real
+
+
+def test_speechd_takes_native_priorities_through_the_queue_and_still_cancels(monitors) -> None:
+    from isana.guidance.speech_queue import SpeechQueue
+    from isana.types import Announcement, Priority
+
+    backend = open_or_skip("speechd")
+    try:
+        queue = SpeechQueue(backend)
+        queue.offer(Announcement(LONG, Priority.GUIDANCE), 0.0)
+        assert backend._priority == "text"
+        time.sleep(0.5)
+        queue.offer(Announcement(LONG, Priority.CRITICAL), 0.5)
+        assert backend._priority == "important"
+        (cut,) = queue.advance(0.6)
+        assert cut.end == "interrupted"
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        queue.flush(1.1)  # an "important" message is cancelled too
+        assert time.monotonic() - t0 < STOP_BUDGET_S["speechd"]
+        assert not backend.is_speaking()
+    finally:
+        backend.close()
+
+
+def test_a_cue_tone_plays_on_the_sink_and_stops(monitors) -> None:
+    from isana.guidance.cane import haptic_cue, render_cue_tone
+    from isana.hmi.tts.tones import TonePlayer
+
+    try:
+        player = TonePlayer()
+    except BackendUnavailable as err:
+        pytest.skip(str(err))
+    try:
+        player.play(render_cue_tone(haptic_cue(1.2), duration_s=3.0), 22050)
+        assert any(m.wait_for_sound(6.0) for m in monitors), "the cue tone never reached the sink"
+        assert player.is_playing()
+        player.stop()
+        assert not player.is_playing()
+    finally:
+        player.close()

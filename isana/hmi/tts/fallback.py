@@ -64,6 +64,16 @@ class FallbackSpeech:
                     if backend is self.primary and self.failure is None:
                         self._switch(err, replay=False)
 
+    def set_priority(self, priority: object) -> None:
+        """Forward a native priority to the active backend when it takes one (speech-dispatcher)."""
+        setter = getattr(self.active, "set_priority", None)
+        if callable(setter):
+            try:
+                setter(priority)
+            except SpeechError as err:
+                if self.failure is None:
+                    self._switch(err, replay=False)
+
     def say(self, text: str) -> None:
         """Say ``text`` on the active backend; on failure, on the fallback."""
         self._last_text = text

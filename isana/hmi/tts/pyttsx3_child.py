@@ -100,6 +100,7 @@ class Pyttsx3Speech:
         else:
             self._player = [player, "--client-name=isana", "--stream-name=isana-speech"]
         self._worker: _Worker | None = _Worker(self._player)
+        self._spawner: threading.Thread | None = None
         self._next_id = 0
         self._current: int | None = None
         self.closed = False
@@ -127,9 +128,15 @@ class Pyttsx3Speech:
                                         timeout=timeout_s) and ident in worker.begun
 
     def _ensure_worker(self) -> _Worker:
+        spawner, self._spawner = self._spawner, None
+        if spawner is not None:
+            spawner.join()  # the fresh worker started by stop()
         if self._worker is None or self._worker.dead:
             self._worker = _Worker(self._player)
         return self._worker
+
+    def _spawn_fresh(self) -> None:
+        self._worker = _Worker(self._player)
 
     def say(self, text: str) -> None:
         """Send ``text`` to the worker; returns at once."""
@@ -157,8 +164,10 @@ class Pyttsx3Speech:
         if self._worker is not None:
             self._worker.kill()
             self._worker = None
-        if not self.closed:
-            self._worker = _Worker(self._player)
+        if not self.closed:  # start the next worker off the caller's path: stop returns at once
+            self._spawner = threading.Thread(target=self._spawn_fresh, name="isana-pyttsx3-spawn",
+                                             daemon=True)
+            self._spawner.start()
 
     def is_speaking(self) -> bool:
         """Whether the last utterance has not ended; raises SpeechError if it failed."""
@@ -181,6 +190,9 @@ class Pyttsx3Speech:
         """Kill the worker; nothing is left running."""
         self.closed = True
         self._current = None
+        if self._spawner is not None:
+            self._spawner.join()
+            self._spawner = None
         if self._worker is not None:
             self._worker.kill()
             self._worker = None
