@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -59,7 +60,7 @@ def test_every_frame_processes_and_the_chair_and_counter_stay_put(kitchen) -> No
     # The chair/table group near the camera and the counter with the wall behind it are found
     # in every frame, each close to where it was one frame before (the boxes grow as more of the
     # table and the counter come into view, so frame 0 is not the reference).
-    for before, after in zip(world_centres, world_centres[1:]):
+    for before, after in itertools.pairwise(world_centres):
         for centre, _ in before[:2]:
             assert min(float(np.linalg.norm(c - centre)) for c, _ in after) < 0.2
     assert max(chair_tops) - min(chair_tops) <= 0.1
