@@ -439,7 +439,57 @@ class _EntityReader:
             elev = float(e.dxf.get("elevation", 0.0) or 0.0)
             out = np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), elev)])
             return [_Local(out, closed, layer, "LWPOLYLINE")]
-        return self._via_path(e, layer, tol, closed, "LWPOLYLINE")
+        return self._bulged(e, pts, closed, layer, tol)
+
+    def _bulged(self, e: Any, pts: np.ndarray, closed: bool, layer: str, tol: float) -> list[_Local]:
+        """Straight runs as polylines and every bulged segment as an arc (door swings drawn so)."""
+        from ezdxf.math import Vec2, bulge_to_arc
+
+        ocs = e.ocs()
+        elev = float(e.dxf.get("elevation", 0.0) or 0.0)
+
+        def wcs(x: float, y: float) -> list[float]:
+            v = ocs.to_wcs((x, y, elev))
+            return [v.x, v.y, v.z]
+
+        out: list[_Local] = []
+        run: list[list[float]] = []
+        n = len(pts)
+        last = n if closed else n - 1
+        for i in range(last):
+            x0, y0, b = pts[i]
+            x1, y1, _ = pts[(i + 1) % n]
+            if not run:
+                run.append(wcs(x0, y0))
+            if abs(b) < 1e-12:
+                run.append(wcs(x1, y1))
+                continue
+            if len(run) >= 2:
+                out.append(_Local(np.array(run), False, layer, "LWPOLYLINE"))
+            run = []
+            centre, a0, a1, r = bulge_to_arc(Vec2(x0, y0), Vec2(x1, y1), b)
+            span = (a1 - a0) % (2 * math.pi)
+            steps = max(
+                2, math.ceil(span / (2 * math.acos(max(-1.0, min(1.0, 1 - tol / max(r, 1e-12)))) + 1e-12))
+            )
+            steps = min(steps, 256)
+            angles = [a0 + span * k / steps for k in range(steps + 1)]
+            arc_pts = [wcs(centre.x + r * math.cos(a), centre.y + r * math.sin(a)) for a in angles]
+            if b < 0:  # drawn clockwise: keep the drawing's direction
+                arc_pts.reverse()
+            am = a0 + span / 2
+            arc = np.array(
+                [
+                    wcs(centre.x, centre.y),
+                    arc_pts[0],
+                    arc_pts[-1],
+                    wcs(centre.x + r * math.cos(am), centre.y + r * math.sin(am)),
+                ]
+            )
+            out.append(_Local(np.array(arc_pts), False, layer, "LWPOLYLINE", arc=arc))
+        if len(run) >= 2:
+            out.append(_Local(np.array(run), closed and not out, layer, "LWPOLYLINE"))
+        return out
 
     def _polyline(self, e: Any, layer: str, tol: float) -> list[_Local]:
         if e.is_polygon_mesh or e.is_poly_face_mesh:

@@ -308,33 +308,30 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
     return out
 
 
-def _door_points(doors: list[DoorSwing]) -> np.ndarray:
-    pts = []
-    for d in doors:
-        pts.append((d.hinge_x_m, d.hinge_y_m, d.radius_m))
-        for tip in d.tips_m:
-            pts.append((tip[0], tip[1], d.radius_m))
-    return np.array(pts, dtype=np.float64).reshape(-1, 3)
+def _door_points(doors: list[DoorSwing]) -> list[tuple[float, float, float, tuple[tuple[float, float], ...]]]:
+    return [(d.hinge_x_m, d.hinge_y_m, d.radius_m, d.tips_m) for d in doors if d.marker is None]
 
 
-def _is_leaf(s: PlanShape, hinge_pts: np.ndarray) -> bool:
-    """A line or thin shape hinged on a door: it starts at a hinge or tip and is about a leaf long."""
-    if len(hinge_pts) == 0 or len(s.points_m) < 2:
+def _is_leaf(s: PlanShape, doors: list[tuple[float, float, float, tuple[tuple[float, float], ...]]]) -> bool:
+    """A door leaf: a line or thin outline from a swing's hinge to one of the swing's end points.
+
+    Wall pieces that merely start at a hinge run away from the swing, so they never reach a tip.
+    """
+    if not doors or len(s.points_m) < 2:
         return False
     pts = s.points_m
     lo = pts.min(axis=0)
     hi = pts.max(axis=0)
     span = float(math.hypot(*(hi - lo)))
-    for hx, hy, r in hinge_pts:
-        tol = max(0.06, 0.08 * r)
-        d_first = math.hypot(pts[0, 0] - hx, pts[0, 1] - hy)
-        d_last = math.hypot(pts[-1, 0] - hx, pts[-1, 1] - hy)
-        if s.closed:
-            near = np.hypot(pts[:, 0] - hx, pts[:, 1] - hy).min()
-            if near <= tol and span <= 1.25 * r and _thin(pts):
-                return True
+    for hx, hy, r, tips in doors:
+        if span > 1.25 * r or span < 0.5 * r:
             continue
-        if min(d_first, d_last) <= tol and 0.6 * r <= span <= 1.15 * r:
+        tol = max(0.08, 0.1 * r)
+        if np.hypot(pts[:, 0] - hx, pts[:, 1] - hy).min() > tol:
+            continue
+        if any(np.hypot(pts[:, 0] - tx, pts[:, 1] - ty).min() <= tol for tx, ty in tips) and (
+            not s.closed or _thin(pts)
+        ):
             return True
     return False
 
