@@ -536,6 +536,15 @@ def _is_map_frame(frame_id: str) -> bool:
     return name == "map" or re.match(r"map[_/]", name) is not None
 
 
+def _repair_hint(path: Path) -> str:
+    """What to do with a bag that cannot be read: usually a recording that was cut off."""
+    if path.suffix == ".bag":
+        return f"{_BAG_HINT}; a ROS1 bag cut off while recording needs 'rosbag reindex {path.name}'"
+    if path.suffix == ".mcap":
+        return f"{_BAG_HINT}; an MCAP file cut off while recording can be repaired with 'mcap recover'"
+    return f"{_BAG_HINT}; a ROS 2 bag cut off while recording needs 'ros2 bag reindex {path.name}'"
+
+
 @contextmanager
 def _bag_errors(path: Path) -> Iterator[None]:
     """Turn rosbags' and the storage layers' exceptions into one BagError line."""
@@ -558,15 +567,12 @@ def _bag_errors(path: Path) -> Iterator[None]:
         TypeError,
     ) as err:
         raise BagError(
-            f"{path}: not a readable bag ({type(err).__name__}: {err}); {_BAG_HINT}, "
-            "complete and not truncated"
+            f"{path}: not a readable bag ({type(err).__name__}: {err}); {_repair_hint(path)}"
         ) from None
     except Exception as err:  # rosbags' own ReaderError/AnyReaderError/SerdeError and friends
         module = type(err).__module__ or ""
         if module.startswith(("rosbags", "zstd", "lz4", "backports", "compression", "ruamel")):
-            raise BagError(
-                f"{path}: not a readable bag ({err}); {_BAG_HINT}, complete and not truncated"
-            ) from None
+            raise BagError(f"{path}: not a readable bag ({err}); {_repair_hint(path)}") from None
         raise
 
 
@@ -1014,6 +1020,13 @@ class BagSource:
     def pose_source(self) -> str | None:
         """The pose topic or /tf chain read, or None."""
         return self._pose.label if self._pose else None
+
+    @property
+    def expected_frames(self) -> int:
+        """About how many frames iterating will give (for a progress bar): depth messages plus poses."""
+        depth = self._depth.count if self._depth else 0
+        poses = self.pose_count if (self._depth is None or self.include_pose_frames) else 0
+        return depth + poses
 
     @property
     def pose_count(self) -> int:

@@ -246,6 +246,7 @@ def test_depth_and_pose_are_read_from_every_bag_flavour(tmp_path: Path, name: st
     stamps = [f.stamp_ns for f in frames]
     assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
     assert sum(1 for f in frames if f.depth is None) == 61  # every pose message as a pose-only frame
+    assert source.expected_frames == 10 + 61 == len(frames)
 
 
 def test_depth_only_frames_when_pose_frames_are_not_wanted(tmp_path: Path) -> None:
@@ -383,19 +384,34 @@ def test_bad_paths_and_corrupt_files_are_clear_bag_errors(tmp_path: Path) -> Non
         open_bag_source(tmp_path / "junk.mcap")
 
 
-@pytest.mark.parametrize("name", ["cut.bag", "cut.mcap"])
-def test_a_truncated_bag_is_refused_or_read_up_to_the_cut(tmp_path: Path, name: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "hint"), [("cut.bag", "rosbag reindex cut.bag"), ("cut.mcap", "mcap recover")]
+)
+@pytest.mark.parametrize("keep", [0.3, 0.9])
+def test_a_bag_cut_off_while_recording_is_refused_with_the_repair_command(
+    tmp_path: Path, name: str, hint: str, keep: float
+) -> None:
     bag = walking_bag(tmp_path / name)
     data = bag.read_bytes()
-    bag.write_bytes(data[: len(data) * 2 // 3])
+    bag.write_bytes(data[: int(len(data) * keep)])
+    with pytest.raises(BagError, match=f"not a readable bag .*; .*{hint}"):
+        open_bag_source(bag)
+
+
+def test_a_ros2_database_cut_at_the_end_keeps_the_frames_before_the_cut(tmp_path: Path) -> None:
+    bag = walking_bag(tmp_path / "cut_db3", seconds=4.0)
+    db = bag / "cut_db3.db3"
+    data = db.read_bytes()
+    db.write_bytes(data[: int(len(data) * 0.999)])
     try:
         source = open_bag_source(bag)
-    except BagError as err:
-        assert "not a readable bag" in str(err) or "holds no" in str(err)
+    except BagError as err:  # the cut hit the pages read first
+        assert "ros2 bag reindex cut_db3" in str(err)
         return
     with source:
         frames = list(source)
-    assert source.stats.truncated or len(frames) < 71
+    assert source.stats.truncated and 0 < len(frames) < 141
+    assert "reading stopped early, the bag is truncated or corrupt" in source.stats.warnings[0]
 
 
 def test_corrupt_depth_messages_are_skipped_and_counted(tmp_path: Path) -> None:
@@ -658,3 +674,28 @@ def test_decode_depth_names_what_is_wrong() -> None:
     )
     with pytest.raises(ValueError, match="unknown depth encoding 'bgr8'"):
         decode_depth(msg, "sensor_msgs/msg/Image")
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    steps=st.lists(st.integers(1, 400_000_000), min_size=2, max_size=20),
+    xs=st.lists(st.floats(-50, 50), min_size=20, max_size=20),
+    query=st.floats(0, 1),
+)
+def test_interpolated_positions_lie_between_the_bracketing_poses(
+    steps: list[int], xs: list[float], query: float
+) -> None:
+    from isana.io.bags import MAX_POSE_GAP_NS, _make_track, _sample_track
+
+    stamps = np.cumsum(steps)
+    samples = [
+        (int(t), np.array([xs[i], 0.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0])) for i, t in enumerate(stamps)
+    ]
+    track = _make_track(samples, None, "test")
+    q = int(stamps[0] + query * (stamps[-1] - stamps[0]))
+    xyz, _, ok = _sample_track(track, np.array([q]), MAX_POSE_GAP_NS, 0)
+    assert ok[0]
+    i = int(np.searchsorted(stamps, q))
+    lo, hi = (i, i) if stamps[min(i, len(stamps) - 1)] == q else (i - 1, i)
+    bracket = sorted([xs[lo], xs[hi]])
+    assert bracket[0] - 1e-9 <= xyz[0, 0] <= bracket[1] + 1e-9
