@@ -42,15 +42,17 @@ _sink: list = []  # one scratch file per process for native stderr
 def _native_stderr_captured() -> Iterator[list[str]]:
     """Capture what C libraries (libpng) write on file descriptor 2 while decoding."""
     captured: list[str] = []
+    fd = 2  # what C code writes to, whatever sys.stderr has become
     try:
-        fd = sys.stderr.fileno()
-    except (AttributeError, OSError, ValueError):
+        os.fstat(fd)
+    except OSError:
         yield captured
         return
     if not _sink:
         _sink.append(tempfile.TemporaryFile())  # noqa: SIM115 - kept open for the process
     sink = _sink[0]
-    sys.stderr.flush()
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()
     saved = os.dup(fd)
     os.dup2(sink.fileno(), fd)
     try:
