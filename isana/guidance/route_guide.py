@@ -213,15 +213,16 @@ class RouteGuide:
         if self._riding is not None:
             if pose.level != self._ride_to:
                 return out
-            # off the elevator or stairs: the leg on the new floor starts at the connector
+            # off the elevator or stairs: the next leg starts at the connector on this floor
             self._riding, self._ride_to = None, None
-            self._next += 1
+            here = self._next
             self._reminded.clear()
-            if self._next >= len(wps) - 1 and _leg_len(wps, self._next - 1) < s.waypoint_reach_m:
+            if here == len(wps) - 1:
                 out.append(self._arrive(stamp))
                 return out
+            self._next = here + 1
             text = w.text("step.on_floor", floor=w.floor(pose.level))
-            out.append(self._say(text + " " + self._leg_instruction(self._next - 1, pose), stamp))
+            out.append(self._say(text + " " + self._leg_instruction(here, pose), stamp))
             return out
         for _ in range(len(wps)):  # several waypoints may be reached at once
             wp = wps[self._next]
@@ -237,6 +238,7 @@ class RouteGuide:
             if after.level != wp.level:  # at a connector: ride it
                 conn = self._connector_after(self._next)
                 self._riding, self._ride_to = conn or _placeholder(wp, after), after.level
+                self._next += 1
                 out.append(self._say(w.text("step.at_connector", connector=self._connector_words(conn),
                                             way=_way(w, wp.level, after.level),
                                             floor=w.floor(after.level)), stamp))
@@ -316,8 +318,13 @@ class RouteGuide:
         wps = self.route.waypoints
         a, b = wps[index], wps[index + 1]
         if pose is not None and pose.level == a.level:
+            # the next leg's direction from its start, relative to where the user faces now
             dist_m = pose.distance_to(b.x_m, b.y_m)
-            bearing = -_heading_error(pose, b.x_m, b.y_m) if dist_m > 1e-6 else 0.0
+            if math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) > 1e-6:
+                leg_yaw = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
+            else:
+                leg_yaw = pose.yaw_rad
+            bearing = -math.remainder(leg_yaw - pose.yaw_rad, 2 * math.pi)
             known = True
         else:
             dist_m = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
