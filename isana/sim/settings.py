@@ -61,6 +61,14 @@ class SimSettings:
     walker_radius_m: float = 0.2
     azimuth_step_deg: float = 0.1
     drift: PoseDrift | None = field(default=None)
+    #: scene obstacles stop the walker (a bump) as walls do; off by default so a guided walk cannot stall
+    obstacles_block: bool = False
+    #: depth noise: standard deviation ``depth_noise_m_per_m2 · z²`` (Kinect-like sensors: about 0.0012)
+    depth_noise_m_per_m2: float = 0.0
+    #: share of valid pixels that randomly give no return
+    dropout_fraction: float = 0.0
+    #: seed of the (deterministic) noise; frame ``i`` draws from ``(noise_seed, i)``
+    noise_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.width_px < 8 or self.height_px < 8:
@@ -88,6 +96,10 @@ class SimSettings:
                 f"simulator: depth rate {self.depth_rate_hz} Hz exceeds the pose rate "
                 f"{self.pose_rate_hz} Hz; depth is attached to pose frames"
             )
+        if not (math.isfinite(self.depth_noise_m_per_m2) and self.depth_noise_m_per_m2 >= 0):
+            raise UsageError(f"simulator: depth noise {self.depth_noise_m_per_m2} must be a number ≥ 0")
+        if not 0.0 <= self.dropout_fraction < 1.0:
+            raise UsageError(f"simulator: dropout fraction {self.dropout_fraction} must be in [0, 1)")
         if not -80.0 <= self.tilt_down_deg <= 80.0:
             raise UsageError(f"simulator: tilt {self.tilt_down_deg}° is outside -80°..80°")
         if self.camera_height_m >= self.wall_height_m:

@@ -15,6 +15,7 @@ import numpy as np
 from isana.errors import UsageError
 from isana.geometry import wrap_angle_rad
 from isana.mapping.model import LevelMap
+from isana.sim.scene import SceneBox
 from isana.types import Command, Pose
 
 __all__ = ["KEY_ACTIONS", "WalkResult", "Walker"]
@@ -41,12 +42,13 @@ _FOLLOW_DIRECT_RAD = math.radians(45.0)
 
 @dataclass(frozen=True, slots=True)
 class WalkResult:
-    """What one walking key did: ``bumped`` when a wall stopped the step short."""
+    """What one walking key did: ``bumped`` when a wall (or ``obstacle``) stopped the step short."""
 
     action: str
     moved_m: float
     turned_rad: float
     bumped: bool
+    obstacle: str | None = None
 
 
 class Walker:
@@ -65,6 +67,7 @@ class Walker:
         speed_mps: float = 1.0,
         turn_rate_deg_s: float = 180.0,
         snap_m: float = 1.5,
+        height_m: float = 1.8,
     ) -> None:
         self.radius_m = radius_m
         self.step_m = step_m
@@ -73,6 +76,10 @@ class Walker:
         self.turn_rate_rad_s = math.radians(turn_rate_deg_s)
         self.distance_m = 0.0
         self.bumps = 0
+        self.height_m = height_m
+        #: scene obstacles that block walking (set by the simulator each frame when enabled)
+        self.blockers: tuple[SceneBox, ...] = ()
+        self.last_obstacle: str | None = None
         self.level_map = level_map
         self._blocked_for: LevelMap | None = None
         self._blocked = np.zeros((0, 0), dtype=bool)
@@ -91,6 +98,25 @@ class Walker:
         return Pose(self.x_m, self.y_m, self.yaw_rad, self.level, stamp_ns, roll_rad, pitch_rad)
 
     # ---------------------------------------------------------------- collision
+
+    def obstacle_at(self, x_m: float, y_m: float) -> SceneBox | None:
+        """The blocking scene obstacle a body of ``radius_m`` at a point would touch, if any.
+
+        Only boxes on the walker's level that reach below ``height_m`` block (a sign hung
+        above a person's head does not); ``blockers`` is set by the simulator each frame.
+        """
+        r = self.radius_m
+        for box in self.blockers:
+            if box.level != self.level or box.bottom_m >= self.height_m:
+                continue
+            c, s = math.cos(box.yaw_rad), math.sin(box.yaw_rad)
+            dx, dy = x_m - box.x_m, y_m - box.y_m
+            along, across = dx * c + dy * s, -dx * s + dy * c
+            ex = max(0.0, abs(along) - box.length_m / 2)
+            ey = max(0.0, abs(across) - box.width_m / 2)
+            if math.hypot(ex, ey) < r:
+                return box
+        return None
 
     def is_free(self, x_m: float, y_m: float) -> bool:
         """Whether a body of ``radius_m`` fits at a point without touching a blocked cell."""
@@ -157,16 +183,25 @@ class Walker:
             self.yaw_rad = wrap_angle_rad(yaw_rad)
 
     def _move(self, dx_m: float, dy_m: float) -> tuple[float, bool]:
-        """Move as far as the walls allow along (dx, dy); (metres moved, bumped)."""
+        """Move as far as the walls (and blocking obstacles) allow along (dx, dy); (metres moved, bumped)."""
         dist = math.hypot(dx_m, dy_m)
+        self.last_obstacle = None
         if dist == 0:
             return 0.0, False
         n = max(1, math.ceil(dist / _SAMPLE_M))
         ux, uy = dx_m / n, dy_m / n
         moved = 0
+        # someone who walked into the trainee does not pin them: only new contact stops a move
+        check_boxes = bool(self.blockers) and self.obstacle_at(self.x_m, self.y_m) is None
         for k in range(1, n + 1):
-            if not self.is_free(self.x_m + ux * k, self.y_m + uy * k):
+            px, py = self.x_m + ux * k, self.y_m + uy * k
+            if not self.is_free(px, py):
                 break
+            if check_boxes:
+                box = self.obstacle_at(px, py)
+                if box is not None:
+                    self.last_obstacle = box.name
+                    break
             moved = k
         self.x_m += ux * moved
         self.y_m += uy * moved
@@ -193,7 +228,7 @@ class Walker:
             moved, bumped = self._move(step * math.cos(self.yaw_rad), step * math.sin(self.yaw_rad))
             if bumped:
                 self.bumps += 1
-            return WalkResult(action, moved, 0.0, bumped)
+            return WalkResult(action, moved, 0.0, bumped, self.last_obstacle if bumped else None)
         turn_rad = math.radians(turn) if abs(turn) == 90.0 else self.turn_rad * turn
         self.yaw_rad = wrap_angle_rad(self.yaw_rad + turn_rad)
         return WalkResult(action, 0.0, turn_rad, False)

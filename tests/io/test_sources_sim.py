@@ -179,3 +179,37 @@ def test_a_walker_on_a_level_the_map_lacks_is_refused() -> None:
     room, other = box_room(), box_room(level=3)
     with pytest.raises(UsageError, match="level 3, which the map does not have"):
         SimulatorSource(one_level_map(room), None, Walker(other, 2.0, 3.0))
+
+
+def test_with_obstacles_blocking_the_walker_stops_at_the_scene_box() -> None:
+    src = make_source(obstacles_block=True)
+    src.next_frame()
+    for _ in range(150):
+        src.walker.follow(10.0, 3.0, src.settings.pose_period_s)
+        src.next_frame()
+    assert src.walker.x_m < 6.0 - 0.3 - src.walker.radius_m + 0.05  # stopped by the box at x = 6 (0.6 m wide)
+    unblocked = make_source()
+    unblocked.next_frame()
+    for _ in range(150):
+        unblocked.walker.follow(10.0, 3.0, unblocked.settings.pose_period_s)
+        unblocked.next_frame()
+    assert unblocked.walker.x_m > 6.5
+
+
+def test_depth_noise_and_dropouts_are_deterministic_and_grow_with_range() -> None:
+    clean = make_source().next_frame().depth.depth.astype(int)
+    noisy_a = make_source(depth_noise_m_per_m2=0.002, dropout_fraction=0.05, noise_seed=7).next_frame()
+    noisy_b = make_source(depth_noise_m_per_m2=0.002, dropout_fraction=0.05, noise_seed=7).next_frame()
+    other = make_source(depth_noise_m_per_m2=0.002, dropout_fraction=0.05, noise_seed=8).next_frame()
+    a = noisy_a.depth.depth.astype(int)
+    assert np.array_equal(a, noisy_b.depth.depth) and not np.array_equal(a, other.depth.depth)
+    both = (a > 0) & (clean > 0)
+    dropped = ((a == 0) & (clean > 0)).sum() / (clean > 0).sum()
+    assert 0.04 < dropped < 0.06
+    err = np.abs(a - clean)[both] / 1000.0
+    z = clean[both] / 1000.0
+    near, far = err[z < 2.5], err[z > 5.0]
+    assert near.size and far.size
+    assert np.median(far) > 3 * np.median(near)
+    with pytest.raises(UsageError, match="dropout fraction 1.5 must be in"):
+        SimSettings(dropout_fraction=1.5)

@@ -105,3 +105,21 @@ def test_the_walker_never_ends_up_in_a_blocked_cell(
         for _ in range(30):
             w.follow(tx, ty, 0.1)
             assert w.is_free(w.x_m, w.y_m)
+
+
+def test_blocking_obstacles_stop_a_step_and_name_what_was_hit() -> None:
+    from isana.sim import SceneBox
+
+    w = Walker(box_room(), 2.0, 3.0, 0.0)
+    w.blockers = (SceneBox("chair", "the chair", 3.0, 3.0, 0.0, 0.5, 0.5, 0.0, 0.9, 0),)
+    result = w.apply("up")
+    assert result is not None and result.bumped and result.obstacle == "the chair"
+    assert w.x_m + w.radius_m <= 2.75 + 1e-9
+    # a sign hanging above head height does not stop the walker
+    w2 = Walker(box_room(), 2.0, 3.0, 0.0)
+    w2.blockers = (SceneBox("sign", "high sign", 2.6, 3.0, 0.0, 0.8, 0.1, 1.9, 2.3, 0),)
+    assert not w2.apply("up").bumped
+    # someone who walked into the trainee does not pin them in place
+    w3 = Walker(box_room(), 2.0, 3.0, 0.0)
+    w3.blockers = (SceneBox("person", "p", 2.1, 3.0, 0.0, 0.5, 0.3, 0.0, 1.7, 0),)
+    assert w3.apply("down").moved_m == pytest.approx(0.7)

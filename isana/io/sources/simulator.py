@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 
+import numpy as np
+
 from isana.errors import UsageError
 from isana.geometry import wrap_angle_rad
 from isana.io.sources.base import SourceStats
@@ -113,9 +115,25 @@ class SimulatorSource:
         stamp = self.next_stamp_ns() if stamp_ns is None else stamp_ns
         w = self._walker
         depth = self.renderer.render(w.level_map, w.x_m, w.y_m, w.yaw_rad, self.scene_obstacles_at(stamp))
+        s = self.settings
+        if s.depth_noise_m_per_m2 > 0 or s.dropout_fraction > 0:
+            depth = self._add_noise(depth)
         return DepthFrame(
             stamp_ns=stamp, depth=depth, intrinsics=self.settings.intrinsics, depth_scale_m=0.001
         )
+
+    def _add_noise(self, depth_mm: np.ndarray) -> np.ndarray:
+        """Range-dependent Gaussian noise and random dropouts, drawn from (seed, frame index)."""
+        s = self.settings
+        rng = np.random.default_rng([s.noise_seed, self._index])
+        valid = depth_mm > 0
+        z = depth_mm.astype(np.float32) / np.float32(1000.0)
+        if s.depth_noise_m_per_m2 > 0:
+            z += rng.standard_normal(z.shape, dtype=np.float32) * np.float32(s.depth_noise_m_per_m2) * z * z
+        if s.dropout_fraction > 0:
+            valid &= rng.random(z.shape, dtype=np.float32) >= s.dropout_fraction
+        valid &= (z >= s.min_range_m) & (z <= s.max_range_m)
+        return np.where(valid, np.rint(z * np.float32(1000.0)), 0).astype(np.uint16)
 
     def next_frame(self) -> Frame:
         """The frame at the next pose period: the walker's pose, with depth on every 6th frame."""
@@ -124,6 +142,8 @@ class SimulatorSource:
         stamp = self.next_stamp_ns()
         depth = self.render_depth(stamp) if self._index % self.settings.depth_every == 0 else None
         frame = Frame(stamp_ns=stamp, depth=depth, pose=self._reported_pose(stamp))
+        if self.settings.obstacles_block:
+            self._walker.blockers = self.scene_obstacles_at(stamp)
         self._index += 1
         self.stats.count_frame(frame)
         return frame
