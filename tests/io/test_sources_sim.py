@@ -211,5 +211,5 @@ def test_depth_noise_and_dropouts_are_deterministic_and_grow_with_range() -> Non
     near, far = err[z < 2.5], err[z > 5.0]
     assert near.size and far.size
     assert np.median(far) > 3 * np.median(near)
-    with pytest.raises(UsageError, match="dropout fraction 1.5 must be in"):
+    with pytest.raises(UsageError, match=r"dropout fraction 1\.5 must be in"):
         SimSettings(dropout_fraction=1.5)
