@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 
 import numpy as np
@@ -73,7 +74,8 @@ grids = st.integers(min_value=2, max_value=14).flatmap(
 @settings(max_examples=120, deadline=None)
 @given(rows=grids, data=st.data())
 def test_search_length_equals_a_plain_dijkstra_and_is_at_least_the_octile_distance(rows, data):
-    free = ~np.array(rows, dtype=bool) | (np.random.default_rng(len(rows)).random((len(rows), len(rows[0]))) < 0.5)
+    noise = np.random.default_rng(len(rows)).random((len(rows), len(rows[0]))) < 0.5
+    free = ~np.array(rows, dtype=bool) | noise
     cells = [tuple(int(v) for v in rc) for rc in np.argwhere(free)]
     if len(cells) < 2:
         return
@@ -92,7 +94,7 @@ def test_search_length_equals_a_plain_dijkstra_and_is_at_least_the_octile_distan
     steps = np.abs(np.diff(path, axis=0))
     assert (steps.max(axis=1) == 1).all()  # 8-connected, one cell at a time
     assert free[path[:, 0], path[:, 1]].all()
-    for (r0, c0), (r1, c1) in zip(path[:-1], path[1:]):
+    for (r0, c0), (r1, c1) in itertools.pairwise(path):
         if r0 != r1 and c0 != c1:  # no corner cutting
             assert free[r1, c0] and free[r0, c1]
     walked = float(np.where(steps.sum(axis=1) == 2, math.sqrt(2.0), 1.0).sum())

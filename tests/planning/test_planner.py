@@ -66,7 +66,7 @@ def test_no_route_between_sealed_rooms_says_why():
     b = np.zeros((40, 60), dtype=bool)
     b[:, 29:31] = True
     smap = SemanticMap(levels=(level_from_blocked(b),))
-    with pytest.raises(PlanningError, match="no route on level 1 .* walls, closed doors or obstacles"):
+    with pytest.raises(PlanningError, match=r"no route on level 1 .* walls, closed doors or obstacles"):
         RoutePlanner(smap).plan(Waypoint(1.0, 1.0, 1), Waypoint(5.0, 3.0, 1))
 
 

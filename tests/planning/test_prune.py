@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -49,7 +50,7 @@ def test_every_pruned_leg_is_in_line_of_sight_and_no_longer_than_the_path(seed):
         return
     pruned = prune_path(free, path)
     assert tuple(pruned[0]) == a and tuple(pruned[-1]) == b
-    for p, q in zip(pruned[:-1], pruned[1:]):
+    for p, q in itertools.pairwise(pruned):
         assert line_of_sight(free, tuple(p), tuple(q))
     assert polyline_length(pruned.astype(float)) <= length + 1e-9
 

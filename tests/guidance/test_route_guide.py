@@ -1,0 +1,160 @@
+"""RouteGuide: the start description, one instruction per waypoint, a few reminders,
+floor changes, arrival; units and direction styles from the settings; wording from the TOML."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from isana.guidance.phrases import load_phrasebook
+from isana.guidance.route_guide import GuideSettings, RouteGuide
+from isana.planning import RoutePlanner
+from isana.types import Pose, Priority, Route, Waypoint
+from tests.planning.maps import two_floors
+
+# an L: 10 m east, then 7 m north (a left turn)
+L_ROUTE = Route(waypoints=(Waypoint(0.0, 0.0, 1), Waypoint(10.0, 0.0, 1), Waypoint(10.0, 7.0, 1)),
+                length_m=17.0, turns=1, levels=(1,), destination="room 601")
+
+
+def walk(guide: RouteGuide, start: Pose, step_m: float = 0.25, limit: int = 4000):
+    """Walk straight at each next waypoint; returns (time s, announcement) pairs."""
+    pose, said = start, []
+    for k in range(limit):
+        if guide.arrived:
+            break
+        wp = guide.next_waypoint
+        assert wp is not None
+        if wp.level != pose.level:  # the ride: arrive on the new floor at the same spot
+            pose = Pose(pose.x_m, pose.y_m, pose.yaw_rad, wp.level, pose.stamp_ns + 10**9)
+        else:
+            d = pose.distance_to(wp.x_m, wp.y_m)
+            yaw = math.atan2(wp.y_m - pose.y_m, wp.x_m - pose.x_m) if d > 1e-9 else pose.yaw_rad
+            s = min(step_m, d)
+            pose = Pose(pose.x_m + s * math.cos(yaw), pose.y_m + s * math.sin(yaw), yaw, pose.level,
+                        (k + 1) * 250_000_000)
+        said += [(pose.stamp_ns / 1e9, a) for a in guide.update(pose)]
+    return said
+
+
+def test_the_description_counts_waypoints_and_turns_and_gives_the_first_instruction():
+    guide = RouteGuide(L_ROUTE)
+    texts = [a.text for a in guide.describe(Pose(0.0, 0.0, math.pi / 2, 1))]
+    assert texts[0] == "Route to room 601: 2 waypoints, 1 turn, about 25 steps."
+    assert texts[1] == "Turn to 3 o'clock, then walk 14 steps."
+
+
+def test_each_waypoint_is_announced_once_with_reminders_before_the_turn_and_arrival_once():
+    guide = RouteGuide(L_ROUTE)
+    guide.describe(Pose(0.0, 0.0, 0.0, 1))
+    said = walk(guide, Pose(0.0, 0.0, 0.0, 1))
+    texts = [a.text for _, a in said]
+    assert texts == [
+        "In 9 steps, turn to 9 o'clock.",
+        "In 3 steps, turn to 9 o'clock.",
+        "Turn to 9 o'clock, then walk 10 steps.",
+        "In 3 steps, room 601.",  # the 7 m leg is too short for the 6 m reminder
+        "You have arrived at room 601.",
+    ]
+    assert guide.arrived and guide.next_waypoint is None
+    assert all(a.priority == Priority.GUIDANCE for _, a in said)
+    assert guide.update(Pose(10.0, 7.0, 0.0, 1)) == []
+
+
+def test_standing_still_says_nothing_more():
+    guide = RouteGuide(L_ROUTE)
+    guide.describe()
+    here = Pose(1.0, 0.0, 0.0, 1)
+    assert guide.update(here) == []
+    assert guide.update(here) == []
+
+
+def test_feet_and_left_right_follow_the_settings():
+    guide = RouteGuide(L_ROUTE, GuideSettings(units="feet", direction_style="leftright"))
+    said = walk(guide, Pose(0.0, 0.0, 0.0, 1))
+    texts = [a.text for _, a in said]
+    assert "Turn left, then walk 25 feet." in texts
+    assert texts[-1] == "You have arrived at room 601."
+
+
+def test_the_step_length_changes_the_count():
+    long_steps = RouteGuide(L_ROUTE, GuideSettings(step_m=1.0))
+    assert long_steps.describe()[0].text == "Route to room 601: 2 waypoints, 1 turn, about 17 steps."
+
+
+def test_a_multi_floor_route_names_the_floor_and_the_connector():
+    smap = two_floors()
+    planner = RoutePlanner(smap)
+    route = planner.plan(Waypoint(1.0, 1.0, 1), Waypoint(1.0, 3.0, 6), destination="601")
+    guide = RouteGuide(route, smap=smap)
+    start = Pose(1.0, 1.0, 0.0, 1)
+    description = [a.text for a in guide.describe(start)]
+    assert description[0] == "You are in room 101."
+    assert description[1].startswith("Your destination, room 601, is on the sixth floor. First, ")
+    assert "to the stairs, north stairs" in description[1]
+    assert "Then take the stairs, north stairs to the sixth floor." in description[1]
+    texts = [a.text for _, a in walk(guide, start, step_m=0.1)]
+    assert "You are at the stairs, north stairs. Go up to the sixth floor." in texts
+    on_floor = [t for t in texts if t.startswith("You are on the sixth floor.")]
+    assert len(on_floor) == 1
+    assert texts[-1] == "You have arrived at room 601."
+
+
+def test_repeat_gives_the_last_guidance_and_how_far_the_rest_of_the_way():
+    guide = RouteGuide(L_ROUTE)
+    guide.describe(Pose(0.0, 0.0, 0.0, 1))
+    assert guide.repeat_text() == "Continue straight ahead for 14 steps."
+    assert guide.how_far_text(Pose(4.0, 0.0, 0.0, 1)) == (
+        "Room 601 is 19 steps away, 2 waypoints to go. Next waypoint in 9 steps, straight ahead.")
+
+
+def test_the_heading_error_points_at_the_next_waypoint():
+    guide = RouteGuide(L_ROUTE)
+    assert guide.heading_error_rad(Pose(0.0, 0.0, 0.0, 1)) == pytest.approx(0.0)
+    assert guide.heading_error_rad(Pose(0.0, 0.0, -math.pi / 2, 1)) == pytest.approx(math.pi / 2)
+
+
+def test_obstacle_alerts_are_warnings_in_the_user_s_terms():
+    guide = RouteGuide(L_ROUTE)
+    alert = guide.obstacle_alert(3.0, -1.0, 0.2, Pose(0.0, 0.0, 0.0, 1))
+    assert alert.priority == Priority.WARNING
+    assert alert.text == "Obstacle on your route at 1 o'clock, 4 steps."
+    beside = RouteGuide(L_ROUTE, GuideSettings(direction_style="leftright")).obstacle_alert(
+        0.0, -2.0, 0.2, Pose(0.0, 0.0, 0.0, 1), kind="beside")
+    assert beside.text == "Obstacle right, 3 steps, clear of your route."
+
+
+def test_a_replanned_route_is_not_described_from_the_start_again():
+    route = Route(L_ROUTE.waypoints, 17.0, 1, (1,), reason="replan", destination="room 601")
+    texts = [a.text for a in RouteGuide(route).describe(Pose(0.0, 0.0, 0.0, 1))]
+    assert texts == ["2 waypoints to room 601.", "Continue straight ahead for 14 steps."]
+
+
+def test_the_static_instruction_list_ends_in_arrival():
+    assert RouteGuide(L_ROUTE).instructions() == (
+        "Walk 14 steps to the first waypoint.",
+        "Turn to 9 o'clock, then walk 10 steps.",
+        "You have arrived at room 601.",
+    )
+
+
+def test_spoken_numbers_round_to_fives_from_twenty_and_say_one_in_the_singular():
+    words = load_phrasebook("en")
+    assert words.distance(0.1, "steps") == "1 step"
+    assert words.distance(8.0, "steps") == "11 steps"
+    assert words.distance(30.0, "steps") == "45 steps"
+    assert words.distance(3.0, "feet") == "10 feet"
+    assert words.floor(6) == "the sixth floor"
+    assert words.floor(0) == "the ground floor"
+    assert words.floor(40) == "floor 40"
+
+
+def test_an_unknown_language_is_refused_with_the_available_ones():
+    with pytest.raises(ValueError, match="no guidance wording for language 'xx'; available: en"):
+        load_phrasebook("xx")
+
+
+def test_settings_refuse_unknown_units():
+    with pytest.raises(ValueError, match="units 'metres'"):
+        GuideSettings(units="metres")  # type: ignore[arg-type]
