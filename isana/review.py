@@ -32,6 +32,7 @@ __all__ = [
     "DEFAULT_ENCOUNTER_M",
     "DEFAULT_ERROR_S",
     "DEFAULT_OFF_COURSE_M",
+    "DEFAULT_REPEAT_GAP_S",
     "Comparison",
     "OffCourseStretch",
     "SessionReview",
@@ -52,6 +53,8 @@ DEFAULT_ERROR_S = 3.0
 DEFAULT_OFF_COURSE_M = 1.0
 #: an obstacle closer than this to the walker counts as an encounter
 DEFAULT_ENCOUNTER_M = 2.0
+#: alerts of one kind closer together than this are one timeline entry
+DEFAULT_REPEAT_GAP_S = 1.0
 #: commands that end the route in force (navigation stopped by the user)
 _ROUTE_ENDING_ACTIONS = frozenset({"cancel", "reset"})
 #: stamps are floats: a stretch of "exactly" the limit (e.g. 0.3 + 3.0 - 0.3) is not an error
@@ -376,8 +379,13 @@ def review_records(
     encounter_m: float = DEFAULT_ENCOUNTER_M,
     truncated: bool = False,
     skipped_lines: int = 0,
+    repeat_gap_s: float = DEFAULT_REPEAT_GAP_S,
 ) -> SessionReview:
-    """Review parsed log records (header apart); see the module docstring for the definitions."""
+    """Review parsed log records (header apart); see the module docstring for the definitions.
+
+    In the timeline, an alert repeated within ``repeat_gap_s`` of its previous occurrence is
+    folded into one entry ("Alert: route_blocked, 28 times in 1.0 s"); the counts are exact.
+    """
     recs = sorted((r for r in records if isinstance(r, Mapping) and r.get("type") != "session"),
                   key=lambda r: _num(r.get("t")))
     pose: tuple[float, float, float] | None = None  # x, y, yaw
@@ -535,6 +543,7 @@ def review_records(
                               e.text.replace("Off course", "Walking error: off course"),
                               e.x_m, e.y_m, e.level, True, e.detail)
                 if e.kind == "off_course" and e.t_s in error_starts else e for e in timeline]
+    timeline = _collapse_repeats(timeline, repeat_gap_s)
     return SessionReview(
         log=log,
         header=dict(header),
@@ -562,6 +571,34 @@ def review_records(
         error_s=error_s,
         off_course_m=off_course_m,
     )
+
+
+def _collapse_repeats(entries: list[TimelineEntry], gap_s: float) -> list[TimelineEntry]:
+    """Fold runs of the same alert kind (each within ``gap_s`` of the last) into their first entry."""
+    out: list[TimelineEntry] = []
+    runs: dict[str, tuple[int, int, float]] = {}  # alert kind -> (index in out, count, last t)
+
+    def finish(index: int, count: int, last_t: float) -> None:
+        if count > 1:
+            e = out[index]
+            out[index] = TimelineEntry(
+                e.t_s, e.kind, f"{e.text}, {count} times in {last_t - e.t_s:.1f} s", e.x_m, e.y_m,
+                e.level, e.is_error, {**e.detail, "count": count, "until_t": last_t})
+
+    for e in entries:
+        kind = e.detail.get("alert") if e.kind == "alert" else None
+        if kind is not None:
+            if kind in runs and e.t_s - runs[kind][2] <= gap_s:
+                index, count, _ = runs[kind]
+                runs[kind] = (index, count + 1, e.t_s)
+                continue
+            if kind in runs:
+                finish(*runs[kind])
+            runs[kind] = (len(out), 1, e.t_s)
+        out.append(e)
+    for run in runs.values():
+        finish(*run)
+    return out
 
 
 def _session_text(header: Mapping[str, Any]) -> str:

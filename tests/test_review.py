@@ -337,3 +337,16 @@ def test_pipeline_style_records_review_sensibly():
     assert [(e.t_s, e.x_m, e.y_m) for e in said] == [(0.3, 0.0, 0.0)]
     assert r.commands_by_action == {"step_forward": 29}
     assert not any(e.kind == "command" for e in r.timeline)
+
+
+def test_a_flood_of_one_alert_is_one_timeline_entry_per_burst_and_counted_exactly():
+    records = [{"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1}]
+    records += [{"t": i / 30, "type": "alert", "kind": "route_blocked"} for i in range(30)]
+    records += [{"t": 0.5, "type": "alert", "kind": "obstacle_warning"}]
+    records += [{"t": 5.0 + i / 30, "type": "alert", "kind": "route_blocked"} for i in range(10)]
+    r = review_log(records)
+    assert r.alerts == {"obstacle_warning": 1, "route_blocked": 40}
+    alerts = [e for e in r.timeline if e.kind == "alert"]
+    assert [e.text for e in alerts] == ["Alert: route_blocked, 30 times in 1.0 s", "Alert: obstacle_warning",
+                                        "Alert: route_blocked, 10 times in 0.3 s"]
+    assert alerts[0].detail["count"] == 30
