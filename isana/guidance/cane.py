@@ -261,7 +261,7 @@ def haptic_cue(heading_error_rad: float, settings: HapticSettings | None = None)
     if not math.isfinite(heading_error_rad):
         raise ValueError(f"heading error must be finite, got {heading_error_rad!r}")
     err = math.remainder(heading_error_rad, math.tau)
-    magnitude_deg = abs(math.degrees(err))
+    magnitude_deg = round(abs(math.degrees(err)), 9)  # 10° in radians and back is still 10°
     if magnitude_deg <= s.tolerance_deg:
         return HapticCue(side="none", intensity=0.0, heading_error_rad=err)
     x = min(1.0, (magnitude_deg - s.tolerance_deg) / (s.full_scale_deg - s.tolerance_deg))
@@ -276,7 +276,7 @@ def cue_phrase(cue: HapticCue) -> str:
     """The cue in words, for speaking: from "turn around to your left" to "straight ahead"."""
     if cue.side == "none":
         return "straight ahead"
-    magnitude_deg = abs(math.degrees(cue.heading_error_rad))
+    magnitude_deg = round(abs(math.degrees(cue.heading_error_rad)), 6)
     if magnitude_deg >= 135.0:
         return f"turn around, to your {cue.side}"
     if magnitude_deg >= 60.0:

@@ -288,7 +288,7 @@ def test_without_an_audio_device_opening_fails_fast_with_advice(name, monkeypatc
         pytest.skip("this machine has an ALSA playback device")
     monkeypatch.setenv("PULSE_SERVER", "unix:/nonexistent/isana-no-pulse")
     t0 = time.monotonic()
-    with pytest.raises(BackendUnavailable, match=r"no audio output .* use --speech text"):
+    with pytest.raises(BackendUnavailable, match=r"no audio output .* use the .text. speech backend"):
         open_backend(name)
     assert time.monotonic() - t0 < 5.0
     backend, why = open_with_fallback(name, transcript=io.StringIO())

@@ -61,7 +61,7 @@ def no_audio_message(what: str) -> str:
     """The one-line explanation given when there is nowhere to play sound."""
     return (
         f"{what}: no audio output (no PulseAudio server answers 'pactl info' and there is no ALSA "
-        "playback device in /dev/snd); start PulseAudio ('pulseaudio -D') or use --speech text"
+        "playback device in /dev/snd); start PulseAudio ('pulseaudio -D') or use the 'text' speech backend"
     )
 
 

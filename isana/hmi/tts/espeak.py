@@ -65,7 +65,7 @@ class EspeakSpeech:
         self._espeak = shutil.which("espeak-ng") or shutil.which("espeak")
         if self._espeak is None:
             raise BackendUnavailable(
-                "espeak-ng is not installed: 'apt install espeak-ng', or use --speech text"
+                "espeak-ng is not installed: 'apt install espeak-ng', or use the 'text' speech backend"
             )
         self.output = output or probe_audio_output()
         if self.output is None:

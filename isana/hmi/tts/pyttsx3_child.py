@@ -85,7 +85,9 @@ class Pyttsx3Speech:
     def __init__(self, profile: VoiceProfile | None = None, output: str | None = None) -> None:
         self.profile = profile or VoiceProfile()
         if importlib.util.find_spec("pyttsx3") is None:
-            raise BackendUnavailable("pyttsx3 is not installed: pip install pyttsx3, or use --speech espeak")
+            raise BackendUnavailable(
+                "pyttsx3 is not installed: pip install pyttsx3, or use the 'espeak' speech backend"
+            )
         self.output = output or probe_audio_output()
         if self.output is None:
             raise BackendUnavailable(no_audio_message("pyttsx3"))
@@ -93,7 +95,7 @@ class Pyttsx3Speech:
         if player is None:
             raise BackendUnavailable(
                 f"pyttsx3: no player for {self.output} audio (paplay/aplay not found): "
-                "'apt install pulseaudio-utils alsa-utils', or use --speech espeak"
+                "'apt install pulseaudio-utils alsa-utils', or use the 'espeak' speech backend"
             )
         if player.rsplit("/", 1)[-1] == "aplay":
             self._player = [player, "-q"]

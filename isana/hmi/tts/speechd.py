@@ -108,7 +108,8 @@ class SpeechdSpeech:
             if time.monotonic() > deadline:
                 raise BackendUnavailable(
                     f"speech-dispatcher did not start listening on {self.socket_path} within "
-                    f"{_SPAWN_TIMEOUT_S:g} s; check 'speech-dispatcher -s -l 4', or use --speech espeak"
+                    f"{_SPAWN_TIMEOUT_S:g} s; check 'speech-dispatcher -s -l 4', "
+                    "or use the 'espeak' speech backend"
                 )
             time.sleep(0.05)
 
@@ -117,7 +118,7 @@ class SpeechdSpeech:
         if exe is None:
             raise BackendUnavailable(
                 "speech-dispatcher is not installed: 'apt install speech-dispatcher "
-                "speech-dispatcher-espeak-ng', or use --speech espeak"
+                "speech-dispatcher-espeak-ng', or use the 'espeak' speech backend"
             )
         self.socket_path.parent.mkdir(parents=True, exist_ok=True)
         proc = spawn_quiet([exe, "--spawn", "--communication-method", "unix_socket",
