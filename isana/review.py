@@ -18,6 +18,7 @@ through :func:`isana.io.log.read_log`.
 
 from __future__ import annotations
 
+import bisect
 import csv
 import io
 import math
@@ -413,6 +414,7 @@ def review_records(
         TimelineEntry(0.0, "session", _session_text(header),
                       detail={"redacted_text": _session_text({"started_at": header.get("started_at")})})]
     trajectory: list[tuple[float, float, float, int, bool]] = []
+    pose_times: list[float] = []
     routes: list[tuple[float, str, tuple[tuple[float, float, int], ...]]] = []
     obstacles: list[tuple[float, float, float]] = []
     last_t = 0.0
@@ -462,6 +464,7 @@ def review_records(
                 else:
                     close_stretch(t)
             trajectory.append((t, x, y, level, off))
+            pose_times.append(t)
             continue
         if rtype == "tracks":
             for tid, dist, mx, my in _obstacle_positions(rec, pose):
@@ -485,10 +488,13 @@ def review_records(
         if rtype == "announce":
             if _is_number(rec.get("x_m")) and _is_number(rec.get("y_m")):
                 ex, ey = float(rec["x_m"]), float(rec["y_m"])
-            # an utterance is logged when it ends; the timeline shows when it was said
+            # an utterance is logged when it ends; the timeline shows when (and where) it was said
             for key in ("start_t", "queued_t"):
-                if _is_number(rec.get(key)):
+                if _is_number(rec.get(key)) and float(rec[key]) <= t:
                     entry_t = float(rec[key])
+                    at = bisect.bisect_right(pose_times, entry_t) - 1
+                    if at >= 0:
+                        _, ex, ey, elvl, _ = trajectory[at]
                     break
         if rtype == "route":
             waypoints = _waypoints_of(rec)

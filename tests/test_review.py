@@ -326,7 +326,8 @@ def test_walking_errors_are_exactly_the_excursions_longer_than_the_limit(excursi
 def test_pipeline_style_records_review_sensibly():
     """Utterances are logged when they end, sometimes without a position; walking keys are many."""
     records = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0, "reason": "start"},
-               {"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1}]
+               {"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1},
+               {"t": 2.0, "type": "pose", "x_m": 2.0, "y_m": 0.0, "level": 1}]
     records += [{"t": 0.1 * i, "type": "command", "source": "key", "action": "step_forward"}
                 for i in range(1, 30)]
     records.append({"t": 2.5, "type": "announce", "text": "Walk ahead", "priority": "guidance",
