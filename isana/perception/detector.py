@@ -187,6 +187,10 @@ class _Rays:
     floor_a: np.ndarray  # sub-sampled for the floor fit, float64
     floor_b: np.ndarray
     work: list[np.ndarray] = field(default_factory=list)
+    # The three per-axis coefficient images of the last rotation: a camera on a fixed mount
+    # (or a frame source that repeats the tilt) reuses them.
+    coeff_key: tuple[float, ...] = ()
+    coeffs: list[np.ndarray] = field(default_factory=list)
 
 
 def _rays_for(intrinsics: Intrinsics, stride: int) -> _Rays:
@@ -200,7 +204,7 @@ def _rays_for(intrinsics: Intrinsics, stride: int) -> _Rays:
     border_b = np.concatenate([np.full(u.size, b_v[0]), np.full(u.size, b_v[-1]), b_v, b_v])
     fa = a[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
     fb = b[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
-    work = [np.empty((v.size, u.size), np.float32) for _ in range(4)]
+    work = [np.empty((v.size, u.size), np.float32) for _ in range(3)]
     return _Rays(a, b, border_a, border_b, fa, fb, work)
 
 
@@ -291,7 +295,7 @@ class ObstacleDetector:
         rays = self._rays_for(intrinsics)
         stride = s.pixel_stride
         img = depth[::stride, ::stride] if stride > 1 else depth
-        d32, tmp, acc, coeff = rays.work
+        d32, tmp, acc = rays.work
         if img.dtype.kind == "f":
             np.copyto(d32, img, casting="unsafe")
             np.nan_to_num(d32, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
@@ -315,8 +319,14 @@ class ObstacleDetector:
         axes = ((1, (height_m - g.y0_m) / g.cell_m + 1.0, g.ny, sy),
                 (2, -g.z0_m / g.cell_m + 1.0, g.nz, sz),
                 (0, -g.x0_m / g.cell_m + 1.0, g.nx, 1))
-        for i, (row, offset, n, step) in enumerate(axes):
-            cv2.addWeighted(rays.a, rot[row, 0] * k, rays.b, rot[row, 1] * k, rot[row, 2] * k, dst=coeff)
+        key = (*rot.ravel().tolist(), k)
+        if key != rays.coeff_key:
+            if not rays.coeffs:
+                rays.coeffs = [np.empty_like(d32) for _ in range(3)]
+            for (row, _, _, _), coeff in zip(axes, rays.coeffs):
+                cv2.addWeighted(rays.a, rot[row, 0] * k, rays.b, rot[row, 1] * k, rot[row, 2] * k, dst=coeff)
+            rays.coeff_key = key
+        for i, ((_, offset, n, step), coeff) in enumerate(zip(axes, rays.coeffs)):
             cv2.multiply(d32, coeff, dst=tmp)
             np.add(tmp, offset, out=tmp)
             cv2.threshold(tmp, 1.0, 0.0, cv2.THRESH_TOZERO, dst=tmp)  # below the grid: padding 0
@@ -354,7 +364,8 @@ class ObstacleDetector:
 
     def detect(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
                roll_rad: float = 0.0, pitch_rad: float = 0.0, stamp_ns: int = 0,
-               camera_height_m: float | None = None) -> Detection:
+               camera_height_m: float | None = None,
+               known_top: np.ndarray | None = None) -> Detection:
         """Obstacles, free directions and TSMs of one depth image.
 
         ``depth``: 2-D, ``intrinsics.height_px × width_px``; unsigned integers times
@@ -363,6 +374,9 @@ class ObstacleDetector:
         ``pitch_rad`` > 0 = camera tilted **down** toward the floor; ``roll_rad`` > 0 = camera
         turned clockwise about its optical axis as the wearer sees it (right side lower); see
         :mod:`isana.perception.deskew`. ``camera_height_m`` overrides the setting for this frame.
+        ``known_top``: optional bool (nz, nx) mask on the top-view grid (``self.grid``) of cells
+        already known to be static structure (the map's walls and furniture seen from the
+        pose); their voxels are not reported as obstacles (they still count for the VFH).
         Raises :class:`~isana.errors.DepthError` for an unusable image.
         """
         s = self._settings
@@ -373,6 +387,9 @@ class ObstacleDetector:
         counts = padded[1:-1, 1:-1, 1:-1]
         occupied = counts >= s.min_points_per_voxel
         occupied &= self._in_range
+        vfh_occupied = occupied
+        if known_top is not None:
+            occupied = occupied & ~np.asarray(known_top, dtype=bool)[None, :, :]
         obstacles, kept = label_obstacles(occupied, counts, g, self._rules, stamp_ns)
         top_counts = counts.sum(axis=0)
         horizontal = OccupancyMap(stamp_ns, "horizontal", top_counts, kept.any(axis=0),
@@ -386,7 +403,11 @@ class ObstacleDetector:
         ray_x = rot[0, 0] * rays.border_a + rot[0, 1] * rays.border_b + rot[0, 2]
         ray_z = rot[2, 0] * rays.border_a + rot[2, 1] * rays.border_b + rot[2, 2]
         fov = self._vfh.field_of_view_deg(ray_x, ray_z)
-        histogram = self._vfh.histogram(horizontal, fov)
+        vfh_map = horizontal
+        if known_top is not None:  # walls still close directions, though they are not obstacles
+            walls = vfh_occupied.any(axis=0) & np.asarray(known_top, dtype=bool)
+            vfh_map = replace(horizontal, occupied=horizontal.occupied | walls)
+        histogram = self._vfh.histogram(vfh_map, fov)
         histogram = replace(histogram, seen=histogram.seen & (seen_sectors[:self._n_sectors] > 0),
                             free=histogram.free & (seen_sectors[:self._n_sectors] > 0))
         return Detection(

@@ -51,7 +51,9 @@ NO_FLOOR = FloorFit()
 def _plane(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float, float, float] | None:
     design = np.column_stack([x, z, np.ones_like(x)])
     normal = design.T @ design
-    if abs(np.linalg.det(normal)) < 1e-9 * max(1.0, float(np.trace(normal))) ** 3:
+    (p, q, r), (_, t, u), (_, _, w) = normal.tolist()  # symmetric 3×3
+    det = p * (t * w - u * u) - q * (q * w - u * r) + r * (q * u - t * r)
+    if abs(det) < 1e-9 * max(1.0, p + t + w) ** 3:
         return None
     a, b, c = np.linalg.solve(normal, design.T @ y)
     return float(a), float(b), float(c)

@@ -117,7 +117,7 @@ def _hit_box(box: Box, origin: np.ndarray, rays: np.ndarray) -> tuple[np.ndarray
     t_near = np.full(dx.shape, -np.inf)
     t_far = np.full(dx.shape, np.inf)
     normal_cos = np.zeros(dx.shape)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for o, d, lo, hi in ((lx, dx, -box.half_width_m, box.half_width_m),
                              (origin[1], dy, box.bottom_m, box.top_m),
                              (lz, dz, -box.half_length_m, box.half_length_m)):
@@ -140,7 +140,7 @@ def _hit_cylinder(cyl: Cylinder, origin: np.ndarray, rays: np.ndarray) -> tuple[
     b = 2 * (ox * dx + oz * dz)
     c = ox * ox + oz * oz - cyl.radius_m ** 2
     disc = b * b - 4 * a * c
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         root = np.sqrt(np.where(disc >= 0, disc, np.nan))
         t_side = (-b - root) / (2 * a)
         y_side = origin[1] + t_side * dy
@@ -172,7 +172,7 @@ def render_depth(scene: Scene, intrinsics: Intrinsics) -> tuple[np.ndarray, np.n
     label = np.full(rays.shape[:2], -1, dtype=np.int16)
     cosine = np.zeros(rays.shape[:2])
     if scene.floor:
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             t_floor = np.where(rays[..., 1] < 0, -scene.camera_height_m / rays[..., 1], np.inf)
         depth = t_floor
         label = np.where(np.isfinite(t_floor), 0, -1).astype(np.int16)
