@@ -9,7 +9,7 @@ guidance message, *Confirm rotation* (records the cane–user reference), guidin
 heading is reached, Idle again. No clock, device or terminal here: the app plays the tone.
 
 Angles: map-frame yaw, counter-clockwise from +x, so a positive heading error (target minus
-current) means turn left.
+current, wrapped by :func:`isana.geometry.wrap_angle_rad`) means turn left.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
+from isana.geometry import wrap_angle_rad
 from isana.types import Command, HapticCue
 
 if TYPE_CHECKING:
@@ -37,8 +38,8 @@ __all__ = [
     "command_for_key",
     "cue_phrase",
     "haptic_cue",
-    "heading_error_rad",
     "render_cue_tone",
+    "yaw_error_rad",
 ]
 
 DIGIT_KEYS: tuple[str, ...] = tuple(str(d) for d in range(10))
@@ -249,10 +250,12 @@ class HapticSettings:
             raise ValueError(f"haptic settings: curve must be 'linear' or 'smooth', got {self.curve!r}")
 
 
-def heading_error_rad(target_yaw_rad: float, current_yaw_rad: float) -> float:
-    """Target minus current yaw, wrapped to (-π, π]; positive = turn left (counter-clockwise)."""
-    err = math.remainder(target_yaw_rad - current_yaw_rad, math.tau)
-    return math.pi if err == -math.pi else err
+def yaw_error_rad(target_yaw_rad: float, current_yaw_rad: float) -> float:
+    """Target minus current yaw, wrapped to [-π, π); positive = turn left (counter-clockwise).
+
+    For a map point rather than a yaw, use :func:`isana.geometry.heading_error_rad`.
+    """
+    return wrap_angle_rad(target_yaw_rad - current_yaw_rad)
 
 
 def haptic_cue(heading_error_rad: float, settings: HapticSettings | None = None) -> HapticCue:
@@ -260,7 +263,7 @@ def haptic_cue(heading_error_rad: float, settings: HapticSettings | None = None)
     s = settings or HapticSettings()
     if not math.isfinite(heading_error_rad):
         raise ValueError(f"heading error must be finite, got {heading_error_rad!r}")
-    err = math.remainder(heading_error_rad, math.tau)
+    err = wrap_angle_rad(heading_error_rad)
     magnitude_deg = round(abs(math.degrees(err)), 9)  # 10° in radians and back is still 10°
     if magnitude_deg <= s.tolerance_deg:
         return HapticCue(side="none", intensity=0.0, heading_error_rad=err)
@@ -333,7 +336,7 @@ class CaneStateMachine:
 
     def confirm_rotation(self, cane_yaw_rad: float, user_yaw_rad: float | None = None) -> float:
         """Record the cane–user reference (``user - cane``, 0 when only one heading is known)."""
-        self.reference_rad = 0.0 if user_yaw_rad is None else heading_error_rad(user_yaw_rad, cane_yaw_rad)
+        self.reference_rad = 0.0 if user_yaw_rad is None else yaw_error_rad(user_yaw_rad, cane_yaw_rad)
         if self.target_yaw_rad is not None:
             self.state = "guiding"
         return self.reference_rad
@@ -343,7 +346,7 @@ class CaneStateMachine:
         if self.state != "guiding" or self.target_yaw_rad is None:
             return HapticCue("none", 0.0, 0.0)
         user_yaw = cane_yaw_rad + self.reference_rad
-        cue = haptic_cue(heading_error_rad(self.target_yaw_rad, user_yaw), self.settings)
+        cue = haptic_cue(yaw_error_rad(self.target_yaw_rad, user_yaw), self.settings)
         if cue.side == "none":
             self.state = "idle"
             self.target_yaw_rad = None

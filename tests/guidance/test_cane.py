@@ -19,8 +19,8 @@ from isana.guidance.cane import (
     command_for_key,
     cue_phrase,
     haptic_cue,
-    heading_error_rad,
     render_cue_tone,
+    yaw_error_rad,
 )
 
 MS = 1_000_000
@@ -126,15 +126,15 @@ def test_intensity_never_grows_as_the_error_shrinks(a, b, curve) -> None:
     small, large = sorted((a, b), key=abs)
     ci, cj = haptic_cue(small, s), haptic_cue(large, s)
     assert 0.0 <= ci.intensity <= cj.intensity <= 1.0
-    if cj.side != "none":
+    if cj.side != "none" and abs(large) < math.pi:  # at exactly 180° either side is right
         assert cj.side == ("left" if large > 0 else "right")
 
 
-def test_heading_error_wraps_to_the_short_way_round() -> None:
-    assert heading_error_rad(math.radians(10), math.radians(350)) == pytest.approx(math.radians(20))
-    assert heading_error_rad(math.radians(-170), math.radians(170)) == pytest.approx(math.radians(20))
-    assert heading_error_rad(math.pi, 0.0) == pytest.approx(math.pi)
-    assert heading_error_rad(0.0, math.pi) == pytest.approx(math.pi)
+def test_yaw_error_wraps_to_the_short_way_round() -> None:
+    assert yaw_error_rad(math.radians(10), math.radians(350)) == pytest.approx(math.radians(20))
+    assert yaw_error_rad(math.radians(-170), math.radians(170)) == pytest.approx(math.radians(20))
+    assert yaw_error_rad(math.radians(170), math.radians(-170)) == pytest.approx(math.radians(-20))
+    assert abs(yaw_error_rad(math.pi, 0.0)) == pytest.approx(math.pi)
 
 
 @pytest.mark.parametrize(("deg", "phrase"), [
