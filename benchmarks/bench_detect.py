@@ -87,7 +87,19 @@ def bench_speed_seven(rounds: int, baseline_frames: int) -> dict[str, float]:
                 d = read_depth_image(f)
                 slow.detect(d, KINECT, **kw)
                 t_slow.append(time.perf_counter() - t0)
+    # Throughput as `isana detect` runs a list of frames: the next PNG decodes on a helper
+    # thread while this one is detected.
+    from isana.io.depth_png import iter_depth_images
+
+    t_stream = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for (_, d), lv in zip(iter_depth_images(files), levels):
+            fast.detect(d, KINECT, depth_scale_m=0.001, roll_rad=lv.roll_rad, pitch_rad=lv.pitch_rad,
+                        camera_height_m=lv.camera_height_m)
+        t_stream.append((time.perf_counter() - t0) / len(files))
     out = {
+        "fast_stream_ms": min(t_stream) * 1e3,
         "fast_ms": _ms(t_fast), "fast_detect_only_ms": _ms(t_detect), "decode_ms": _ms(t_decode),
         "floor_ms": _ms(t_floor), "baseline_ms": _ms(t_slow),
     }
@@ -244,6 +256,8 @@ def main() -> int:
         print("640×480 7-Scenes frames, PNG decoding included (median per frame)")
         print(f"  fast detector      {speed['fast_ms']:7.2f} ms  ({speed['rate_hz']:.0f} Hz; "
               f"{speed['fast_detect_only_ms']:.2f} ms after decoding)")
+        print(f"  fast, streamed     {speed['fast_stream_ms']:7.2f} ms a frame (decoding the next frame "
+              "on a helper thread, as isana detect does)")
         print(f"  plain numpy        {speed['baseline_ms']:7.2f} ms")
         print(f"  floor (decode+1 pass) {speed['floor_ms']:4.2f} ms  "
               f"(PNG decode alone {speed['decode_ms']:.2f} ms)")

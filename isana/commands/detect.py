@@ -129,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     """Detect obstacles in every frame; 0 when all frames were usable, else 2."""
     import cv2
 
-    from isana.io.depth_png import intrinsics_for_image, read_depth_image
+    from isana.errors import DepthError
+    from isana.io.depth_png import intrinsics_for_image, iter_depth_images
     from isana.perception.detector import ObstacleDetector
     from isana.perception.render import render_front_view, render_top_view
 
@@ -144,9 +145,10 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{maps_dir}: cannot create the maps folder ({err.strerror or err})") from None
     used_names: set[str] = set()
     bad = 0
-    for frame in args.frames:
+    for frame, depth in iter_depth_images(args.frames):
         try:
-            depth = read_depth_image(frame)
+            if isinstance(depth, DepthError):
+                raise depth
             intrinsics = intrinsics_for_image(frame, depth, fx=args.fx, fy=args.fy, cx=args.cx, cy=args.cy)
             detection = detector.detect(
                 depth, intrinsics, depth_scale_m=args.depth_scale,

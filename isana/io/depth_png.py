@@ -14,7 +14,8 @@ import os
 import struct
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import cv2
@@ -25,6 +26,7 @@ from isana.types import Intrinsics
 
 __all__ = [
     "intrinsics_for_image",
+    "iter_depth_images",
     "read_depth_image",
 ]
 
@@ -172,3 +174,32 @@ def intrinsics_for_image(path: str | Path, depth: np.ndarray, *, fx: float, fy: 
         raise DepthError(f"{path}: image is {width}×{height} but the intrinsics (cx={cx:g}, cy={cy:g}) are "
                          f"for an image of {expected}; pass the intrinsics of this camera and resolution")
     return Intrinsics(width, height, fx, fy, cx, cy)
+
+
+def _read_or_error(path: str | Path) -> np.ndarray | DepthError:
+    try:
+        return read_depth_image(path)
+    except DepthError as err:
+        return err
+
+
+def iter_depth_images(paths: Iterable[str | Path], *, prefetch: bool = True
+                      ) -> Iterator[tuple[str | Path, np.ndarray | DepthError]]:
+    """(path, image or the DepthError it raised) for each path, in order.
+
+    With ``prefetch`` the next file is read and decoded on a helper thread while the caller
+    works on the current one (OpenCV decodes without holding the GIL), so a long run of
+    frames costs about max(decode, detect) a frame instead of their sum.
+    """
+    items = list(paths)
+    if not prefetch or len(items) < 2:
+        for path in items:
+            yield path, _read_or_error(path)
+        return
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="depth-read") as pool:
+        pending: Future = pool.submit(_read_or_error, items[0])
+        for i, path in enumerate(items):
+            result = pending.result()
+            if i + 1 < len(items):
+                pending = pool.submit(_read_or_error, items[i + 1])
+            yield path, result

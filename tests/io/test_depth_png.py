@@ -102,3 +102,18 @@ def test_intrinsics_must_fit_the_image_size(tmp_path: Path) -> None:
         intrinsics_for_image("half.png", depth, fx=585, fy=585, cx=320, cy=240)
     k = intrinsics_for_image("half.png", depth, fx=292.5, fy=292.5, cx=160, cy=120)
     assert (k.width_px, k.height_px, k.cx) == (320, 240, 160)
+
+
+def test_iterating_with_prefetch_keeps_the_order_and_hands_errors_back(tmp_path: Path) -> None:
+    from isana.io.depth_png import iter_depth_images
+
+    paths = []
+    for i in range(5):
+        paths.append(write(tmp_path / f"{i}.png", np.full((8, 8), i + 1, np.uint16)))
+    (tmp_path / "bad.png").write_bytes(b"")
+    paths.insert(2, tmp_path / "bad.png")
+    got = list(iter_depth_images(paths))
+    assert [p for p, _ in got] == paths
+    assert isinstance(got[2][1], DepthError)
+    assert [int(img[0, 0]) for p, img in got if not isinstance(img, DepthError)] == [1, 2, 3, 4, 5]
+    assert [p for p, _ in iter_depth_images(paths, prefetch=False)] == paths
