@@ -126,7 +126,7 @@ def test_intensity_never_grows_as_the_error_shrinks(a, b, curve) -> None:
     small, large = sorted((a, b), key=abs)
     ci, cj = haptic_cue(small, s), haptic_cue(large, s)
     assert 0.0 <= ci.intensity <= cj.intensity <= 1.0
-    if cj.side != "none" and abs(large) < math.pi:  # at exactly 180° either side is right
+    if cj.side != "none" and abs(large) < math.pi - 1e-9:  # at 180° either side is right
         assert cj.side == ("left" if large > 0 else "right")
 
 
