@@ -89,11 +89,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"reference {args.reference} ({len(ref)} poses), plane {args.plane}")
     print(f"{'estimate':<24} {'pairs':>6} {'rmse m':>8} {'mean m':>8} {'median m':>9} {'max m':>8} "
-          f"{'final m':>8}")
+          f"{'final m':>8} {'loop m':>8}")
     for r in results:
         d = r.as_dict()
         print(f"{r.name:<24} {d['n']:>6} {d['rmse_m']:>8.3f} {d['mean_m']:>8.3f} {d['median_m']:>9.3f} "
-              f"{d['max_m']:>8.3f} {d['final_m']:>8.3f}")
+              f"{d['max_m']:>8.3f} {d['final_m']:>8.3f} {d['closed_loop_m']:>8.3f}")
     return 0
 
 

@@ -140,6 +140,17 @@ class TrajectoryError:
         """Root-mean-square error (the ATE)."""
         return float(math.sqrt(float(np.mean(self.errors_m ** 2))))
 
+    @property
+    def closed_loop_m(self) -> float:
+        """The error of the whole run's displacement, ``|(est_end - est_start) - (ref_end - ref_start)|``.
+
+        For a loop that ends where it started (the paper's Fig. 12) this is the loop-closure
+        error, and it does not depend on where the alignment put the start.
+        """
+        d_est = self.est_xy[-1] - self.est_xy[0]
+        d_ref = self.ref_xy[-1] - self.ref_xy[0]
+        return float(np.linalg.norm(d_est - d_ref))
+
     def as_dict(self) -> dict[str, Any]:
         """Summary statistics (the keys evo's ``ape`` reports, in metres) plus our extras."""
         e = self.errors_m
@@ -156,6 +167,7 @@ class TrajectoryError:
             "max_m": float(np.max(e)),
             "sse_m2": float(np.sum(e ** 2)),
             "final_m": float(e[-1]),
+            "closed_loop_m": self.closed_loop_m,
             "length_m": self.length_m,
             "final_pct_of_length": 100.0 * float(e[-1]) / self.length_m if self.length_m > 0 else None,
             "duration_s": float(self.stamps_s[-1] - self.stamps_s[0]),

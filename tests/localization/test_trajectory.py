@@ -73,14 +73,20 @@ def test_drift_shows_when_aligning_on_the_start_only():
     x0, z0 = p[:, 0], p[:, 2]
     p[:, 0] = np.cos(drift) * x0 - np.sin(drift) * z0
     p[:, 2] = np.sin(drift) * x0 + np.cos(drift) * z0
+    p[:, 0] += np.linspace(0, 0.5, len(p))  # and 0.5 m of translation drift by the end
     est = Trajectory(ref.stamps_s, p, name="vo")
     whole = evaluate_ape(est, ref, plane="xz")
     start = evaluate_ape(est, ref, plane="xz", align_first_s=10.0)
     assert start.aligned_on < whole.aligned_on
     assert start.errors_m[-1] > start.errors_m[10]
     assert start.rmse_m > whole.rmse_m
+    # the loop ends where it began: the closure error is the drift of the end, in any alignment
+    assert whole.closed_loop_m == pytest.approx(start.closed_loop_m, abs=1e-9)
+    assert whole.closed_loop_m == pytest.approx(0.5, abs=1e-9)
+    assert evaluate_ape(Trajectory(ref.stamps_s, ref.positions_m), ref, plane="xz").closed_loop_m < 1e-12
     d = whole.as_dict()
-    assert {"n", "rmse_m", "mean_m", "median_m", "std_m", "min_m", "max_m", "final_m"} <= set(d)
+    assert {"n", "rmse_m", "mean_m", "median_m", "std_m", "min_m", "max_m", "final_m",
+            "closed_loop_m"} <= set(d)
     json.dumps(d)
 
 
