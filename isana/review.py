@@ -245,6 +245,8 @@ class SessionReview:
 # --------------------------------------------------------------------------- geometry
 
 def _point_segment_m(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    # the same as isana.planning.replan.segment_distance_m, kept here because importing
+    # isana.planning loads numba (about 1.2 s), too much for `isana review`
     (px, py), (ax, ay), (bx, by) = p, a, b
     dx, dy = bx - ax, by - ay
     seg2 = dx * dx + dy * dy
