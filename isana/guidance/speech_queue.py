@@ -280,10 +280,10 @@ class SpeechQueue:
         ``requested`` marks an answer to the user (a key or a voice query): verbosity and rate
         limits never filter it. ``min_verbosity`` overrides the priority's verbosity floor.
         """
-        self._tick(now_s)
         ttl_s = announcement.ttl_s
         if ttl_s is not None and not (math.isfinite(ttl_s) and ttl_s >= 0):
             raise ValueError(f"ttl_s must be seconds >= 0, got {ttl_s!r}")
+        self._tick(now_s, hold_at_now=True)
         item = _Pending(
             seq=self._seq,
             text=announcement.text,
@@ -297,6 +297,7 @@ class SpeechQueue:
         reason = "" if requested else self._filter_reason(item, min_verbosity)
         if reason:
             self._done.append(item.close("dropped", now_s, reason=reason))
+            self._start_next(now_s)  # what the tick held back for this offer
             return item.seq
         if item.key is not None:
             self._last_accepted_s[item.key] = now_s
@@ -394,31 +395,36 @@ class SpeechQueue:
                 return f"rate limit {limit_s:g} s for key {item.key!r}"
         return ""
 
-    def _tick(self, now_s: float) -> None:
-        """Settle every end that happened by ``now_s`` (simulated ends at their exact times)."""
+    def _tick(self, now_s: float, *, hold_at_now: bool = False) -> None:
+        """Settle every end that happened by ``now_s`` (simulated ends at their exact times).
+
+        ``hold_at_now``: start nothing at ``now_s`` itself, because an offer at ``now_s`` is about
+        to compete for the voice (so a message is never started only to be cut at once).
+        """
         if not math.isfinite(now_s):
             raise ValueError(f"now_s must be a finite number of seconds, got {now_s!r}")
         if now_s < self._now_s:
             raise ValueError(f"time went backwards: now_s={now_s} after {self._now_s}")
+        free_s: float | None = now_s if self._current is None else None
         while True:
             cur = self._current
-            if cur is None:
-                self._start_next(now_s)
-                if self._current is None:
+            if cur is not None:
+                assert cur.start_t is not None
+                if cur.duration_s is not None:
+                    end_s = cur.start_t + cur.duration_s
+                    if end_s > now_s:
+                        break
+                elif self._voice.is_speaking():
                     break
-                continue
-            assert cur.start_t is not None
-            if cur.duration_s is not None:
-                end_s = cur.start_t + cur.duration_s
-                if end_s > now_s:
-                    break
-            elif self._voice.is_speaking():
+                else:
+                    end_s = now_s
+                self._done.append(cur.close("finished", end_s, end_t=end_s))
+                self._current = None
+                free_s = end_s
+            assert free_s is not None
+            if hold_at_now and free_s >= now_s:
                 break
-            else:
-                end_s = now_s
-            self._done.append(cur.close("finished", end_s, end_t=end_s))
-            self._current = None
-            self._start_next(end_s)
+            self._start_next(free_s)
             if self._current is None:
                 break
         self._now_s = now_s

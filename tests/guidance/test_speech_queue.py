@@ -243,3 +243,28 @@ def test_records_serialise_as_the_contract_line() -> None:
     line = rec.as_json()
     assert list(line)[:6] == ["text", "priority", "queued_t", "start_t", "end_t", "end"]
     assert line["priority"] == "info" and line["end"] in END_STATES
+
+
+def test_a_message_is_never_started_only_to_be_cut_at_the_same_instant() -> None:
+    voice = SilentSpeech()
+    q = SpeechQueue(voice)
+    q.offer(ann("one", G), 0.0)
+    q.offer(ann("waiting info", INFO), 0.1)
+    end_s = estimate_duration_s("one")
+    q.offer(ann("stop", C), end_s)  # offered exactly when "one" ends
+    recs = by_text(q.drain(end_s))
+    assert recs["one"].end == "finished"
+    assert recs["stop"].start_t == end_s
+    assert recs["waiting info"].end == "finished"
+    assert recs["waiting info"].start_t == pytest.approx(recs["stop"].end_t)
+    assert voice.said == ["one", "stop", "waiting info"] and voice.stops == 0
+
+
+def test_a_polled_voice_that_fell_silent_yields_to_an_offer_at_that_moment() -> None:
+    voice = PollingVoice()
+    q = SpeechQueue(voice)
+    q.offer(ann("turn right", G), 0.0)
+    q.offer(ann("you are in the lobby", L), 0.1)
+    voice.speaking = False
+    q.offer(ann("obstacle ahead", W), 2.0)
+    assert voice.said == ["turn right", "obstacle ahead"] and voice.stops == 0
