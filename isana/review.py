@@ -680,21 +680,30 @@ class TimelineCursor:
             self.index = max(self.index - 1, 0)
         return self.current
 
-    def next_error(self) -> TimelineEntry | None:
-        """Jump to the next walking error after the cursor; None (cursor unmoved) if there is none."""
+    def next_of(self, *kinds: str) -> TimelineEntry | None:
+        """Jump to the next entry of one of ``kinds`` (e.g. ``"alert"``); None (cursor unmoved)
+        if there is none."""
         for i in range(self.index + 1, len(self.entries)):
-            if self.entries[i].kind == "walking_error":
+            if self.entries[i].kind in kinds:
                 self.index = i
                 return self.entries[i]
         return None
 
-    def previous_error(self) -> TimelineEntry | None:
-        """Jump to the walking error before the cursor; None (cursor unmoved) if there is none."""
+    def previous_of(self, *kinds: str) -> TimelineEntry | None:
+        """Jump to the previous entry of one of ``kinds``; None (cursor unmoved) if there is none."""
         for i in range(self.index - 1, -1, -1):
-            if self.entries[i].kind == "walking_error":
+            if self.entries[i].kind in kinds:
                 self.index = i
                 return self.entries[i]
         return None
+
+    def next_error(self) -> TimelineEntry | None:
+        """Jump to the start of the next walking error; None (cursor unmoved) if there is none."""
+        return self.next_of("walking_error")
+
+    def previous_error(self) -> TimelineEntry | None:
+        """Jump to the start of the previous walking error; None (cursor unmoved) if there is none."""
+        return self.previous_of("walking_error")
 
     def seek(self, t_s: float) -> TimelineEntry | None:
         """Move to the first entry at or after ``t_s`` (the last entry if none)."""

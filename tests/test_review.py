@@ -227,6 +227,12 @@ def test_the_timeline_is_in_time_order_and_jumps_between_errors(session):
     assert cursor.current is second
     assert cursor.previous_error() is first
     assert cursor.seek(12.0).t_s >= 12.0
+    alert = cursor.next_of("alert")
+    assert alert is not None
+    assert alert.text == "Alert: obstacle"
+    assert cursor.previous_of("alert").text == "Alert: off_route"
+    assert cursor.previous_of("arrived") is None
+    assert cursor.current.text == "Alert: off_route"
     kinds = {e.kind for e in r.timeline}
     assert {"route", "announce", "alert", "command", "arrived", "walking_error", "obstacle"} <= kinds
     text = format_timeline(r)
