@@ -17,15 +17,15 @@ from collections.abc import Sequence
 from typing import IO
 
 __all__ = [
-    "AudioOutput",
+    "alsa_playback_devices",
     "kill_group",
-    "pulse_available",
+    "no_audio_message",
+    "private_log",
     "probe_audio_output",
+    "pulse_available",
+    "read_log",
     "spawn_quiet",
 ]
-
-#: how an audio-producing child reaches the speakers.
-AudioOutput = str  # "pulse" | "alsa"
 
 
 def pulse_available(timeout_s: float = 2.0) -> bool:
@@ -48,7 +48,7 @@ def alsa_playback_devices() -> list[str]:
     return sorted(glob.glob("/dev/snd/pcmC*D*p"))
 
 
-def probe_audio_output() -> AudioOutput | None:
+def probe_audio_output() -> str | None:
     """``"pulse"`` when a PulseAudio server answers, ``"alsa"`` when a playback device exists."""
     if pulse_available():
         return "pulse"
