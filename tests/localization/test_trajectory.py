@@ -200,3 +200,18 @@ def test_evo_example_bag_gives_evos_figures(shared_data):
     assert (orb.n, sptam.n) == (2550, 1667)
     assert orb.rmse_m == pytest.approx(5.4384, abs=1e-4)
     assert sptam.rmse_m == pytest.approx(6.1424, abs=1e-4)
+
+
+def test_nav2_mcap_odometry_against_amcl_gives_evos_figures(shared_data):
+    """A ROS 2 MCAP (Nav2 TurtleBot simulation): odometry against AMCL on the floor plane.
+
+    ``evo_ape bag2 ... /amcl_pose /odom -a --t_max_diff 0.05`` (evo 1.38.1) reports 134 pairs,
+    RMSE 0.495838 m, max 0.845632 m, SSE 32.944628 m².
+    """
+    bag = shared_data / "rosbags" / "evo_nav2_turtlebot.mcap"
+    result = evaluate_ape(read_trajectory(bag, "/odom"), read_trajectory(bag, "/amcl_pose"), max_diff_s=0.05)
+    d = result.as_dict()
+    assert d["n"] == 134
+    assert d["rmse_m"] == pytest.approx(0.495838, abs=1e-6)
+    assert d["max_m"] == pytest.approx(0.845632, abs=1e-6)
+    assert d["sse_m2"] == pytest.approx(32.944628, abs=1e-5)
