@@ -188,6 +188,7 @@ class _Pending:
     queued_t: float
     deadline_t: float | None
     requested: bool
+    announcement: Announcement
     start_t: float | None = None
     duration_s: float | None = None
 
@@ -248,11 +249,13 @@ class SpeechQueue:
 
     @property
     def speaking(self) -> Announcement | None:
-        """What is being spoken now (as of the last call), or ``None``."""
+        """What is being spoken now (as of the last call), or ``None``.
+
+        The same object for as long as one utterance lasts (``is`` tells a new one apart, even
+        with the same text); it is the offered announcement itself.
+        """
         cur = self._current
-        if cur is None:
-            return None
-        return Announcement(text=cur.text, priority=cur.priority, key=cur.key)
+        return None if cur is None else cur.announcement
 
     @property
     def pending(self) -> int:
@@ -292,6 +295,7 @@ class SpeechQueue:
             queued_t=now_s,
             deadline_t=None if ttl_s is None else now_s + ttl_s,
             requested=requested,
+            announcement=announcement,
         )
         self._seq += 1
         reason = "" if requested else self._filter_reason(item, min_verbosity)

@@ -268,3 +268,27 @@ def test_a_polled_voice_that_fell_silent_yields_to_an_offer_at_that_moment() -> 
     voice.speaking = False
     q.offer(ann("obstacle ahead", W), 2.0)
     assert voice.said == ["turn right", "obstacle ahead"] and voice.stops == 0
+
+
+def test_speaking_is_the_same_object_while_one_utterance_lasts() -> None:
+    q = SpeechQueue(SilentSpeech())
+    first = ann("walk on for a while", G)
+    q.offer(first, 0.0)
+    assert q.speaking is first
+    q.advance(0.5)
+    assert q.speaking is first
+    q.repeat_last_guidance(0.6)
+    q.advance(3.0)
+    assert q.speaking is not first and q.speaking.text == first.text  # the repeat is a new one
+    q.advance(10.0)
+    assert q.speaking is None and q.idle
+
+
+def test_log_fields_carry_what_the_announce_record_needs() -> None:
+    q = SpeechQueue(SilentSpeech())
+    q.offer(ann("you are in the lobby", L, key="place"), 1.0)
+    (rec,) = q.drain(1.0)
+    fields = rec.log_fields()
+    assert fields["text"] == "you are in the lobby" and fields["priority"] == "location"
+    assert fields["end"] == "finished" and fields["key"] == "place"
+    assert fields["start_t"] == 1.0 and fields["end_t"] == pytest.approx(rec.closed_t)
