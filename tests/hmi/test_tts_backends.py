@@ -380,3 +380,16 @@ def test_a_cue_tone_plays_on_the_sink_and_stops(monitors) -> None:
         assert not player.is_playing()
     finally:
         player.close()
+
+
+def test_isana_speak_without_audio_exits_2_at_once_with_advice(isana_cli, tmp_path) -> None:
+    if glob.glob("/dev/snd/pcmC*D*p"):
+        pytest.skip("this machine has an ALSA playback device")
+    script = tmp_path / "s.jsonl"
+    script.write_text('{"t":0,"text":"Hello","priority":"info"}\n', encoding="utf-8")
+    t0 = time.monotonic()
+    done = isana_cli("speak", "--script", str(script), "--backend", "espeak", "--json",
+                     env={"PULSE_SERVER": "unix:/nonexistent/isana-no-pulse"})
+    assert time.monotonic() - t0 < 10
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.startswith("isana: espeak-ng: no audio output (no PulseAudio server answers")
