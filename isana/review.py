@@ -161,8 +161,8 @@ class SessionReview:
     """(t, x, y, level, off_course) per pose."""
     routes: tuple[tuple[float, str, tuple[tuple[float, float, int], ...]], ...]
     """(t, reason, waypoints) for every route put in force."""
-    obstacles: tuple[tuple[float, float, float], ...]
-    """(t, x, y) of confirmed obstacles in the map frame."""
+    obstacles: tuple[tuple[float, float, float, int], ...]
+    """(t, x, y, level) of confirmed obstacles in the map frame."""
     error_s: float = DEFAULT_ERROR_S
     off_course_m: float = DEFAULT_OFF_COURSE_M
 
@@ -418,7 +418,7 @@ def review_records(
     trajectory: list[tuple[float, float, float, int, bool]] = []
     pose_times: list[float] = []
     routes: list[tuple[float, str, tuple[tuple[float, float, int], ...]]] = []
-    obstacles: list[tuple[float, float, float]] = []
+    obstacles: list[tuple[float, float, float, int]] = []
     last_t = 0.0
 
     def where() -> tuple[float | None, float | None, int | None]:
@@ -473,7 +473,7 @@ def review_records(
                 if closest is None or dist < closest:
                     closest = dist
                 if mx is not None and my is not None:
-                    obstacles.append((t, mx, my))
+                    obstacles.append((t, mx, my, level))
                 if dist <= encounter_m and tid not in encountered:
                     encountered.add(tid)
                     ex, ey, elvl = where()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -19,15 +18,15 @@ from isana.review import SessionReview
 if TYPE_CHECKING:
     from isana.mapping.model import LevelMap, SemanticMap
 
-__all__ = ["default_size_px", "plot_reviews"]
+__all__ = ["default_size_px", "levels_walked", "panels", "plot_reviews"]
 
 PANEL_PX = (900, 700)
 _CUT_OFF = ("interrupted", "replaced")
 
 
-def default_size_px(n_sessions: int) -> tuple[int, int]:
-    """The image size for ``n_sessions`` panels laid out in a near-square grid."""
-    cols, rows = _grid(n_sessions)
+def default_size_px(n_panels: int) -> tuple[int, int]:
+    """The image size for ``n_panels`` panels laid out in a near-square grid."""
+    cols, rows = _grid(n_panels)
     return (PANEL_PX[0] * cols, PANEL_PX[1] * rows)
 
 
@@ -37,12 +36,21 @@ def _grid(n: int) -> tuple[int, int]:
     return cols, rows
 
 
-def _main_level(review: SessionReview) -> int | None:
-    levels = Counter(p[3] for p in review.trajectory)
-    return levels.most_common(1)[0][0] if levels else None
+def levels_walked(review: SessionReview) -> list[int | None]:
+    """The levels the walker was on, in the order first visited (``[None]`` without poses)."""
+    seen: list[int | None] = []
+    for p in review.trajectory:
+        if p[3] not in seen:
+            seen.append(p[3])
+    return seen or [None]
 
 
-def _draw_level(ax: Any, lvl: LevelMap) -> None:
+def panels(reviews: Sequence[SessionReview]) -> list[tuple[SessionReview, int | None]]:
+    """One panel per session and level walked: a trip through the elevator gets two."""
+    return [(r, level) for r in reviews for level in levels_walked(r)]
+
+
+def _draw_level(ax: Any, lvl: LevelMap, smap: SemanticMap | None = None) -> None:
     import numpy as np
 
     rows, cols = lvl.shape
@@ -59,18 +67,25 @@ def _draw_level(ax: Any, lvl: LevelMap) -> None:
         if region.label:
             x, y = region.anchor
             ax.text(x, y, region.label, fontsize=6, color="dimgray", ha="center", va="center", zorder=1)
+    if smap is not None:
+        for poi in smap.pois:
+            if poi.level == lvl.level:
+                ax.plot(poi.x_m, poi.y_m, marker="P", markersize=6, color="teal", zorder=1)
+        for conn in smap.connectors:
+            if lvl.level in conn.levels:
+                ax.plot(conn.x_m, conn.y_m, marker="s", markersize=7, markerfacecolor="none",
+                        color="teal", zorder=1)
 
 
-def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None) -> None:
+def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, level: int | None) -> None:
     from matplotlib.collections import LineCollection
 
-    level = _main_level(review)
     if smap is not None and smap.levels:
         try:
             lvl = smap.level(level) if level is not None else smap.levels[0]
         except KeyError:
             lvl = smap.levels[0]
-        _draw_level(ax, lvl)
+        _draw_level(ax, lvl, smap)
     for i, (_t, reason, waypoints) in enumerate(review.routes):
         pts = [(x, y) for x, y, wl in waypoints if level is None or wl == level]
         if len(pts) < 2:
@@ -93,15 +108,19 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None) -> N
         ax.plot([], [], color="red", label="walking error")
         ax.plot(traj[0][1], traj[0][2], marker="o", color="black", markersize=6, zorder=5, label="start")
         ax.plot(traj[-1][1], traj[-1][2], marker="*", color="black", markersize=10, zorder=5, label="end")
-    if review.obstacles:
-        ox = [o[1] for o in review.obstacles]
-        oy = [o[2] for o in review.obstacles]
+    seen = [o for o in review.obstacles if level is None or o[3] == level]
+    if seen:
+        ox = [o[1] for o in seen]
+        oy = [o[2] for o in seen]
         ax.scatter(ox, oy, marker="x", s=10, color="dimgray", alpha=0.5, zorder=2, label="obstacles")
-    alerts = [e for e in review.timeline if e.kind == "alert" and e.x_m is not None]
+    def here(e: Any) -> bool:
+        return e.x_m is not None and (level is None or e.level is None or e.level == level)
+
+    alerts = [e for e in review.timeline if e.kind == "alert" and here(e)]
     if alerts:
         ax.scatter([e.x_m for e in alerts], [e.y_m for e in alerts], marker="^", s=40, color="crimson",
                    edgecolors="black", zorder=6, label="alerts")
-    said = [e for e in review.timeline if e.kind == "announce" and e.x_m is not None]
+    said = [e for e in review.timeline if e.kind == "announce" and here(e)]
     if said:
         cut = [e for e in said if e.detail.get("end") in _CUT_OFF]
         full = [e for e in said if e.detail.get("end") not in _CUT_OFF]
@@ -117,7 +136,8 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None) -> N
     ax.set_ylabel("y (m)")
     status = "arrived" if review.arrived else "did not arrive"
     n_err = review.walking_errors
-    ax.set_title(f"{review.name}: {n_err} walking error{'' if n_err == 1 else 's'}, "
+    on_level = f" (level {level})" if level is not None and len(levels_walked(review)) > 1 else ""
+    ax.set_title(f"{review.name}{on_level}: {n_err} walking error{'' if n_err == 1 else 's'}, "
                  f"{review.travel_time_s:.0f} s, {review.distance_m:.0f} m, {status}", fontsize=9)
     ax.legend(loc="best", fontsize=7, framealpha=0.8)
 
@@ -132,6 +152,7 @@ def plot_reviews(
 ) -> Path:
     """Write a PNG of exactly ``size_px`` (default: 900×700 per panel) and return its path.
 
+    One panel per session and level walked (see :func:`panels`), in a near-square grid.
     ``maps`` maps a review's ``log`` to its loaded map (None or absent: trajectories alone).
     """
     import matplotlib
@@ -141,14 +162,15 @@ def plot_reviews(
 
     if not reviews:
         raise ValueError("no sessions to plot")
-    width, height = size_px or default_size_px(len(reviews))
-    cols, rows = _grid(len(reviews))
+    shown = panels(reviews)
+    width, height = size_px or default_size_px(len(shown))
+    cols, rows = _grid(len(shown))
     fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
     axes = fig.subplots(rows, cols, squeeze=False)
     for i, ax in enumerate(axes.flat):
-        if i < len(reviews):
-            review = reviews[i]
-            _draw_session(ax, review, (maps or {}).get(review.log))
+        if i < len(shown):
+            review, level = shown[i]
+            _draw_session(ax, review, (maps or {}).get(review.log), level)
         else:
             ax.set_axis_off()
     fig.tight_layout()

@@ -357,3 +357,19 @@ def test_a_flood_of_one_alert_is_one_timeline_entry_per_burst_and_counted_exactl
     assert [e.text for e in alerts] == ["Alert: route_blocked, 30 times in 1.0 s", "Alert: obstacle_warning",
                                         "Alert: route_blocked, 10 times in 0.3 s"]
     assert alerts[0].detail["count"] == 30
+
+
+def test_a_trip_through_the_elevator_is_plotted_one_panel_per_level(tmp_path):
+    from isana.review_plot import levels_walked, panels
+
+    route = [{"x_m": 0.0, "y_m": 0.0, "level": 1}, {"x_m": 10.0, "y_m": 0.0, "level": 1},
+             {"x_m": 10.0, "y_m": 0.0, "level": 6}, {"x_m": 10.0, "y_m": 8.0, "level": 6}]
+    records = [{"t": 0.0, "type": "route", "waypoints": route, "length_m": 18.0, "reason": "start"}]
+    records += [{"t": i / 10, "type": "pose", "x_m": i / 10, "y_m": 0.0, "level": 1} for i in range(101)]
+    records += [{"t": 12 + i / 10, "type": "pose", "x_m": 10.0, "y_m": i / 10, "level": 6} for i in range(81)]
+    r = review_log(records)
+    assert r.walking_errors == 0  # the jump between floors is not judged
+    assert levels_walked(r) == [1, 6]
+    assert [level for _, level in panels([r])] == [1, 6]
+    out = plot_reviews([r], tmp_path / "levels.png")
+    assert png_size(out) == (1800, 700)
