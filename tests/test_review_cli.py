@@ -76,3 +76,14 @@ def test_review_refuses_a_missing_or_foreign_file(tmp_path, isana_cli):
     proc = isana_cli("review", str(bad), "--off-course-m", "0")
     assert proc.returncode == 2
     assert "--off-course-m" in proc.stderr
+
+
+def test_review_of_a_log_cut_off_by_a_crash_warns_and_reviews(tmp_path, isana_cli):
+    log = write_session(tmp_path / "crash.jsonl", arrive=False, end_t=12.0)
+    with log.open("a", encoding="utf-8") as fh:
+        fh.write('{"t": 12.1, "type": "po')
+    proc = isana_cli("review", str(log), "--json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert (doc["truncated"], doc["arrived"], doc["walking_errors"]) == (True, False, 1)
+    assert "cut off" in proc.stderr
