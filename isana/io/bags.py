@@ -19,7 +19,6 @@ import bisect
 import math
 import re
 import shutil
-import sqlite3
 import struct
 from collections import Counter, defaultdict
 from collections.abc import Iterator
@@ -85,6 +84,7 @@ MAX_POSE_HOLD_NS = 100_000_000
 #: A slow /tf link (map -> odom) is held this long past its last transform.
 MAX_TF_HOLD_NS = 2_000_000_000
 
+_ISANA_DIR = Path(__file__).resolve().parents[1]
 _BAG_HINT = "expected a ROS1 .bag, a ROS 2 bag folder (metadata.yaml) or an .mcap file"
 
 
@@ -545,35 +545,40 @@ def _repair_hint(path: Path) -> str:
     return f"{_BAG_HINT}; a ROS 2 bag cut off while recording needs 'ros2 bag reindex {path.name}'"
 
 
+def _raised_outside_isana(err: BaseException) -> bool:
+    """Whether the innermost frame of ``err``'s traceback is library code (rosbags, sqlite, ...), not ours."""
+    tb = err.__traceback__
+    last = None
+    while tb is not None:
+        last = tb
+        tb = tb.tb_next
+    if last is None:
+        return True
+    filename = Path(last.tb_frame.f_code.co_filename).resolve()
+    return _ISANA_DIR not in filename.parents
+
+
 @contextmanager
 def _bag_errors(path: Path) -> Iterator[None]:
-    """Turn rosbags' and the storage layers' exceptions into one BagError line."""
+    """Turn what the readers raise on a damaged bag into one BagError line.
+
+    A corrupt file can make rosbags, its storage plugins or its type-code generator raise almost
+    anything (ReaderError, apsw.CorruptError, OverflowError, even SyntaxError for a mangled
+    message definition); an exception raised in ISANA's own code is a bug and propagates.
+    """
     try:
         yield
     except BagError:
         raise
     except FileNotFoundError as err:
         raise BagError(f"{path}: cannot open the bag ({err}); {_BAG_HINT}") from None
-    except (
-        sqlite3.DatabaseError,
-        struct.error,
-        EOFError,
-        UnicodeDecodeError,
-        KeyError,
-        IndexError,
-        AssertionError,
-        OSError,
-        ValueError,
-        TypeError,
-    ) as err:
+    except Exception as err:
+        if not _raised_outside_isana(err):
+            raise
+        detail = " ".join(str(err).split()) or type(err).__name__
         raise BagError(
-            f"{path}: not a readable bag ({type(err).__name__}: {err}); {_repair_hint(path)}"
+            f"{path}: not a readable bag ({type(err).__name__}: {detail}); {_repair_hint(path)}"
         ) from None
-    except Exception as err:  # rosbags' own ReaderError/AnyReaderError/SerdeError and friends
-        module = type(err).__module__ or ""
-        if module.startswith(("rosbags", "zstd", "lz4", "backports", "compression", "ruamel")):
-            raise BagError(f"{path}: not a readable bag ({err}); {_repair_hint(path)}") from None
-        raise
 
 
 def _check_path(path: Path) -> None:
@@ -666,6 +671,26 @@ class BagSource:
             self._build_poses(tf)
         self._selection = self._selection_text(notes)
 
+    def _messages(self, conns: list[Any]) -> Iterator[tuple[Any, int, bytes]]:
+        """The bag's messages on ``conns``; a read error part-way ends them with a warning (truncated)."""
+        it = self._reader.messages(conns)
+        while True:
+            try:
+                item = next(it)
+            except StopIteration:
+                return
+            except Exception as err:
+                if not _raised_outside_isana(err):
+                    raise
+                if not self.stats.truncated:
+                    self.stats.truncated = True
+                    self.stats.warn(
+                        f"{self.path.name}: reading stopped early, the bag is truncated or corrupt "
+                        f"({type(err).__name__}: {' '.join(str(err).split())}); frames up to here were used"
+                    )
+                return
+            yield item
+
     def _connections(self, topic: str) -> list[Any]:
         return [c for c in self._reader.connections if c.topic == topic]
 
@@ -744,7 +769,7 @@ class BagSource:
         if not conns:
             return tree
         bad = 0
-        for conn, log_ns, raw in self._reader.messages(conns):
+        for conn, log_ns, raw in self._messages(conns):
             try:
                 msg = self._reader.deserialize(raw, conn.msgtype)
             except Exception:  # noqa: BLE001 - a corrupt tf message is counted, not fatal
@@ -890,7 +915,7 @@ class BagSource:
         if len(infos) > 1:
             notes.append(f"other camera_info topics: {', '.join(infos[1:])}")
         samples: list[tuple[int, Intrinsics]] = []
-        for conn, log_ns, raw in self._reader.messages(self._connections(topic)):
+        for conn, log_ns, raw in self._messages(self._connections(topic)):
             try:
                 msg = self._reader.deserialize(raw, conn.msgtype)
             except Exception:  # noqa: BLE001 - a corrupt camera_info is skipped
@@ -929,7 +954,7 @@ class BagSource:
         if self._pose.kind == "topic":
             samples: list[tuple[int, np.ndarray, np.ndarray]] = []
             frame_id = child = ""
-            for conn, log_ns, raw in self._reader.messages(self._connections(self._pose.topic)):
+            for conn, log_ns, raw in self._messages(self._connections(self._pose.topic)):
                 try:
                     msg = self._reader.deserialize(raw, conn.msgtype)
                     xyz, quat, frame_id, child = _pose_parts(msg, conn.msgtype)
@@ -1067,20 +1092,7 @@ class BagSource:
         next_pose = 0
         last_ns: int | None = None
         msgtype = self._depth.msgtype
-        messages = self._reader.messages(self._connections(self._depth.topic))
-        while True:
-            try:
-                item = next(messages, None)
-            except Exception as err:  # noqa: BLE001 - a truncated bag: keep what was read
-                self.stats.truncated = True
-                self.stats.warn(
-                    f"{self.path.name}: reading stopped early, the bag is truncated or corrupt "
-                    f"({type(err).__name__}: {err}); frames up to here were used"
-                )
-                return
-            if item is None:
-                break
-            conn, log_ns, raw = item
+        for conn, log_ns, raw in self._messages(self._connections(self._depth.topic)):
             try:
                 msg = self._reader.deserialize(raw, conn.msgtype)
             except Exception as err:  # noqa: BLE001
