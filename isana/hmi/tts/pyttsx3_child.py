@@ -3,8 +3,8 @@
 pyttsx3's ``stop()`` does not stop the player it started on Linux and ``runAndWait()`` may
 then never return (PITFALLS.md), so the engine lives in a worker process
 (:mod:`isana.hmi.tts._pyttsx3_worker`) that renders each utterance to a WAV file and plays it.
-``stop`` kills the worker's whole group (worker and player) and starts a fresh worker at once,
-so the next utterance does not wait for pyttsx3 to load.
+``stop`` kills the worker's whole group (worker and player) and starts a fresh worker on a
+background thread, so neither ``stop`` nor the next utterance waits for pyttsx3 to load.
 """
 
 from __future__ import annotations
@@ -25,13 +25,16 @@ from isana.hmi.tts.profile import VoiceProfile
 __all__ = ["Pyttsx3Speech"]
 
 _READY_TIMEOUT_S = 10.0
+#: an utterance is over this long after its WAV's duration (a player may linger draining the sink)
+_TAIL_S = 0.25
 
 
 class _Worker:
     """One worker process and the thread reading its reports."""
 
     def __init__(self, player: list[str]) -> None:
-        self.proc = spawn_quiet([sys.executable, "-m", "isana.hmi.tts._pyttsx3_worker", "0.25", *player],
+        self.proc = spawn_quiet([sys.executable, "-m", "isana.hmi.tts._pyttsx3_worker", str(_TAIL_S),
+                                 *player],
                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE)
         self.cond = threading.Condition()
         self.ready = False
