@@ -49,6 +49,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Engine", "EngineSettings", "EngineState"]
 
+#: a location announcement not started within this many seconds is no longer worth saying
+LOCATION_TTL_S = 4.0
+
 
 @dataclass(frozen=True, slots=True)
 class EngineSettings:
@@ -65,6 +68,8 @@ class EngineSettings:
     perceive: bool = True
     #: verbosity 0 terse, 1 normal, 2 chatty (the speech sink applies it too)
     verbosity: int = 1
+    #: depth seen within this distance of a mapped wall or furniture is that structure
+    static_margin_m: float = 0.3
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,6 +121,9 @@ class Engine:
         self._guide: Any = None
         self._policy: Any = None
         self._last_alert_ns: dict[str, int] = {}
+        self._static_masks: dict[int, Any] = {}
+        self._grid_centres: Any = None
+        self._route_blocked = False
 
     @classmethod
     def pose_only(cls, settings: EngineSettings | None = None) -> Engine:
@@ -205,7 +213,8 @@ class Engine:
         pose = state.pose
         detection = self.detector.detect(
             depth.depth, depth.intrinsics, depth_scale_m=depth.depth_scale_m,
-            roll_rad=pose.roll_rad, pitch_rad=pose.pitch_rad, stamp_ns=frame.stamp_ns)
+            roll_rad=pose.roll_rad, pitch_rad=pose.pitch_rad, stamp_ns=frame.stamp_ns,
+            known_top=self._known_structure(pose))
         obstacles = obstacles_in_map_frame(detection.obstacles, pose)
         dets = [(o.map_x_m, o.map_y_m, o.width_m, o.length_m) for o in obstacles
                 if o.map_x_m is not None and o.map_y_m is not None]
@@ -224,6 +233,37 @@ class Engine:
                         free_directions_deg=tuple(float(d) for d in detection.free_directions_deg))
         self._obstacle_alerts(state, events)
         return state
+
+    def _known_structure(self, pose: Pose) -> Any:
+        """The detector's top-view cells that fall on the map's walls or furniture (or outside).
+
+        Walls and furniture are already in the map: the planner knows them and announcing them
+        as obstacles would be noise. Only what the map does not hold becomes an obstacle.
+        """
+        if self.smap is None or pose.level not in self.smap.level_numbers:
+            return None
+        import numpy as np
+
+        static = self._static_masks.get(pose.level)
+        if static is None:
+            static = _dilated_blocked(self.smap.level(pose.level), self.settings.static_margin_m)
+            self._static_masks[pose.level] = static
+        grid = self.detector.grid
+        if self._grid_centres is None:
+            xs, zs = np.meshgrid(grid.x_centres_m(), grid.z_centres_m())
+            self._grid_centres = (xs, zs)
+        xs, zs = self._grid_centres
+        lvl = self.smap.level(pose.level)
+        c, s_ = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        mx = pose.x_m + zs * c + xs * s_
+        my = pose.y_m + zs * s_ - xs * c
+        cols = np.floor((mx - lvl.origin_x_m) / lvl.resolution_m).astype(np.int64)
+        rows = np.floor((my - lvl.origin_y_m) / lvl.resolution_m).astype(np.int64)
+        n_rows, n_cols = static.shape
+        inside = (rows >= 0) & (rows < n_rows) & (cols >= 0) & (cols < n_cols)
+        known = np.ones(xs.shape, dtype=bool)
+        known[inside] = static[rows[inside], cols[inside]]
+        return known
 
     def _obstacle_alerts(self, state: EngineState, events: list[Event]) -> None:
         nav = self.settings.navigator
@@ -255,15 +295,19 @@ class Engine:
         if state.mode != "navi" or state.route is None or state.pose is None or state.arrived:
             return state
         policy = self._replan_policy()
-        decision = policy.assess(state.route, state.pose, state.tracks,
-                                 self.tracker.predict(policy.horizon_s) if self._tracker else (),
-                                 state.stamp_ns)
-        if decision == "alert":
+        confirmed = [t for t in state.tracks if t.confirmed]
+        guide = self._guide
+        decision = policy.assess(state.route, state.pose, confirmed, None, state.stamp_ns,
+                                 next_index=guide.next_index if guide is not None else None)
+        blocked_now = decision in ("alert", "replan") and policy.last is not None \
+            and bool(policy.last.blocking)
+        if blocked_now and not self._route_blocked:
             events.append(Event("alert", state.stamp_ns, {"kind": "route_blocked"}))
+        self._route_blocked = blocked_now
+        if decision == "alert":
             return state
         if decision in ("replan", "reroute"):
-            blocked = [(t.x_m, t.y_m, max(t.width_m, t.length_m) / 2) for t in state.tracks
-                       if t.confirmed]
+            blocked = list(policy.last.blocking) if policy.last is not None else []
             route = self._route_to(state, reason=decision, extra_blocked=blocked, events=events)
             if route is None:
                 return state
@@ -278,7 +322,7 @@ class Engine:
         if self._policy is None:
             from isana.planning.replan import ReplanPolicy
 
-            self._policy = ReplanPolicy(self.planner)
+            self._policy = ReplanPolicy(self.planner.settings)
         return self._policy
 
     def _route_to(self, state: EngineState, *, reason: str,
@@ -307,9 +351,13 @@ class Engine:
                      describe: bool) -> EngineState:
         from isana.guidance.route_guide import GuideSettings, RouteGuide
 
-        self._guide = RouteGuide(route, self.settings.guide or GuideSettings())
+        self._guide = RouteGuide(route, self.settings.guide or GuideSettings(), smap=self.smap,
+                                 destination=self._spoken(state.destination)
+                                 if state.destination else None)
+        if self._policy is not None and route.reason == "start":
+            self._policy.reset()
         if describe:
-            for ann in self._guide.describe():
+            for ann in self._guide.describe(state.pose):
                 self._say(events, replace(ann, stamp_ns=state.stamp_ns))
         return state
 
@@ -516,9 +564,11 @@ class Engine:
         return " ".join(p for p in parts if p)
 
     def _distance_words(self, distance_m: float) -> str:
-        from isana.guidance.route_guide import GuideSettings, distance_text
+        from isana.guidance.phrases import load_phrasebook
+        from isana.guidance.route_guide import GuideSettings
 
-        return distance_text(distance_m, self.settings.guide or GuideSettings())
+        guide = self.settings.guide or GuideSettings()
+        return load_phrasebook(guide.language).distance(distance_m, guide.units, guide.step_m)
 
     @staticmethod
     def _spoken(place: PlaceRef) -> str:
@@ -526,6 +576,8 @@ class Engine:
 
     @staticmethod
     def _say(events: list[Event], ann: Announcement) -> None:
+        if ann.priority == Priority.LOCATION and ann.ttl_s is None:
+            ann = replace(ann, ttl_s=LOCATION_TTL_S)  # a stale "you are in ..." is wrong
         events.append(Event("say", ann.stamp_ns, {"announcement": ann}))
 
     # -- for screens ----------------------------------------------------------------------
@@ -542,3 +594,16 @@ class Engine:
     def guide(self) -> Any:
         """The route guide in force (None in Idle)."""
         return self._guide
+
+
+def _dilated_blocked(level: Any, margin_m: float) -> Any:
+    """The level's walls and furniture grown by ``margin_m`` (bool grid)."""
+    import cv2
+    import numpy as np
+
+    radius = max(0, math.ceil(margin_m / level.resolution_m))
+    blocked = np.asarray(level.blocked, dtype=np.uint8)
+    if radius == 0:
+        return blocked.astype(bool)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    return cv2.dilate(blocked, kernel).astype(bool)

@@ -20,6 +20,8 @@ from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, s_f
 
 #: how close (metres) the walker must be to a connector to ride it
 CONNECTOR_REACH_M = 1.5
+#: the guided walker moves on to the next route vertex this close to the current one
+VERTEX_REACH_M = 0.25
 
 __all__ = ["RunResult", "SessionRunner", "SpeechSink", "TimedCommand"]
 
@@ -77,9 +79,15 @@ class SpeechSink:
         self._drain(now_s)
 
     def flush(self, now_s: float) -> float:
-        """Speak what is left; returns the time the last utterance ended."""
+        """Speak what is left (a simulated voice finishes it, a real one is cut off at once);
+        returns the time the last utterance ended."""
         end_s = now_s
-        for rec in self.queue.flush(now_s):
+        try:
+            records = self.queue.drain(now_s)
+        except RuntimeError:  # a real voice: durations unknown, end what is left now
+            records = []
+        records += self.queue.flush(max([now_s] + [r.end_t for r in records if r.end_t is not None]))
+        for rec in records:
             end_s = max(end_s, rec.end_t if rec.end_t is not None else now_s)
             self._emit(rec)
         return end_s
@@ -110,6 +118,8 @@ class SessionRunner:
         self.follow_route = follow_route
         #: the SemanticMap whose connectors carry the walker between levels
         self.building = connectors
+        self._walk_route: Any = None
+        self._walk_index = 0
         self.pending = sorted(commands, key=lambda c: c.t_s)
         self.state: EngineState = engine.initial_state(stamp_ns=start_ns)
         self.counts: dict[str, int] = {}
@@ -182,16 +192,39 @@ class SessionRunner:
             self._follow(dt_s)
 
     def _follow(self, dt_s: float) -> None:
+        """Walk the route's polyline vertex by vertex (the segments are collision-free).
+
+        The guide counts a waypoint as reached a metre early, which would cut corners
+        through walls; the walker therefore keeps its own index along the route.
+        """
         guide = self.engine.guide
-        if guide is None or self.state.mode != "navi" or dt_s <= 0:
+        route = self.state.route
+        if guide is None or route is None or self.state.mode != "navi" or dt_s <= 0:
             return
-        target = guide.next_waypoint
-        if target is None:
+        if route is not self._walk_route:
+            self._walk_route = route
+            self._walk_index = 1 if len(route.waypoints) > 1 else 0
+        riding_to = getattr(guide, "riding_to", None)
+        if riding_to is not None and riding_to != self.walker.level:
+            self.ride_connector(riding_to)
             return
-        if target.level != self.walker.level:
-            self.ride_connector(target.level)
+        wps = route.waypoints
+        while self._walk_index < len(wps):
+            target = wps[self._walk_index]
+            if target.level != self.walker.level:
+                if self._walk_index > 0 and wps[self._walk_index - 1].level == self.walker.level \
+                        and riding_to is None:
+                    # at the connector: wait for the guide to send the rider up or down
+                    self.ride_connector(target.level)
+                    return
+                self._walk_index += 1
+                continue
+            if math.hypot(target.x_m - self.walker.x_m, target.y_m - self.walker.y_m) \
+                    <= VERTEX_REACH_M and self._walk_index < len(wps) - 1:
+                self._walk_index += 1
+                continue
+            self.walker.follow(target.x_m, target.y_m, dt_s)
             return
-        self.walker.follow(target.x_m, target.y_m, dt_s)
 
     def ride_connector(self, level: int) -> bool:
         """Take the elevator or stairs the walker stands at to ``level``; False when none is near."""

@@ -96,6 +96,11 @@ class RouteGuide:
         return self.route.waypoints[self._next]
 
     @property
+    def riding_to(self) -> int | None:
+        """The level the user is taking an elevator or stairs to (None when walking)."""
+        return self._ride_to if self._riding is not None else None
+
+    @property
     def next_index(self) -> int:
         """Index of :attr:`next_waypoint` in ``route.waypoints``."""
         return self._next
