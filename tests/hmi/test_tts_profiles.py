@@ -75,3 +75,14 @@ def test_the_public_names_are_sorted_and_all_exist() -> None:
     for module in (tts, cane, sq):
         assert module.__all__ == sorted(module.__all__, key=_isort_key)
         assert all(hasattr(module, name) for name in module.__all__)
+
+
+def test_ssip_bodies_escape_a_leading_dot_and_end_with_a_lone_dot() -> None:
+    from isana.hmi.tts.speechd import SSIP_PRIORITY, _ssip_escape
+    from isana.types import Priority
+
+    assert _ssip_escape("Turn left") == b"Turn left\r\n.\r\n"
+    assert _ssip_escape(".5 metres\nthen stop") == b"..5 metres\r\nthen stop\r\n.\r\n"
+    assert SSIP_PRIORITY[Priority.CRITICAL] == "important"
+    assert SSIP_PRIORITY[Priority.WARNING] == "message"
+    assert {SSIP_PRIORITY[p] for p in (Priority.GUIDANCE, Priority.LOCATION, Priority.INFO)} == {"text"}
