@@ -250,3 +250,33 @@ def test_no_camera_or_no_pyrealsense2_is_backend_unavailable() -> None:
     except ImportError:
         with pytest.raises(BackendUnavailable, match=r"pip install 'isana\[realsense\]'"):
             RealSenseSource()
+
+
+def test_a_damaged_live_recording_gives_frames_or_one_isana_error(tmp_path: Path) -> None:
+    import random
+
+    from isana.errors import IsanaError
+
+    data = walking_bag(tmp_path / "w.mcap", seconds=0.6).read_bytes()
+    rng = random.Random(3)
+    for _ in range(40):
+        damaged = bytearray(data)
+        for _ in range(rng.randint(1, 8)):
+            damaged[rng.randrange(len(damaged))] = rng.randrange(256)
+        if rng.random() < 0.3:
+            damaged = damaged[: rng.randrange(len(damaged))]
+        live = tmp_path / "live.mcap"
+        live.write_bytes(bytes(damaged))
+        now = [0.0]
+
+        def sleep(s: float, now: list[float] = now) -> None:
+            now[0] += s
+
+        try:
+            frames = list(
+                McapFollowSource(live, sleep=sleep, clock=lambda now=now: now[0], idle_timeout_s=0.2)
+            )
+        except IsanaError as err:
+            assert "\n" not in str(err)
+            continue
+        assert [f.stamp_ns for f in frames] == sorted(f.stamp_ns for f in frames)

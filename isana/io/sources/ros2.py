@@ -352,12 +352,20 @@ class McapFollowSource:
                 if started:
                     try:
                         records, used = parse_mcap_records(buf, 0)
-                    except (struct.error, UnicodeDecodeError) as err:
-                        raise BagError(f"{self.path}: corrupt MCAP record ({err})") from None
+                    except Exception as err:  # noqa: BLE001 - struct, UTF-8, zstd and lz4 errors of damaged bytes
+                        raise BagError(
+                            f"{self.path}: corrupt MCAP record ({type(err).__name__}: {err}); the recording "
+                            "is damaged"
+                        ) from None
                     buf = buf[used:]
                     finished = False
                     for record in records:
-                        if not self._handle(record):
+                        try:
+                            more = self._handle(record)
+                        except (struct.error, UnicodeDecodeError, IndexError, BagError) as err:
+                            self.stats.skip("corrupt MCAP record", f"opcode {record.opcode}: {err}")
+                            continue
+                        if not more:
                             finished = True
                             break
                         if record.opcode == _OP_MESSAGE:
