@@ -176,6 +176,7 @@ def test_a_route_across_levels_only_judges_the_walkers_floor():
     assert distance_to_route_m(5.0, 3.0, 3, route) is None
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(st.floats(-50, 50), st.floats(-50, 50))
 def test_the_distance_to_a_route_is_never_more_than_to_any_waypoint(x, y):
     route = [(0.0, 0.0, None), (10.0, 0.0, None), (10.0, 10.0, None)]

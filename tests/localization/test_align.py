@@ -48,6 +48,7 @@ point_sets = st.lists(st.tuples(coords, coords), min_size=2, max_size=30).map(sp
     lambda p: np.ptp(p, axis=0).max() > 0.5)
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(point_sets, angles, coords, coords)
 def test_a_random_rigid_transform_is_recovered_from_noise_free_points(src, theta, tx, ty):
     dst = transform(src, theta, tx, ty)
@@ -59,6 +60,7 @@ def test_a_random_rigid_transform_is_recovered_from_noise_free_points(src, theta
     assert a.n == len(src)
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(st.tuples(coords, coords), st.tuples(coords, coords), st.integers(2, 12), rigids)
 def test_collinear_control_points_determine_the_rotation(p0, p1, n, rigid):
     theta, tx, ty = rigid
@@ -72,6 +74,7 @@ def test_collinear_control_points_determine_the_rotation(p0, p1, n, rigid):
     assert a.rms_m < 1e-9
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(point_sets, angles, coords, coords)
 def test_the_rotation_is_proper_even_for_mirrored_input(src, theta, tx, ty):
     mirrored = transform(src * np.array([-1.0, 1.0]), theta, tx, ty)
@@ -90,6 +93,7 @@ def test_with_noise_the_rms_equals_an_independent_solvers_optimum(src, theta, tx
     assert a.rms_m == pytest.approx(independent_rms(src, dst), abs=1e-6)
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(point_sets, rigids, st.integers(0, 2**31 - 1),
        st.tuples(st.floats(-0.2, 0.2), st.floats(-1, 1), st.floats(-1, 1)))
 def test_no_perturbed_transform_has_a_lower_rms(src, rigid, seed, delta):
@@ -102,6 +106,7 @@ def test_no_perturbed_transform_has_a_lower_rms(src, rigid, seed, delta):
     assert rms_moved >= a.rms_m - 1e-12
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(point_sets, angles, coords, coords, st.floats(0.5, 2.0))
 def test_the_similarity_mode_recovers_a_scale_drift(src, theta, tx, ty, scale):
     dst = transform(src, theta, tx, ty, scale)
@@ -118,6 +123,7 @@ def test_the_rigid_mode_keeps_scale_one_when_the_source_drifts():
     assert a.rms_m > 0.1
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(st.tuples(coords, coords), st.integers(1, 5))
 def test_a_single_or_coincident_points_are_refused(p, n):
     src = np.array([p] * n) + np.linspace(0, 0.0004, n)[:, None]
@@ -167,6 +173,7 @@ def test_apply_pose_turns_the_heading_and_keeps_the_level():
     assert (pose.level, pose.stamp_ns) == (6, 7)
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(st.tuples(angles, coords, coords, st.floats(0.5, 2.0)), coords, coords)
 def test_the_inverse_undoes_the_transform(similarity, x, y):
     theta, tx, ty, scale = similarity

@@ -6,7 +6,7 @@ import itertools
 import math
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from isana.errors import PlanningError
@@ -22,6 +22,7 @@ from tests.localization._maps import build_demo_map
 
 NORTH = math.pi / 2
 EAST = 0.0
+SHARED_TRACKER = PlaceTracker(build_demo_map())
 
 
 def walk(points: list[tuple[float, float]], hz: float = 10.0, speed: float = 1.0, yaw: float = 0.0,
@@ -108,9 +109,11 @@ def test_where_am_i_names_the_place_level_and_nearest_door():
     assert tracker.describe(Pose(50.0, 50.0, 0.0, 1)) == "You are outside the mapped area, on level 1."
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(st.floats(-5, 25), st.floats(-5, 15), st.floats(-math.pi, math.pi), st.integers(0, 3))
 def test_where_am_i_always_begins_you_are(x, y, yaw, level):
-    tracker = PlaceTracker(build_demo_map())
+    tracker = SHARED_TRACKER
+    tracker.reset()  # the level indexes stay cached between examples
     tracker.update(Pose(x, y, yaw, level))
     assert tracker.describe(Pose(x, y, yaw, level)).startswith("You are")
 

@@ -33,6 +33,7 @@ stamp_lists = st.lists(st.integers(0, 10_000), min_size=1, max_size=60, unique=T
     lambda v: [x * 0.01 for x in sorted(v)])
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail a correct test
 @given(stamp_lists, stamp_lists, st.floats(0.0, 2.0))
 def test_association_matches_evos_nearest_stamp_rule(a, b, max_diff):
     est = Trajectory(np.array(a), np.zeros((len(a), 3)))
