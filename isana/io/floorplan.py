@@ -339,38 +339,27 @@ class _EntityReader:
         if loc.layer in self._hidden_layers:
             self._skipped["on hidden layers"] += 1
             return
-        pts = loc.pts[:, :2] * self.scale
-        if len(pts) == 0 or not np.all(np.isfinite(pts)):
+        pts = loc.pts[:, :2] * self.scale  # a new contiguous (N, 2) array
+        if len(pts) == 0 or not math.isfinite(float(pts.sum())):
             self._skipped["non-finite geometry"] += 1
             return
         arc = None
         if loc.arc is not None:
-            c, s, e, m = (loc.arc[i, :2] * self.scale for i in range(4))
-            radius = float(np.hypot(*(s - c)))
+            (cx, cy), (sx, sy), (ex, ey), (mx, my) = (loc.arc[:, :2] * self.scale).tolist()
             arc = PlanArc(
-                centre_x_m=float(c[0]),
-                centre_y_m=float(c[1]),
-                radius_m=radius,
-                start_x_m=float(s[0]),
-                start_y_m=float(s[1]),
-                end_x_m=float(e[0]),
-                end_y_m=float(e[1]),
-                sweep_deg=360.0 if loc.arc_full else _sweep_deg(c, s, m, e),
+                centre_x_m=cx,
+                centre_y_m=cy,
+                radius_m=math.hypot(sx - cx, sy - cy),
+                start_x_m=sx,
+                start_y_m=sy,
+                end_x_m=ex,
+                end_y_m=ey,
+                sweep_deg=360.0 if loc.arc_full else _sweep_deg((cx, cy), (sx, sy), (mx, my), (ex, ey)),
                 full=loc.arc_full,
                 ratio=loc.ratio,
             )
         self.layers_used.add(loc.layer)
-        self.shapes.append(
-            PlanShape(
-                points_m=np.ascontiguousarray(pts, dtype=np.float64),
-                closed=loc.closed,
-                layer=loc.layer,
-                dxftype=loc.dxftype,
-                handle=handle,
-                block=loc.block,
-                arc=arc,
-            )
-        )
+        self.shapes.append(PlanShape(pts, loc.closed, loc.layer, loc.dxftype, handle, loc.block, arc))
 
     def _emit_text(self, t: _LocalText, handle: str) -> None:
         if t.layer in self._hidden_layers:
@@ -436,9 +425,8 @@ class _EntityReader:
         closed = bool(e.closed)
         extrusion = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
         if len(pts) and not np.any(pts[:, 2]) and tuple(extrusion) == (0.0, 0.0, 1.0):
-            elev = float(e.dxf.get("elevation", 0.0) or 0.0)
-            out = np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), elev)])
-            return [_Local(out, closed, layer, "LWPOLYLINE")]
+            pts[:, 2] = float(e.dxf.get("elevation", 0.0) or 0.0)  # the bulge column becomes z
+            return [_Local(pts, closed, layer, "LWPOLYLINE")]
         return self._bulged(e, pts, closed, layer, tol)
 
     def _bulged(self, e: Any, pts: np.ndarray, closed: bool, layer: str, tol: float) -> list[_Local]:
@@ -711,7 +699,7 @@ def _apply(m: np.ndarray, pts: np.ndarray, translate: bool = True) -> np.ndarray
     return out
 
 
-def _sweep_deg(c: np.ndarray, s: np.ndarray, m: np.ndarray, e: np.ndarray) -> float:
+def _sweep_deg(c: Sequence[float], s: Sequence[float], m: Sequence[float], e: Sequence[float]) -> float:
     """Unsigned angle from start through mid to end around the centre."""
     a_s = math.atan2(s[1] - c[1], s[0] - c[0])
     a_m = math.atan2(m[1] - c[1], m[0] - c[0])

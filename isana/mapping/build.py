@@ -85,12 +85,13 @@ def grid_frame_for(
             shapes = c.walls + c.door_symbols + c.furniture + c.stairs + c.elevators
         else:
             shapes = list(plan.shapes)
-        for s in shapes:
-            if len(s.points_m):
-                lo = s.points_m.min(axis=0)
-                hi = s.points_m.max(axis=0)
-                xs += [float(lo[0]), float(hi[0])]
-                ys += [float(lo[1]), float(hi[1])]
+        arrays = [s.points_m for s in shapes if len(s.points_m)]
+        if arrays:
+            allpts = np.concatenate(arrays)
+            finite = allpts[np.isfinite(allpts).all(axis=1)]
+            if len(finite):
+                xs += [float(finite[:, 0].min()), float(finite[:, 0].max())]
+                ys += [float(finite[:, 1].min()), float(finite[:, 1].max())]
     if not xs:
         raise MapError(f"{plans[0].source}: no walls found; nothing to build a map from")
     frame = GridFrame.around((min(xs), min(ys), max(xs), max(ys)), resolution_m, MARGIN_M)

@@ -132,7 +132,10 @@ class Classified:
 
     def count(self, category: str, rule: str, n: int = 1) -> None:
         """Record that ``rule`` put ``n`` items into ``category``."""
-        self.rules.setdefault(category, Counter())[rule] += n
+        counter = self.rules.get(category)
+        if counter is None:
+            counter = self.rules[category] = Counter()
+        counter[rule] += n
 
 
 def _norm(name: str) -> str:

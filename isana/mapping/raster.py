@@ -75,19 +75,23 @@ class GridFrame:
         )
 
 
+def _pixel_lists(frame: GridFrame, arrays: list[np.ndarray]) -> list[np.ndarray]:
+    """Convert many point arrays at once (one numpy pass instead of one per shape)."""
+    arrays = [np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in arrays if len(a)]
+    if not arrays:
+        return []
+    px = frame.to_pixels(np.concatenate(arrays))
+    cuts = np.cumsum([len(a) for a in arrays])[:-1]
+    return [p if len(p) > 1 else np.concatenate([p, p]) for p in np.split(px, cuts)]
+
+
 def draw_polylines(
     img: np.ndarray, frame: GridFrame, polylines: Iterable[tuple[np.ndarray, bool]], value: int = 1
 ) -> None:
     """Draw (points_m, closed) polylines one cell wide (8-connected) into ``img`` in place."""
-    open_: list[np.ndarray] = []
-    closed: list[np.ndarray] = []
-    for pts, is_closed in polylines:
-        if len(pts) == 0:
-            continue
-        px = frame.to_pixels(np.asarray(pts, dtype=np.float64))
-        if len(px) == 1:
-            px = np.concatenate([px, px])
-        (closed if is_closed else open_).append(px)
+    items = [(pts, is_closed) for pts, is_closed in polylines if len(pts)]
+    open_ = _pixel_lists(frame, [p for p, c in items if not c])
+    closed = _pixel_lists(frame, [p for p, c in items if c])
     if open_:
         cv2.polylines(img, open_, False, value, 1, cv2.LINE_8, _SHIFT)
     if closed:
@@ -106,7 +110,7 @@ def draw_segments(
 
 def fill_polygons(img: np.ndarray, frame: GridFrame, polygons: Iterable[np.ndarray], value: int = 1) -> None:
     """Fill closed polygons (their outline included) into ``img`` in place."""
-    pts = [frame.to_pixels(np.asarray(p, dtype=np.float64)) for p in polygons if len(p) >= 3]
+    pts = _pixel_lists(frame, [p for p in polygons if len(p) >= 3])
     if pts:
         cv2.fillPoly(img, pts, value, cv2.LINE_8, _SHIFT)
         cv2.polylines(img, pts, True, value, 1, cv2.LINE_8, _SHIFT)
