@@ -7,6 +7,8 @@ import math
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from isana.errors import InputFileError
 from isana.io.sources import load_scene
@@ -106,3 +108,49 @@ def test_scene_files_are_read_and_bad_files_refused(tmp_path: Path) -> None:
     binary.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(InputFileError, match="not UTF-8"):
         load_scene(binary)
+
+
+_json = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(-5, 5)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.sampled_from(["person", "chair", "box", "sign", "at", "path", "bounce", ""]),
+    lambda children: (
+        st.lists(children, max_size=4)
+        | st.dictionaries(
+            st.sampled_from(
+                [
+                    "kind",
+                    "at",
+                    "path",
+                    "width_m",
+                    "height_m",
+                    "top_m",
+                    "bottom_m",
+                    "speed_mps",
+                    "mode",
+                    "level",
+                    "name",
+                    "obstacles",
+                    "yaw_deg",
+                ]
+            ),
+            children,
+            max_size=5,
+        )
+    ),
+    max_leaves=20,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=_json)
+def test_any_json_is_a_scene_or_one_input_file_error(data: object) -> None:
+    try:
+        scene = scene_from_dict(data, source="s.json")
+    except InputFileError as err:
+        assert str(err).startswith("s.json") and "\n" not in str(err)
+        return
+    for box in scene.obstacles_at(3 * NS):
+        assert math.isfinite(box.x_m) and math.isfinite(box.y_m) and box.top_m > box.bottom_m
