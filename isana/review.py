@@ -280,6 +280,10 @@ def distance_to_route_m(x_m: float, y_m: float, level: int,
 
 # --------------------------------------------------------------------------- review
 
+#: a logged pose farther than this from the map origin (metres) is skipped as unreadable
+MAX_COORD_M = 1.0e6
+
+
 def _num(value: Any, default: float = 0.0) -> float:
     try:
         out = float(value)
@@ -290,6 +294,11 @@ def _num(value: Any, default: float = 0.0) -> float:
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_position(value: Any) -> bool:
+    """A finite map coordinate within :data:`MAX_COORD_M` (a pose outside it is unreadable)."""
+    return _is_number(value) and abs(float(value)) <= MAX_COORD_M
 
 
 def _waypoints_of(record: Mapping[str, Any]) -> tuple[tuple[float, float, int | None], ...]:
@@ -447,7 +456,10 @@ def review_records(
         last_t = max(last_t, t)
         rtype = rec.get("type")
         if rtype == "pose":
-            x, y = _num(rec.get("x_m")), _num(rec.get("y_m"))
+            if not (_is_position(rec.get("x_m")) and _is_position(rec.get("y_m"))):
+                skipped_lines += 1  # NaN, text or absurd: not a jump to the origin
+                continue
+            x, y = float(rec["x_m"]), float(rec["y_m"])
             level = int(_num(rec.get("level"), level))
             pose = (x, y, _num(rec.get("yaw_rad")))
             if last_xy is not None:
