@@ -79,9 +79,16 @@ def _stdin_jsonl() -> Iterator[tuple[int, dict[str, Any]]]:
         yield lineno, obj
 
 
+#: larger magnitudes (seconds or metres) are not a walk: they overflow the filter's arithmetic
+MAX_ABS_VALUE = 1.0e9
+
+
 def _number(value: Any, where: str, key: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InputFileError(f"{where}: {key}={value!r} is not a finite number; write a number")
+    if abs(value) > MAX_ABS_VALUE:
+        raise InputFileError(f"{where}: {key}={value!r} is out of range (more than {MAX_ABS_VALUE:g}); "
+                             "check the units (seconds, metres)")
     return float(value)
 
 
