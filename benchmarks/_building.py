@@ -28,20 +28,31 @@ def building_blocked(rows: int = 700, cols: int = 640, seed: int = 7, res_m: flo
         bands.append((top, bottom))
     for hr in h_rows:  # corridor walls, with doors into every room
         for r in (hr - corridor // 2 - wall, hr + corridor // 2):
-            b[r:r + wall, :] = True
+            b[r : r + wall, :] = True
     for side in (v_col - corridor // 2 - wall, v_col + corridor // 2):
-        b[:, side:side + wall] = True
+        b[:, side : side + wall] = True
     for hr in h_rows:  # open the corridor crossings
-        b[hr - corridor // 2:hr + corridor // 2, v_col - corridor // 2 - wall:v_col + corridor // 2 + wall] = False
-        b[hr - corridor // 2 - wall:hr + corridor // 2 + wall, v_col - corridor // 2:v_col + corridor // 2] = False
-    b[:h_rows[0] - corridor // 2 - wall, v_col - corridor // 2:v_col + corridor // 2] = False
-    b[h_rows[-1] + corridor // 2 + wall:, v_col - corridor // 2:v_col + corridor // 2] = False
-    b[h_rows[0] + corridor // 2 + wall:h_rows[1] - corridor // 2 - wall,
-      v_col - corridor // 2:v_col + corridor // 2] = False
+        b[
+            hr - corridor // 2 : hr + corridor // 2,
+            v_col - corridor // 2 - wall : v_col + corridor // 2 + wall,
+        ] = False
+        b[
+            hr - corridor // 2 - wall : hr + corridor // 2 + wall,
+            v_col - corridor // 2 : v_col + corridor // 2,
+        ] = False
+    b[: h_rows[0] - corridor // 2 - wall, v_col - corridor // 2 : v_col + corridor // 2] = False
+    b[h_rows[-1] + corridor // 2 + wall :, v_col - corridor // 2 : v_col + corridor // 2] = False
+    b[
+        h_rows[0] + corridor // 2 + wall : h_rows[1] - corridor // 2 - wall,
+        v_col - corridor // 2 : v_col + corridor // 2,
+    ] = False
     for top, bottom in bands:
-        top_i = top + (wall if top == 0 else wall)
-        bottom_i = bottom - (wall if bottom == rows else wall)
-        for left, right in ((wall, v_col - corridor // 2 - wall), (v_col + corridor // 2 + wall, cols - wall)):
+        top_i = top + wall  # inside the outer or corridor wall
+        bottom_i = bottom - wall
+        for left, right in (
+            (wall, v_col - corridor // 2 - wall),
+            (v_col + corridor // 2 + wall, cols - wall),
+        ):
             x = left
             while x < right - cell(3.0):
                 w = int(rng.integers(cell(3.0), cell(6.0)))
@@ -49,24 +60,30 @@ def building_blocked(rows: int = 700, cols: int = 640, seed: int = 7, res_m: flo
                 if right - x2 < cell(3.0):
                     x2 = right
                 if x2 < right:
-                    b[top_i:bottom_i, x2:x2 + wall] = True
+                    b[top_i:bottom_i, x2 : x2 + wall] = True
                 # a door from the room to the nearest corridor (above or below the band)
                 d0 = int(rng.integers(x + wall + 1, max(x + wall + 2, x2 - door - wall)))
                 if top > 0:
-                    b[top:top + wall, d0:d0 + door] = False
+                    b[top : top + wall, d0 : d0 + door] = False
                 if bottom < rows:
-                    b[bottom - wall:bottom, d0:d0 + door] = False
+                    b[bottom - wall : bottom, d0 : d0 + door] = False
                 # furniture: a desk or two, clear of the door
                 for _ in range(int(rng.integers(1, 3))):
                     fw, fh = int(rng.integers(cell(0.6), cell(1.6))), int(rng.integers(cell(0.6), cell(1.2)))
-                    fx = int(rng.integers(x + wall + cell(0.8), max(x + wall + cell(0.8) + 1, x2 - fw - cell(0.8))))
-                    fy = int(rng.integers(top_i + cell(1.2), max(top_i + cell(1.2) + 1, bottom_i - fh - cell(1.2))))
-                    b[fy:fy + fh, fx:fx + fw] = True
+                    fx = int(
+                        rng.integers(x + wall + cell(0.8), max(x + wall + cell(0.8) + 1, x2 - fw - cell(0.8)))
+                    )
+                    fy = int(
+                        rng.integers(top_i + cell(1.2), max(top_i + cell(1.2) + 1, bottom_i - fh - cell(1.2)))
+                    )
+                    b[fy : fy + fh, fx : fx + fw] = True
                 x = x2 + wall
     return b
 
 
-def long_queries(free: np.ndarray, n: int = 300, seed: int = 11, min_frac: float = 0.6) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+def long_queries(
+    free: np.ndarray, n: int = 300, seed: int = 11, min_frac: float = 0.6
+) -> list[tuple[tuple[int, int], tuple[int, int]]]:
     """``n`` (start, goal) cell pairs on free cells at least ``min_frac`` of the diagonal apart."""
     rng = np.random.default_rng(seed)
     rows, cols = free.shape

@@ -90,7 +90,7 @@ def _landmarks_worth(free_cells: int, queries: int) -> int:
     """How many ALT landmarks pay off: each costs about one full search of the grid."""
     if free_cells < 20_000 or queries < 40:
         return 0
-    return min(16, queries // 20)
+    return min(12, queries // 25)
 
 
 def _run_route(args: argparse.Namespace) -> int:

@@ -60,7 +60,7 @@ class PlannerSettings:
     """Walking distance an elevator ride is worth (waiting included), per ride."""
     stairs_cost_m_per_level: float = 8.0
     """Walking distance one flight of stairs is worth."""
-    min_leg_m: float = 1.0
+    min_leg_m: float = 1.5
     """Waypoints closer than this to the next one are merged when the line of sight allows."""
     smooth_radius_fraction: float = 0.5
     """Merging waypoints may cut corners down to this fraction of the safety radius."""
@@ -297,8 +297,8 @@ class RoutePlanner:
 
     def _plan_floors(self, start: Waypoint, goal: Waypoint,
                      extra_blocked: Sequence[tuple[float, float, float]]) -> list[Leg]:
-        for lv in (start.level, goal.level):
-            self.grids(lv)
+        self._snap(self.grids(start.level), start.x_m, start.y_m, "start")  # clear refusals first
+        self._snap(self.grids(goal.level), goal.x_m, goal.y_m, "goal")
         conns = [c for c in self.smap.connectors if len(c.levels) >= 2]
         usable = [c for c in conns if self._connector_usable(c)]
         legs = self._route_through(start, goal, usable, extra_blocked)
@@ -311,7 +311,7 @@ class RoutePlanner:
             )
         raise PlanningError(
             f"no route from level {start.level} to level {goal.level}: no elevator or stairs joins "
-            "them on reachable floor; add a connector with 'isana map connect'"
+            "them where both ends can walk to it; add a connector with 'isana map connect'"
         )
 
     def _route_through(self, start: Waypoint, goal: Waypoint, conns: list[Connector],

@@ -184,8 +184,8 @@ def count_turns(points: Sequence[tuple[float, float]] | np.ndarray, min_turn_rad
                 merge_leg: float = 0.0) -> int:
     """How many times the walking direction changes by at least ``min_turn_rad``.
 
-    Heading changes at points joined by legs shorter than ``merge_leg`` add up to one turn
-    (a corner cut in two 45° chamfers is one right-angle turn for the walker).
+    Heading changes the same way at points joined by a leg shorter than ``merge_leg`` add up
+    to one turn (a corner cut in two 45° chamfers is one right-angle turn for the walker).
     """
     arr = np.asarray(points, dtype=float)
     angles = turn_angles_rad(arr)
@@ -195,7 +195,8 @@ def count_turns(points: Sequence[tuple[float, float]] | np.ndarray, min_turn_rad
     turns = 0
     acc = angles[0]
     for k in range(1, len(angles)):
-        if legs[k] < merge_leg:  # leg k joins interior points k-1 and k (point indices k and k+1)
+        # leg k joins interior points k-1 and k; a short one between turns the same way merges them
+        if legs[k] < merge_leg and (angles[k] >= 0) == (acc >= 0):
             acc += angles[k]
             continue
         turns += abs(acc) >= min_turn_rad
