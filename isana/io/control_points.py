@@ -37,6 +37,10 @@ COLUMNS = ("x_src", "y_src", "x_map", "y_map")
 _OPTIONAL = ("label", "level")
 
 
+#: a coordinate beyond this (metres) is no building; it would overflow the alignment's sums
+MAX_ABS_M = 1.0e7
+
+
 def read_control_points(path: str | Path) -> list[ControlPoint]:
     """The control points of a CSV file; :class:`InputFileError` names the bad line.
 
@@ -78,6 +82,9 @@ def read_control_points(path: str | Path) -> list[ControlPoint]:
                                      f"{','.join(COLUMNS)} in metres") from None
             if not math.isfinite(value):
                 raise InputFileError(f"{p}:{lineno}: {name} must be finite, found {cell!r}")
+            if abs(value) > MAX_ABS_M:
+                raise InputFileError(f"{p}:{lineno}: {name} {cell!r} is out of range (more than "
+                                     f"{MAX_ABS_M:g} m); control points are in metres")
             values.append(value)
         label = row[index["label"]].strip() if "label" in index else ""
         level: int | None = None
