@@ -281,6 +281,8 @@ def main() -> int:
             "visible_objects_counted": score.truths, "recall": score.recall, "precision": score.precision,
             "detections": score.detections, "fragments": score.fragments,
             "head_level_wrong": score.head_level_wrong,
+            "head_level_unknowable": score.head_level_unknowable,
+            "head_level_unknowable_flagged": score.head_level_unknowable_flagged,
             "top_error_max_m": max(top), "top_error_p95_m": float(np.percentile(top, 95)),
             "top_within_0.2_m": float(np.mean(np.array(top) <= 0.2)),
             "lateral_error_max_m": max(lat), "lateral_error_p95_m": float(np.percentile(lat, 95)),
@@ -292,7 +294,10 @@ def main() -> int:
               f"({time.perf_counter() - t0:.0f} s)")
         print(f"  recall {score.recall:.3f}  precision {score.precision:.3f} "
               f"({score.detections} boxes, {score.fragments} fragments of occluded objects)")
-        print(f"  head-level flag wrong {score.head_level_wrong}; top error max {q['top_error_max_m']:.3f} m "
+        print(f"  head-level flag wrong {score.head_level_wrong} of "
+              f"{score.found - score.head_level_unknowable} ({score.head_level_unknowable} more cut off "
+              f"below 1 m by the image edge, {score.head_level_unknowable_flagged} of them flagged)")
+        print(f"  top error max {q['top_error_max_m']:.3f} m "
               f"(p95 {q['top_error_p95_m']:.3f}); lateral centre error max {q['lateral_error_max_m']:.3f} m "
               f"(p95 {q['lateral_error_p95_m']:.3f})")
         for line in score.missed[:5] + score.false[:5]:

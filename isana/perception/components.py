@@ -65,13 +65,13 @@ def _box(grid: VoxelGrid, rules: BoxRules, stamp_ns: int, *, layers: tuple[int, 
     rmin, rmax = rows
     bottom = 0.0 if first == 0 else grid.y0_m + first * cell
     top = grid.y0_m + (grid.ny * cell if last == grid.ny - 1 else (last + 0.5) * cell)
-    obstacle = Obstacle(
-        x_m=grid.x0_m + (cmin + cmax + 1) * 0.5 * cell,
-        z_m=grid.z0_m + (rmin + rmax + 1) * 0.5 * cell,
-        width_m=(cmax - cmin + 1) * cell,
-        length_m=(rmax - rmin + 1) * cell,
-        bottom_m=bottom,
-        top_m=top,
+    obstacle = Obstacle(  # rounded to the micrometre: cell arithmetic leaves 0.15000000000000036
+        x_m=round(grid.x0_m + (cmin + cmax + 1) * 0.5 * cell, 6),
+        z_m=round(grid.z0_m + (rmin + rmax + 1) * 0.5 * cell, 6),
+        width_m=round((cmax - cmin + 1) * cell, 6),
+        length_m=round((rmax - rmin + 1) * cell, 6),
+        bottom_m=round(bottom, 6),
+        top_m=round(top, 6),
         head_level=rules.head_low_m - 1e-9 <= bottom < rules.head_high_m,
         stamp_ns=stamp_ns,
     )

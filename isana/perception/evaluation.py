@@ -1,11 +1,15 @@
 """Scoring detections against ground truth (ray-cast scenes): recall, precision, errors.
 
+The head-level flag is scored against the object's geometry (hanging or standing), except
+for an object whose lower part is cut off by the bottom of the image and whose visible part
+starts above 1 m: from that frame nobody can tell, so it is counted apart.
+
 A detection and a visible object match when the detection's footprint box, widened by
 ``match_margin_m``, overlaps the object's visible footprint; pairs are taken one to one,
 closest centres first. An object counts for recall when at least ``min_pixels`` of its
 detectable points are seen and its visible centre lies within ``max_range_m - edge_m``;
 a detection counts for precision when its centre is within ``max_range_m``, and is true when
-it overlaps a visible object (a second box on an object split by occlusion is a fragment:
+it overlaps a visible part of an object (a second box on an object split by occlusion is a fragment:
 true, counted apart; a detection of an object just past the edge is true as well).
 """
 
@@ -34,6 +38,8 @@ class MatchScore:
     true_detections: int = 0
     fragments: int = 0
     head_level_wrong: int = 0
+    head_level_unknowable: int = 0
+    head_level_unknowable_flagged: int = 0
     top_errors_m: list[float] = field(default_factory=list)
     lateral_errors_m: list[float] = field(default_factory=list)
     missed: list[str] = field(default_factory=list)
@@ -57,15 +63,26 @@ class MatchScore:
         self.true_detections += other.true_detections
         self.fragments += other.fragments
         self.head_level_wrong += other.head_level_wrong
+        self.head_level_unknowable += other.head_level_unknowable
+        self.head_level_unknowable_flagged += other.head_level_unknowable_flagged
         self.top_errors_m += other.top_errors_m
         self.lateral_errors_m += other.lateral_errors_m
         self.missed += other.missed
         self.false += other.false
 
 
+def _overlap_box(o: Obstacle, box: tuple[float, float, float, float], margin: float) -> bool:
+    x_min, x_max, z_min, z_max = box
+    return (o.x_m - o.width_m / 2 - margin <= x_max and x_min <= o.x_m + o.width_m / 2 + margin
+            and o.z_m - o.length_m / 2 - margin <= z_max and z_min <= o.z_m + o.length_m / 2 + margin)
+
+
 def _overlap(o: Obstacle, t: ObjectTruth, margin: float) -> bool:
-    return (o.x_m - o.width_m / 2 - margin <= t.x_max_m and t.x_min_m <= o.x_m + o.width_m / 2 + margin
-            and o.z_m - o.length_m / 2 - margin <= t.z_max_m and t.z_min_m <= o.z_m + o.length_m / 2 + margin)
+    return _overlap_box(o, (t.x_min_m, t.x_max_m, t.z_min_m, t.z_max_m), margin)
+
+
+def _overlap_any_part(o: Obstacle, t: ObjectTruth, margin: float) -> bool:
+    return _overlap(o, t, margin) or any(_overlap_box(o, part, margin) for part in t.parts)
 
 
 def score_obstacles(obstacles: Sequence[Obstacle], truths: Iterable[ObjectTruth], *,
@@ -91,7 +108,7 @@ def score_obstacles(obstacles: Sequence[Obstacle], truths: Iterable[ObjectTruth]
     for i, o in enumerate(dets):
         if i in used:
             continue
-        if any(_overlap(o, t, match_margin_m) for t in truths):
+        if any(_overlap_any_part(o, t, match_margin_m) for t in truths):
             score.true_detections += 1
             score.fragments += 1
         else:
@@ -108,7 +125,13 @@ def score_obstacles(obstacles: Sequence[Obstacle], truths: Iterable[ObjectTruth]
             continue
         o = dets[det_of[j]]
         score.found += 1
-        score.head_level_wrong += int(o.head_level != t.head_level)
+        if t.cut_below and t.bottom_m >= 1.0:
+            # Its lower part is below the image: whether anything of it is under 1 m cannot be
+            # seen, so the flag is not scored (counted apart; a detector sees it as head level).
+            score.head_level_unknowable += 1
+            score.head_level_unknowable_flagged += int(o.head_level)
+        else:
+            score.head_level_wrong += int(o.head_level != t.head_level)
         score.top_errors_m.append(abs(o.top_m - t.top_m))
         score.lateral_errors_m.append(abs(o.x_m - t.x_centre_m))
     return score

@@ -88,6 +88,8 @@ class ObjectTruth:
     top_m: float
     head_level: bool
     nearest_m: float = field(default=math.inf)
+    cut_below: bool = False  # its lowest visible part touches the bottom of the image
+    parts: tuple[tuple[float, float, float, float], ...] = ()  # (x_min, x_max, z_min, z_max) of every part
 
     @property
     def x_centre_m(self) -> float:
@@ -260,7 +262,8 @@ def visible_truth(scene: Scene, intrinsics: Intrinsics, depth_m: np.ndarray, lab
         n = int(mine.sum())
         if n == 0:
             continue
-        p = _largest_part(pts[mine])
+        p, parts = _largest_part(pts[mine])
+        rows = np.nonzero(mine)[0]
         truths.append(ObjectTruth(
             index=i, kind=obj.kind, pixels=n,
             x_min_m=float(p[:, 0].min()), x_max_m=float(p[:, 0].max()),
@@ -268,13 +271,17 @@ def visible_truth(scene: Scene, intrinsics: Intrinsics, depth_m: np.ndarray, lab
             bottom_m=float(p[:, 1].min()), top_m=float(min(p[:, 1].max(), max_height_m)),
             head_level=obj.bottom_m >= head_low_m,
             nearest_m=float(np.hypot(p[:, 0], p[:, 2]).min()),
+            cut_below=bool(rows.max() >= label.shape[0] - 2),
+            parts=parts,
         ))
     return truths
 
 
-def _largest_part(points: np.ndarray, cell_m: float = 0.05) -> np.ndarray:
-    """The points of the largest 8-connected part of a footprint (an object split by occlusion
-    shows as several parts; a detector reports each, the truth follows the biggest)."""
+def _largest_part(points: np.ndarray, cell_m: float = 0.05
+                  ) -> tuple[np.ndarray, tuple[tuple[float, float, float, float], ...]]:
+    """The points of the largest 8-connected part of a footprint, and the extent of every part
+    (an object split by occlusion shows as several; a detector reports each, the truth follows
+    the biggest)."""
     ix = np.floor(points[:, 0] / cell_m).astype(int)
     iz = np.floor(points[:, 2] / cell_m).astype(int)
     ix -= ix.min()
@@ -282,11 +289,15 @@ def _largest_part(points: np.ndarray, cell_m: float = 0.05) -> np.ndarray:
     grid = np.zeros((iz.max() + 1, ix.max() + 1), np.uint8)
     grid[iz, ix] = 1
     n, labels = cv2.connectedComponents(grid, connectivity=8)
-    if n <= 2:
-        return points
     point_label = labels[iz, ix]
+    parts = []
+    for k in range(1, n):
+        q = points[point_label == k]
+        parts.append((float(q[:, 0].min()), float(q[:, 0].max()), float(q[:, 2].min()), float(q[:, 2].max())))
+    if n <= 2:
+        return points, tuple(parts)
     biggest = int(np.argmax(np.bincount(point_label, minlength=n)[1:])) + 1
-    return points[point_label == biggest]
+    return points[point_label == biggest], tuple(parts)
 
 
 def _footprint_radius(obj: Box | Cylinder) -> float:
