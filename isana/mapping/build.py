@@ -42,6 +42,7 @@ SLIVER_HALF_WIDTH_M = 0.2  # free strips narrower than 2× this (wall interiors)
 MARGIN_M = 1.0
 LABEL_SNAP_M = 0.6  # a label drawn on a wall line moves to the nearest free cell within this
 CONNECTOR_MATCH_M = 1.5
+OUTLINE_GAP_M = 2.5  # exterior gaps up to this wide are part of the outline (undrawn windows)
 GAP_CLOSE_M = 0.5  # gaps between walls narrower than this are drawing slips, not openings
 
 
@@ -231,6 +232,9 @@ def build_level(
         zones1 = frame.empty()
         draw_polylines(zones1, frame, ((s.points_m, s.closed) for s in cls.boundaries))
         barrier = barrier | zones1.astype(bool)
+    seal, seal_issues = _seal_outline(barrier, walls1b, frame, level)
+    barrier = barrier | seal
+    issues += seal_issues
     comps, n = label_regions(~barrier)
     border = np.unique(np.concatenate([comps[0, :], comps[-1, :], comps[:, 0], comps[:, -1]]))
     outside = np.zeros(n, dtype=bool)
@@ -557,6 +561,54 @@ def _parallel(a: _Opening, b: _Opening) -> bool:
     if na == 0 or nb == 0:
         return False
     return abs(ax * by - ay * bx) / (na * nb) < 0.2 and (ax * bx + ay * by) < 0
+
+
+def _seal_outline(
+    barrier: np.ndarray, walls: np.ndarray, frame: GridFrame, level: int
+) -> tuple[np.ndarray, list[MapIssue]]:
+    """The building's outline across exterior gaps up to OUTLINE_GAP_M (undrawn windows, open fronts).
+
+    The outside is what stays connected to the grid's border once every gap narrower than
+    OUTLINE_GAP_M is closed; the inside cells touching it bound regions (they do not block
+    walking), so a room with an open outer wall is still a room. Each stretch of outline that
+    no wall supports is reported as ``open_outline``.
+    """
+    import cv2
+    from scipy import ndimage
+
+    g = max(1, round(OUTLINE_GAP_M / 2 / frame.resolution_m))
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * g + 1, 2 * g + 1))
+    pad = 2 * g + 2  # free margin so the closing never sees the grid's edge
+    padded = np.pad(barrier.astype(np.uint8), pad)
+    closed = cv2.morphologyEx(padded, cv2.MORPH_CLOSE, k).astype(bool)
+    comps, _ = label_regions(~closed)
+    outside = (comps == comps[0, 0])[pad:-pad, pad:-pad]
+    seal = ~outside & dilate(outside, 1) & ~barrier
+    seal &= ~dilate(walls, 1)  # only where no wall already stands
+    if not seal.any():
+        return seal, []
+    pieces, count = ndimage.label(seal, structure=np.ones((3, 3), dtype=bool))
+    issues: list[MapIssue] = []
+    for i, sl in enumerate(ndimage.find_objects(pieces), start=1):
+        if sl is None:
+            continue
+        rr, cc = np.nonzero(pieces[sl] == i)
+        span = max(rr.max() - rr.min(), cc.max() - cc.min()) * frame.resolution_m
+        if span < 0.3:
+            continue
+        x, y = frame.centre_of(float(rr.mean() + sl[0].start), float(cc.mean() + sl[1].start))
+        issues.append(
+            MapIssue(
+                "open_outline",
+                f"the building's outline is open for about {span:.1f} m here (no wall drawn); "
+                "regions are closed along it",
+                level,
+                round(x, 2),
+                round(y, 2),
+            )
+        )
+    del count
+    return seal, issues[:100]
 
 
 def _close_gaps(

@@ -52,6 +52,11 @@ _LAYER_RULES: tuple[tuple[str, str], ...] = (
         r"tptn|toilet part|furn|möbel|moebel|mobel|møbl|mueble|meuble|mobil|家具|inventar|desk|chair",
     ),
     ("furniture", r"table|sofa|\bbed|equip|eqpm|fixt|casework|storage|locker|mech|plumb|sanit|appl|kitchen"),
+    (
+        "boundary",
+        r"^(offices?|meeting ?rooms?|labs?|laborator(y|ies)|toilets?|restrooms?|lounges?|coffee|"
+        r"classrooms?|seminar rooms?|copy|print rooms?)$",
+    ),
     ("boundary", r"\bareas?\b|a-area|\bspaces?\b|\bzones?\b|room.?bound|raumgrenze|\brooms?\b|\bpolygons?\b"),
     ("ignore", r"\barea|\bspace|\bzone|\bnote|anno|symb|elec|power|light|lighting|strom|\bpwr"),
     ("wall", r"wall|wand|wände|waende|mauer|\bmurs?\b|muro|pared|væg|vaeg|vägg|墙|struct|partition"),
@@ -142,12 +147,18 @@ def _norm(name: str) -> str:
     return " ".join(name.replace("_", " ").lower().split())
 
 
+# layers named like room numbers ("E15-344", "E14-348P", "B2.014") hold that room's outline
+_ROOM_NUMBER_LAYER_RE = re.compile(r"^[A-Za-z]{0,3}\d{0,3}[-_.]?\d{2,4}[A-Za-z]?$")
+
+
 def classify_layer(name: str, overrides: tuple[tuple[str, str], ...] = ()) -> tuple[str | None, str]:
     """(category or None, rule) for a layer name; overrides are (category, glob) pairs."""
     low = _norm(name)
     for cat, pat in overrides:
         if fnmatch.fnmatchcase(low, _norm(pat)) or fnmatch.fnmatchcase(name, pat):
             return cat, f"--layers {cat}={pat}"
+    if _ROOM_NUMBER_LAYER_RE.match(name.strip()) and any(ch.isdigit() for ch in name) and not name.isdigit():
+        return "room_outline", f"layer {name!r} named like a room number"
     for cat, rx in _LAYER_RULES:
         if re.search(rx, low):
             return cat, f"layer name {name!r}"
@@ -250,9 +261,14 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             "ignore": out.ignored,
             "label": out.ignored,
             "boundary": out.boundaries,
+            "room_outline": out.boundaries,
         }[cat]
         bucket.append(s)
         out.count(cat if cat != "label" else "ignore", rule)
+        if cat == "room_outline" and s.closed and len(s.points_m) >= 3:
+            x, y = interior_point(s.points_m)
+            out.labels.append(PlanText(s.layer, x, y, 0.0, s.layer, "LAYER", s.handle, s.block))
+            out.count("label", "room outline on a layer named like a room number")
 
     if geometry_mode:
         for s in pending_geometry:
@@ -309,6 +325,31 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         out.labels.append(t)
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
     return out
+
+
+def interior_point(poly: np.ndarray) -> tuple[float, float]:
+    """A point inside a polygon: its centroid when inside, else the middle of the widest
+    inside stretch of the horizontal line through the centroid."""
+    x = poly[:, 0]
+    y = poly[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    a = cross.sum() / 2
+    if abs(a) < 1e-12:
+        return float(x.mean()), float(y.mean())
+    cx = float(((x + xn) * cross).sum() / (6 * a))
+    cy = float(((y + yn) * cross).sum() / (6 * a))
+    # crossings of the line y = cy with the edges
+    hit = (y <= cy) != (yn <= cy)
+    xs = np.sort(x[hit] + (cy - y[hit]) * (xn[hit] - x[hit]) / (yn[hit] - y[hit]))
+    if len(xs) < 2:
+        return cx, cy
+    pairs = xs[: len(xs) // 2 * 2].reshape(-1, 2)
+    inside = [(lo, hi) for lo, hi in pairs if lo <= cx <= hi]
+    if inside:
+        return cx, cy
+    lo, hi = max(pairs, key=lambda p: p[1] - p[0])
+    return float((lo + hi) / 2), cy
 
 
 def _door_points(doors: list[DoorSwing]) -> list[tuple[float, float, float, tuple[tuple[float, float], ...]]]:

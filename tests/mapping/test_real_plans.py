@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from isana.io.floorplan import read_floorplan
@@ -84,3 +85,23 @@ def test_hal9k_named_rooms_are_their_own_regions(shared_data: Path) -> None:
     assert found >= 0.75 * len(labels)
     # the area notes ("60 m2" ...) are never room names
     assert not any("m2" in (r.label or "") for r in smap.levels[0].regions)
+
+
+def test_mit_rooms_drawn_on_layers_named_for_their_numbers_become_labelled_rooms(shared_data: Path) -> None:
+    smap = build(shared_data, "mit_medialab_E15_floor3_ML_3.dxf")
+    rooms = _own_rooms(smap)
+    numbered = [name for name in rooms if name.startswith(("E14-", "E15-"))]
+    assert len(numbered) >= 40
+    assert rooms["E15-368"] == 1
+
+
+def test_the_area_outlines_of_a_plan_bound_its_rooms_without_blocking_walking(shared_data: Path) -> None:
+    from scipy import ndimage
+
+    lvl = build(shared_data, "fortcollins_creatorhub_floorplan.dxf").levels[0]
+    laser = next(r for r in lvl.rooms if r.label == "Laser Area")
+    metal = next(r for r in lvl.rooms if r.label == "Metal Shop")
+    assert laser.region_id != metal.region_id and laser.door_ids == () and metal.door_ids == ()
+    walkable, _ = ndimage.label(~lvl.blocked, structure=np.ones((3, 3), dtype=bool))
+    # only an area outline lies between them: one can walk from one to the other
+    assert walkable[lvl.cell_of(*laser.anchor)] == walkable[lvl.cell_of(*metal.anchor)] != 0
