@@ -20,8 +20,33 @@ from isana.types import Obstacle
 
 __all__ = [
     "BoxRules",
+    "OccupiedVoxels",
     "label_obstacles",
 ]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OccupiedVoxels:
+    """The occupied voxels of a frame as parallel arrays (layer, row, column, points).
+
+    A frame occupies a few thousand of the grid's ~10⁵ voxels; working on the list keeps the
+    cost of everything after the counting independent of the grid size.
+    """
+
+    iy: np.ndarray
+    iz: np.ndarray
+    ix: np.ndarray
+    points: np.ndarray
+
+    @classmethod
+    def from_dense(cls, occupied: np.ndarray, counts: np.ndarray) -> OccupiedVoxels:
+        """From a boolean ``[iy, iz, ix]`` grid and its point counts."""
+        iy, iz, ix = np.nonzero(occupied)
+        return cls(iy, iz, ix, counts[iy, iz, ix])
+
+    def subset(self, mask: np.ndarray) -> OccupiedVoxels:
+        """The voxels where ``mask`` is true."""
+        return OccupiedVoxels(self.iy[mask], self.iz[mask], self.ix[mask], self.points[mask])
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,56 +103,51 @@ def _box(grid: VoxelGrid, rules: BoxRules, stamp_ns: int, *, layers: tuple[int, 
     return obstacle.range_m, obstacle
 
 
-def label_obstacles(occupied: np.ndarray, counts: np.ndarray, grid: VoxelGrid, rules: BoxRules,
+def label_obstacles(voxels: OccupiedVoxels, grid: VoxelGrid, rules: BoxRules,
                     stamp_ns: int = 0) -> tuple[list[Obstacle], np.ndarray]:
-    """Obstacles (nearest first) and the voxels kept for them, from occupied voxels ``[iy, iz, ix]``.
+    """Obstacles (nearest first) and which of the occupied voxels belong to one (a mask).
 
-    ``counts`` holds the points per voxel (same shape). The returned mask marks the voxels
-    that belong to a reported obstacle: the denoised grid the maps are drawn from.
+    The top view (cells with any occupied voxel) is labelled by OpenCV; the kept voxels are
+    the denoised grid the maps are drawn from.
     """
-    column_voxels = occupied.sum(axis=0, dtype=np.int32)
-    top_view = (column_voxels > 0).view(np.uint8)
-    kept = np.zeros(occupied.shape, dtype=bool)
-    if not top_view.any():
+    kept = np.zeros(voxels.iy.size, dtype=bool)
+    if voxels.iy.size == 0:
         return [], kept
+    nz, nx, ny = grid.nz, grid.nx, grid.ny
+    column = voxels.iz * nx + voxels.ix
+    column_voxels = np.bincount(column, minlength=nz * nx)
+    top_view = (column_voxels > 0).astype(np.uint8).reshape(nz, nx)
     n_labels, labels, stats, _ = cv2.connectedComponentsWithStats(top_view, connectivity=8)
+    voxel_label = labels.ravel()[column]
     # Whole components too small to hold an obstacle are dropped before any per-component work.
-    column_points = np.where(occupied, counts, 0).sum(axis=0)
-    flat_labels = labels.ravel()
-    label_voxels = np.bincount(flat_labels, weights=column_voxels.ravel(), minlength=n_labels)
-    label_points = np.bincount(flat_labels, weights=column_points.ravel(), minlength=n_labels)
+    label_voxels = np.bincount(voxel_label, minlength=n_labels)
+    label_points = np.bincount(voxel_label, weights=voxels.points, minlength=n_labels)
     candidates = np.flatnonzero((label_voxels >= rules.min_voxels) & (label_points >= rules.min_points))
     found: list[tuple[float, Obstacle]] = []
     for label in candidates[candidates > 0].tolist():
         c0, r0, w, h = (int(v) for v in stats[label, :4])
-        block = labels[r0:r0 + h, c0:c0 + w] == label
-        vox = occupied[:, r0:r0 + h, c0:c0 + w][:, block]  # (ny, cells)
-        profile = vox.any(axis=1)
+        mine = np.flatnonzero(voxel_label == label)
+        layers = voxels.iy[mine]
+        profile = np.bincount(layers, minlength=ny) > 0
         runs = _layer_runs(profile, rules.split_gap_layers, _NOTHING_HIDDEN)
         if len(runs) > 1:
             # Layers that something nearer, in the same columns, may hide: a gap there is not
             # seen to be empty (a sign in front of a person must not cut the person in two).
-            hidden = occupied[:, :r0, c0:c0 + w].any(axis=(1, 2))
+            nearer = (voxels.iz < r0) & (voxels.ix >= c0) & (voxels.ix < c0 + w)
+            hidden = np.bincount(voxels.iy[nearer], minlength=ny) > 0
             runs = _layer_runs(profile, rules.split_gap_layers, hidden)
         if len(runs) == 1:  # the usual case: the whole component is one obstacle
-            first, last = runs[0]
-            kept_block = kept[:, r0:r0 + h, c0:c0 + w]
-            kept_block[:, block] = vox
-            found.append(_box(grid, rules, stamp_ns, layers=(first, last), cols=(c0, c0 + w - 1),
+            kept[mine] = True
+            found.append(_box(grid, rules, stamp_ns, layers=runs[0], cols=(c0, c0 + w - 1),
                               rows=(r0, r0 + h - 1)))
             continue
-        rows, cols = np.nonzero(block)
-        pts = counts[:, r0:r0 + h, c0:c0 + w][:, block]
         for first, last in runs:
-            run_vox = vox[first:last + 1]
-            in_run = run_vox.any(axis=0)
-            n_points = int(pts[first:last + 1][run_vox].sum())
-            if n_points < rules.min_points or int(run_vox.sum()) < rules.min_voxels:
+            run = mine[(layers >= first) & (layers <= last)]
+            if int(voxels.points[run].sum()) < rules.min_points or run.size < rules.min_voxels:
                 continue
-            rr, cc = rows[in_run], cols[in_run]
-            kept[first:last + 1, r0 + rr, c0 + cc] = run_vox[:, in_run]
+            kept[run] = True
+            rr, cc = voxels.iz[run], voxels.ix[run]
             found.append(_box(grid, rules, stamp_ns, layers=(first, last),
-                              cols=(c0 + int(cc.min()), c0 + int(cc.max())),
-                              rows=(r0 + int(rr.min()), r0 + int(rr.max()))))
+                              cols=(int(cc.min()), int(cc.max())), rows=(int(rr.min()), int(rr.max()))))
     found.sort(key=lambda item: (item[0], item[1].x_m))
     return [obstacle for _, obstacle in found], kept

@@ -23,7 +23,7 @@ import numpy as np
 
 from isana.errors import DepthError, UsageError
 from isana.geometry import user_to_map
-from isana.perception.components import BoxRules, label_obstacles
+from isana.perception.components import BoxRules, OccupiedVoxels, label_obstacles
 from isana.perception.deskew import camera_to_user_rotation
 from isana.perception.floor import NO_FLOOR, FloorFit, fit_floor
 from isana.perception.occupancy import OccupancyMap, VoxelGrid
@@ -245,6 +245,7 @@ class ObstacleDetector:
         )
         xx, zz = np.meshgrid(g.x_centres_m(), g.z_centres_m())
         self._in_range = (np.hypot(xx, zz) <= s.max_range_m)[None, :, :]
+        self._in_range_flat = self._in_range.ravel()
         self._vfh = VfhModel(cell_m=g.cell_m, x0_m=g.x0_m, z0_m=g.z0_m, nx=g.nx, nz=g.nz,
                              sector_deg=s.vfh_sector_deg, range_m=min(s.vfh_range_m, s.max_range_m),
                              radius_m=s.user_radius_m, threshold=s.vfh_threshold)
@@ -348,6 +349,17 @@ class ObstacleDetector:
         n_valid = d32.size - n_invalid
         return counts, floor, n_valid / d32.size
 
+    def _occupied_voxels(self, padded: np.ndarray) -> OccupiedVoxels:
+        """The voxels with enough points inside the grid and the range, as a list."""
+        g = self._grid
+        flat = np.flatnonzero(padded.ravel() >= self._settings.min_points_per_voxel)
+        iy, rest = np.divmod(flat, (g.nz + 2) * (g.nx + 2))
+        iz, ix = np.divmod(rest, g.nx + 2)
+        inside = (iy >= 1) & (iy <= g.ny) & (iz >= 1) & (iz <= g.nz) & (ix >= 1) & (ix <= g.nx)
+        iy, iz, ix, flat = iy[inside] - 1, iz[inside] - 1, ix[inside] - 1, flat[inside]
+        in_range = self._in_range_flat[iz * g.nx + ix]
+        return OccupiedVoxels(iy[in_range], iz[in_range], ix[in_range], padded.ravel()[flat[in_range]])
+
     def _fit_floor(self, d32: np.ndarray, rays: _Rays, rot: np.ndarray, scale: float,
                    height_m: float) -> FloorFit:
         s = self._settings
@@ -384,19 +396,24 @@ class ObstacleDetector:
         padded, floor, valid_fraction = self.count_voxels(
             depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad, pitch_rad=pitch_rad,
             camera_height_m=camera_height_m)
-        counts = padded[1:-1, 1:-1, 1:-1]
-        occupied = counts >= s.min_points_per_voxel
-        occupied &= self._in_range
-        vfh_occupied = occupied
-        if known_top is not None:
-            occupied = occupied & ~np.asarray(known_top, dtype=bool)[None, :, :]
-        obstacles, kept = label_obstacles(occupied, counts, g, self._rules, stamp_ns)
-        top_counts = counts.sum(axis=0)
-        horizontal = OccupancyMap(stamp_ns, "horizontal", top_counts, kept.any(axis=0),
+        voxels = self._occupied_voxels(padded)
+        walls = None
+        if known_top is not None:  # known structure: not an obstacle, but it still closes directions
+            known = np.asarray(known_top, dtype=bool).ravel()[voxels.iz * g.nx + voxels.ix]
+            walls = np.bincount(voxels.iz[known] * g.nx + voxels.ix[known], minlength=g.nz * g.nx) > 0
+            voxels = voxels.subset(~known)
+        obstacles, kept = label_obstacles(voxels, g, self._rules, stamp_ns)
+        # Raw maps: every point above the floor clearance, by column (top) and by layer (front).
+        per_column = padded.sum(axis=0)  # (nz + 2, nx + 2), floor and overhead layers included
+        top_counts = (per_column - padded[0] - padded[-1])[1:-1, 1:-1]
+        front_counts = (padded.sum(axis=1) - padded[:, 0, :] - padded[:, -1, :])[1:-1, 1:-1]
+        top_kept = np.bincount(voxels.iz[kept] * g.nx + voxels.ix[kept], minlength=g.nz * g.nx)
+        front_kept = np.bincount(voxels.iy[kept] * g.nx + voxels.ix[kept], minlength=g.ny * g.nx)
+        horizontal = OccupancyMap(stamp_ns, "horizontal", top_counts, top_kept.reshape(g.nz, g.nx) > 0,
                                   g.cell_m, g.x0_m, g.z0_m)
-        vertical = OccupancyMap(stamp_ns, "vertical", counts.sum(axis=1), kept.any(axis=1),
+        vertical = OccupancyMap(stamp_ns, "vertical", front_counts, front_kept.reshape(g.ny, g.nx) > 0,
                                 g.cell_m, g.x0_m, g.y0_m)
-        seen_cells = (top_counts + padded[0, 1:-1, 1:-1] + padded[-1, 1:-1, 1:-1]).ravel() > 0
+        seen_cells = per_column[1:-1, 1:-1].ravel() > 0
         seen_sectors = np.bincount(self._cell_sector[seen_cells], minlength=self._n_sectors + 1)
         rays = self._rays_for(intrinsics)
         rot = camera_to_user_rotation(roll_rad, pitch_rad)
@@ -404,9 +421,8 @@ class ObstacleDetector:
         ray_z = rot[2, 0] * rays.border_a + rot[2, 1] * rays.border_b + rot[2, 2]
         fov = self._vfh.field_of_view_deg(ray_x, ray_z)
         vfh_map = horizontal
-        if known_top is not None:  # walls still close directions, though they are not obstacles
-            walls = vfh_occupied.any(axis=0) & np.asarray(known_top, dtype=bool)
-            vfh_map = replace(horizontal, occupied=horizontal.occupied | walls)
+        if walls is not None:
+            vfh_map = replace(horizontal, occupied=horizontal.occupied | walls.reshape(g.nz, g.nx))
         histogram = self._vfh.histogram(vfh_map, fov)
         histogram = replace(histogram, seen=histogram.seen & (seen_sectors[:self._n_sectors] > 0),
                             free=histogram.free & (seen_sectors[:self._n_sectors] > 0))

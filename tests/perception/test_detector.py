@@ -251,3 +251,21 @@ def test_a_bad_depth_scale_is_refused() -> None:
 def test_unusable_settings_are_refused(overrides: dict, message: str) -> None:
     with pytest.raises(UsageError, match=message):
         DetectionSettings(**overrides)
+
+
+def test_known_structure_is_not_an_obstacle_but_still_closes_directions() -> None:
+    scene = Scene((Box(0.0, 1.5, 0.4, 0.1, 0.0, 1.5, kind="wall"), Cylinder(1.2, 3.0, 0.2, 0.0, 1.7)),
+                  camera_height_m=1.2, pitch_rad=math.radians(15))
+    detector = ObstacleDetector()
+    depth = depth_mm(scene)
+    plain = detector.detect(depth, KINECT, depth_scale_m=0.001, pitch_rad=scene.pitch_rad)
+    grid = detector.grid
+    known = np.zeros((grid.nz, grid.nx), dtype=bool)
+    cols = np.abs(grid.x_centres_m()) < 0.6
+    rows = np.abs(grid.z_centres_m() - 1.5) < 0.3
+    known[np.ix_(rows, cols)] = True
+    told = detector.detect(depth, KINECT, depth_scale_m=0.001, pitch_rad=scene.pitch_rad, known_top=known)
+    assert len(plain.obstacles) == 2
+    assert [round(o.x_m, 1) for o in told.obstacles] == [1.2]
+    assert 0.0 not in told.free_directions_deg  # the wall ahead still blocks the way
+    assert told.free_directions_deg == plain.free_directions_deg
