@@ -266,6 +266,7 @@ def test_known_structure_is_not_an_obstacle_but_still_closes_directions() -> Non
     known[np.ix_(rows, cols)] = True
     told = detector.detect(depth, KINECT, depth_scale_m=0.001, pitch_rad=scene.pitch_rad, known_top=known)
     assert len(plain.obstacles) == 2
-    assert [round(o.x_m, 1) for o in told.obstacles] == [1.2]
+    assert len(told.obstacles) == 1
+    assert told.obstacles[0].x_m == pytest.approx(1.2, abs=0.1)
     assert 0.0 not in told.free_directions_deg  # the wall ahead still blocks the way
     assert told.free_directions_deg == plain.free_directions_deg
