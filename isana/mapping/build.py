@@ -208,7 +208,20 @@ def build_level(
 
     # 2. doors: choose each swing's closed-leaf side, close the opening ----------------------
     near_wall = dilate(walls1b, 1)
-    openings = _door_openings(cls.doors, near_wall, frame)
+    openings = []
+    for op in _door_openings(cls.doors, near_wall, frame):
+        if op.has_wall:
+            openings.append(op)
+            continue
+        issues.append(
+            MapIssue(
+                "door_without_wall",
+                f"a door ({op.rule}, {op.width_m:.2f} m) is not set in any wall; it is left out of the map",
+                level,
+                round(op.mid[0], 2),
+                round(op.mid[1], 2),
+            )
+        )
     doors1 = frame.empty()
     ext = 1.2 * res
     segs = []
@@ -317,16 +330,6 @@ def build_level(
     for di, op in enumerate(openings):
         rids = tuple(sorted(int(comp_to_region[c]) for c in door_comps[di] if comp_to_region[c] >= 0))
         doors.append(Door(di, round(op.mid[0], 3), round(op.mid[1], 3), round(op.width_m, 3), rids))
-        if not op.has_wall:
-            issues.append(
-                MapIssue(
-                    "door_without_wall",
-                    f"door {di} ({op.rule}) is not set in a wall; it joins nothing",
-                    level,
-                    round(op.mid[0], 2),
-                    round(op.mid[1], 2),
-                )
-            )
     regions: list[Region] = []
     for rid, (kind, cid, label, lt) in enumerate(entries):
         door_ids = tuple(d.door_id for d in doors if rid in d.region_ids)

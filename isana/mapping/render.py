@@ -12,7 +12,7 @@ import io
 import numpy as np
 
 from isana.errors import MapError
-from isana.mapping.model import LevelMap, SemanticMap
+from isana.mapping.model import LevelMap, Region, SemanticMap
 
 __all__ = ["render_level_rgb", "render_map_png"]
 
@@ -55,6 +55,21 @@ def render_level_rgb(lvl: LevelMap) -> np.ndarray:
     return img[::-1]
 
 
+def _text_point(lvl: LevelMap, r: Region) -> tuple[float, float]:
+    """Where to write a region's name: its anchor when that lies in it, else its cell nearest the
+    centroid (a hallway loop's centroid lies in the core it runs around)."""
+    x, y = r.anchor
+    row, col = lvl.cell_of(x, y)
+    if lvl.in_grid(row, col) and lvl.region_ids[row, col] == r.region_id:
+        return x, y
+    cells = np.argwhere(np.asarray(lvl.region_ids) == r.region_id)
+    if len(cells) == 0:
+        return x, y
+    cr, cc = lvl.cell_of(r.centroid_x_m, r.centroid_y_m)
+    k = int(np.argmin((cells[:, 0] - cr) ** 2 + (cells[:, 1] - cc) ** 2))
+    return lvl.centre_of(int(cells[k, 0]), int(cells[k, 1]))
+
+
 def render_map_png(smap: SemanticMap, level: int | None = None, dpi: int = 110) -> bytes:
     """PNG bytes of one level, or of every level side by side."""
     from matplotlib.figure import Figure
@@ -83,15 +98,15 @@ def render_map_png(smap: SemanticMap, level: int | None = None, dpi: int = 110) 
         x1, y1 = x0 + cols * lvl.resolution_m, y0 + rows * lvl.resolution_m
         ax.imshow(render_level_rgb(lvl), extent=(x0, x1, y0, y1), interpolation="nearest")
         for r in lvl.regions:
-            x, y = r.anchor
+            x, y = _text_point(lvl, r)
             if r.kind == "room":
                 text = f"{r.label}\n{r.area_m2:.0f} m², {len(r.door_ids)} d"
                 ax.text(x, y, text, ha="center", va="center", fontsize=6.5, color="#202020")
             elif r.kind == "hallway":
                 name = r.label or "hallway"
                 ax.text(
-                    r.centroid_x_m,
-                    r.centroid_y_m,
+                    x,
+                    y,
                     f"{name}\n{len(r.door_ids)} doors",
                     ha="center",
                     va="center",
@@ -100,9 +115,7 @@ def render_map_png(smap: SemanticMap, level: int | None = None, dpi: int = 110) 
                     style="italic",
                 )
             else:
-                ax.text(
-                    r.centroid_x_m, r.centroid_y_m, "?", ha="center", va="center", fontsize=7, color="#8b1a1a"
-                )
+                ax.text(x, y, "?", ha="center", va="center", fontsize=7, color="#8b1a1a")
         for p in smap.pois:
             if p.level == lvl.level:
                 ax.plot(p.x_m, p.y_m, marker="*", markersize=11, color="#d4a000", markeredgecolor="black")

@@ -1,0 +1,100 @@
+"""Recoverable problems become map issues (audit entries), never exceptions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import ezdxf
+import pytest
+
+from isana.io.floorplan import read_floorplan
+from isana.mapping.build import build_semantic_map
+from isana.mapping.model import SemanticMap
+
+
+def _room_plan(tmp_path: Path, *, gap_m: float = 0.0, extra=None) -> Path:  # type: ignore[no-untyped-def]
+    """Two 5 m × 4 m rooms side by side with a door between them (metres, AIA layers)."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 4), (0, 4)], close=True, dxfattribs=w)
+    msp.add_line((5, 0), (5, 1.5), dxfattribs=w)
+    msp.add_line((5, 2.4), (5, 4 - gap_m), dxfattribs=w)  # an open wall when gap_m > 0
+    msp.add_arc((5, 1.5), 0.9, 90, 180, dxfattribs={"layer": "A-DOOR"})
+    msp.add_line((5, 1.5), (4.1, 1.5), dxfattribs={"layer": "A-DOOR"})
+    for text, x in (("101", 2.5), ("102", 7.5)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement(
+            (x, 2), align=ezdxf.enums.TextEntityAlignment.MIDDLE_CENTER
+        )
+    if extra:
+        extra(msp)
+    p = tmp_path / "rooms.dxf"
+    doc.saveas(p)
+    return p
+
+
+def _build(p: Path) -> SemanticMap:
+    return build_semantic_map([read_floorplan(p)])
+
+
+def codes(smap: SemanticMap) -> list[str]:
+    return [i.code for i in smap.issues]
+
+
+def test_a_clean_plan_has_no_issues(tmp_path: Path) -> None:
+    smap = _build(_room_plan(tmp_path))
+    assert codes(smap) == []
+    lvl = smap.levels[0]
+    assert [(r.label, len(r.door_ids)) for r in lvl.rooms] == [("101", 1), ("102", 1)]
+    assert lvl.doors[0].width_m == pytest.approx(0.9)
+    assert lvl.rooms[0].area_m2 == pytest.approx(20.0, rel=0.03)
+
+
+def test_a_small_gap_in_a_wall_is_closed_and_reported(tmp_path: Path) -> None:
+    smap = _build(_room_plan(tmp_path, gap_m=0.3))
+    assert "open_wall" in codes(smap)
+    issue = next(i for i in smap.issues if i.code == "open_wall")
+    assert issue.x_m == pytest.approx(5.0, abs=0.3) and issue.y_m == pytest.approx(3.85, abs=0.3)
+    assert [r.label for r in smap.levels[0].rooms] == ["101", "102"]
+
+
+def test_a_wide_opening_joins_two_labels_and_says_so(tmp_path: Path) -> None:
+    smap = _build(_room_plan(tmp_path, gap_m=1.2))
+    assert "two_labels" in codes(smap)
+    msg = next(i.message for i in smap.issues if i.code == "two_labels")
+    assert "'101'" in msg and "'102'" in msg
+
+
+def test_a_door_standing_in_open_floor_is_reported(tmp_path: Path) -> None:
+    def lonely_door(msp) -> None:  # type: ignore[no-untyped-def]
+        msp.add_arc((1.5, 1.0), 0.8, 0, 90, dxfattribs={"layer": "A-DOOR"})
+
+    smap = _build(_room_plan(tmp_path, extra=lonely_door))
+    assert codes(smap) == ["door_without_wall"]
+    assert len(smap.levels[0].doors) == 1  # only the real door between the rooms
+
+
+def test_a_label_outside_the_building_is_reported(tmp_path: Path) -> None:
+    def stray(msp) -> None:  # type: ignore[no-untyped-def]
+        msp.add_text("Parking", height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((12, 6))
+
+    smap = _build(_room_plan(tmp_path, extra=stray))
+    issue = next(i for i in smap.issues if i.code == "label_outside")
+    assert "'Parking'" in issue.message and issue.level == 1
+
+
+def test_a_damaged_file_is_read_in_recover_mode_and_says_so(tmp_path: Path) -> None:
+    p = _room_plan(tmp_path)
+    p.write_text(p.read_text().replace("\n  0\nEOF\n", "\n"))
+    smap = _build(p)
+    assert codes(smap)[0] == "recovered"
+    assert [r.label for r in smap.levels[0].rooms] == ["101", "102"]
+
+
+def test_the_map_records_which_rule_classified_what(tmp_path: Path) -> None:
+    smap = _build(_room_plan(tmp_path))
+    (source,) = smap.meta["sources"]  # type: ignore[misc]
+    assert source["layers"]["A-WALL"] == "wall"
+    assert any("A-WALL" in rule for rule in source["rules"]["wall"])
+    assert source["units"] == "m"
