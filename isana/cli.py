@@ -80,6 +80,9 @@ def build_parser() -> IsanaArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args_list = list(sys.argv[1:] if argv is None else argv)
+    if not args_list or (args_list[0] not in COMMAND_MODULES
+                         and args_list[0] not in ("-h", "--help", "--version")):
+        args_list = ["tui", *args_list]  # `isana [tui options]` is `isana tui [...]`
     try:
         parser = build_parser()
         args = parser.parse_args(args_list)
@@ -88,8 +91,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             print(__version__)
             return EXIT_OK
-        if args.command is None:
-            args = parser.parse_args(["tui", *args_list])
         return int(args.func(args) or 0)
     except _UsageExit as err:
         print(err.message, file=sys.stderr)

@@ -63,24 +63,34 @@ class SpeechSink:
         self.on_record = on_record
         self.on_spoken = on_spoken
         self.ended = 0
+        self.now_s = 0.0
+
+    def _clock(self, now_s: float) -> float:
+        """The queue's clock never goes back (an interactive app may run speech on wall time
+        slightly ahead of the simulated world)."""
+        self.now_s = max(self.now_s, now_s)
+        return self.now_s
 
     def offer(self, ann: Announcement, now_s: float) -> None:
         """Queue an announcement at ``now_s``."""
+        now_s = self._clock(now_s)
         self.queue.offer(ann, now_s)
         self._drain(now_s)
 
     def advance(self, now_s: float) -> None:
         """Let the queue run up to ``now_s``."""
-        self._drain(now_s)
+        self._drain(self._clock(now_s))
 
     def repeat(self, now_s: float) -> None:
         """Re-speak the last guidance."""
+        now_s = self._clock(now_s)
         self.queue.repeat_last_guidance(now_s)
         self._drain(now_s)
 
     def flush(self, now_s: float) -> float:
         """Speak what is left (a simulated voice finishes it, a real one is cut off at once);
         returns the time the last utterance ended."""
+        now_s = self._clock(now_s)
         end_s = now_s
         try:
             records = self.queue.drain(now_s)

@@ -20,7 +20,7 @@ from textual.widgets import Input, Static
 
 from isana.errors import BackendUnavailable, IsanaError
 from isana_tui.facts import main_facts
-from isana_tui.session import SessionOptions, TrainerSession, TranscriptLine
+from isana_tui.session import SessionOptions, TrainerSession, TranscriptLine, TranscriptVoice
 from isana_tui.widgets import FactList
 
 __all__ = ["IsanaApp", "run_app"]
@@ -347,7 +347,7 @@ class IsanaApp(App[int]):
                  review_logs: list[str] | None = None, clock: Any = None) -> None:
         super().__init__()
         self.options = options
-        self.speech_name = "silent" if no_speech else (speech or "espeak")
+        self.speech_name = "off (screen reader)" if no_speech else (speech or "espeak")
         self.no_speech = no_speech
         self.asr_name = asr or "pocketsphinx"
         self.vosk_model = vosk_model
@@ -376,11 +376,11 @@ class IsanaApp(App[int]):
         self.set_interval(TICK_S, self._tick)
 
     def _open_backend(self) -> Any:
-        from isana.hmi.tts import SilentSpeech, open_with_fallback
+        from isana.hmi.tts import open_with_fallback
 
         if self.no_speech:
-            return SilentSpeech()
-        backend, why = open_with_fallback(self.speech_name, fallback=SilentSpeech(),
+            return TranscriptVoice()
+        backend, why = open_with_fallback(self.speech_name, fallback=TranscriptVoice(),
                                           on_fallback=self._speech_failed)
         if why:
             self._pending_notice = f"Speech is off: {why}. Everything said appears in the transcript."
@@ -561,9 +561,10 @@ class IsanaApp(App[int]):
         self.session.notice(f"{name}: {value}.")
 
     def _switch_speech(self, name: str) -> None:
-        from isana.hmi.tts import SilentSpeech, open_with_fallback
+        from isana.hmi.tts import open_with_fallback
 
-        backend, why = open_with_fallback(name, fallback=SilentSpeech(), on_fallback=self._speech_failed)
+        backend, why = open_with_fallback(name, fallback=TranscriptVoice(),
+                                          on_fallback=self._speech_failed)
         old = self.session.backend
         self.session.backend = backend
         self.session.queue.voice = backend

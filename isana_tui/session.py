@@ -24,7 +24,7 @@ from isana.pipeline import Engine, EngineSettings, EngineState
 from isana.runner import SessionRunner, SpeechSink
 from isana.types import NS_PER_S, Announcement, Command, Priority
 
-__all__ = ["DEFAULT_START", "SessionOptions", "TrainerSession", "TranscriptLine"]
+__all__ = ["DEFAULT_START", "SessionOptions", "TrainerSession", "TranscriptLine", "TranscriptVoice"]
 
 DEFAULT_START = "Lobby"
 #: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
@@ -53,6 +53,36 @@ class SessionOptions:
     speech: str | None = None
     log_path: str | None = None
     no_log: bool = False
+
+
+class TranscriptVoice:
+    """A voice that speaks nothing and takes no time: for users whose screen reader reads the
+    transcript (``--no-speech``) and as the fallback when audio fails. Lines are never held back
+    behind phantom durations."""
+
+    name = "transcript"
+
+    def __init__(self) -> None:
+        self.said: list[str] = []
+
+    def duration_s(self, text: str) -> float:
+        """A transcript line is complete at once."""
+        return 0.0
+
+    def say(self, text: str) -> None:
+        """Remember the line (the transcript itself is kept by the session)."""
+        self.said.append(text)
+        del self.said[:-100]
+
+    def stop(self) -> None:
+        """Nothing to cut."""
+
+    def is_speaking(self) -> bool:
+        """Never speaking."""
+        return False
+
+    def close(self) -> None:
+        """Nothing to release."""
 
 
 class TrainerSession:

@@ -26,7 +26,7 @@ def test_every_subcommand_has_help(isana_cli):
 
 
 def test_an_unknown_subcommand_is_one_line_on_stderr_and_exit_2(isana_cli):
-    proc = isana_cli("frobnicate")
+    proc = isana_cli("frobnicate", "--plain")
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert len(proc.stderr.strip().splitlines()) == 1

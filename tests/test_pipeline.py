@@ -36,7 +36,7 @@ def test_a_keyed_sim_walk_follows_the_keys(isana_cli, tmp_path):
     session = read_log(log)
     commands = [r for r in session.records if r["type"] == "command"]
     assert [c["action"] for c in commands if c["source"] == "key"] == [
-        "where_am_i", "step_forward", "step_forward", "turn_left", "whats_around"]
+        "where_am_i", "step_forward", "step_forward", "turn_left_90", "whats_around"]
     poses = session.of_type("pose")
     assert poses[0]["x_m"] != poses[-1]["x_m"] or poses[0]["y_m"] != poses[-1]["y_m"]
     assert any(r["type"] == "announce" and r["text"].startswith("You are") for r in session.records)

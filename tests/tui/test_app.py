@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from isana_tui.app import HelpScreen, IsanaApp, MainScreen, MapScreen, ReviewScreen, SettingsScreen
-from isana_tui.app import TranscriptScreen
+from isana_tui.app import (
+    HelpScreen,
+    IsanaApp,
+    MainScreen,
+    MapScreen,
+    ReviewScreen,
+    SettingsScreen,
+    TranscriptScreen,
+)
 from isana_tui.session import SessionOptions
 from isana_tui.widgets import FactList
 
