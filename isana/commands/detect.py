@@ -125,6 +125,18 @@ def _map_paths(folder: Path, frame: str, used: set[str]) -> tuple[Path, Path]:
     return folder / f"{name}.top.png", folder / f"{name}.front.png"
 
 
+def _nearest_range_only(depth: object, depth_scale: float, min_range_m: float) -> bool:
+    """True when an integer depth image holds depth, all of it closer than ``min_range_m``
+    (the mark of a converter that wrote metres into a millimetre PNG)."""
+    import numpy as np
+
+    arr = np.asarray(depth)
+    if not np.issubdtype(arr.dtype, np.integer):
+        return False
+    top = int(arr.max(initial=0))
+    return top > 0 and top * depth_scale < min_range_m
+
+
 def run(args: argparse.Namespace) -> int:
     """Detect obstacles in every frame; 0 when all frames were usable, else 2."""
     import cv2
@@ -164,6 +176,10 @@ def run(args: argparse.Namespace) -> int:
         if detection.blank:
             print(f"isana: warning: {frame}: no valid depth (every pixel is 0 or invalid); "
                   "nothing detected, no direction known to be free", file=sys.stderr)
+        elif _nearest_range_only(depth, args.depth_scale, settings.min_range_m):
+            print(f"isana: warning: {frame}: every depth is under {settings.min_range_m:g} m "
+                  f"(at --depth-scale {args.depth_scale:g}); are the pixels in metres or another "
+                  "unit? nothing detected", file=sys.stderr)
         if maps_dir is not None:
             top_path, front_path = _map_paths(maps_dir, frame, used_names)
             views = ((top_path, render_top_view(detection)), (front_path, render_front_view(detection)))
