@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from isana.guidance.cane import (
@@ -119,6 +119,7 @@ def test_the_intensity_curve_runs_from_min_intensity_to_full_scale() -> None:
     assert haptic_cue(math.radians(50), smooth).intensity == pytest.approx(0.5)
 
 
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.floats(min_value=-math.pi, max_value=math.pi), st.floats(min_value=-math.pi, max_value=math.pi),
        st.sampled_from(["linear", "smooth"]))
 def test_intensity_never_grows_as_the_error_shrinks(a, b, curve) -> None:

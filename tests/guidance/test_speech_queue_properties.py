@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import itertools
 
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from isana.guidance.speech_queue import END_STATES, QueueSettings, SpeechQueue, UtteranceRecord
 from isana.hmi.tts import SilentSpeech
 from isana.types import Announcement, Priority
+
+#: the machine is shared: slow example generation is not a failure
+PROPERTY = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
 
 offers = st.lists(
     st.tuples(
@@ -42,7 +45,7 @@ def spoken(records: list[UtteranceRecord]) -> list[UtteranceRecord]:
     return sorted((r for r in records if r.start_t is not None), key=lambda r: (r.start_t, r.seq))
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_every_offer_ends_in_exactly_one_recorded_state(script) -> None:
     _, offered, records = run_script(script)
@@ -58,7 +61,7 @@ def test_every_offer_ends_in_exactly_one_recorded_state(script) -> None:
             assert rec.queued_t <= rec.start_t <= rec.end_t
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_nothing_is_spoken_twice_and_one_thing_at_a_time(script) -> None:
     voice, _, records = run_script(script)
@@ -69,7 +72,7 @@ def test_nothing_is_spoken_twice_and_one_thing_at_a_time(script) -> None:
         assert before.end_t <= after.start_t + 1e-9
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_a_critical_message_is_never_dropped_or_delayed_by_a_lower_one(script) -> None:
     _, _, records = run_script(script)
@@ -86,7 +89,7 @@ def test_a_critical_message_is_never_dropped_or_delayed_by_a_lower_one(script) -
                 assert max(r.start_t, c.queued_t) >= min(r.end_t, waited_until) - 1e-9
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_only_a_strictly_higher_priority_interrupts(script) -> None:
     _, _, records = run_script(script)
@@ -95,7 +98,7 @@ def test_only_a_strictly_higher_priority_interrupts(script) -> None:
             assert any(o.priority > r.priority and o.queued_t == r.end_t and o.seq > r.seq for o in records)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_equal_priorities_are_spoken_first_in_first_out(script) -> None:
     _, _, records = run_script(script)
@@ -104,7 +107,7 @@ def test_equal_priorities_are_spoken_first_in_first_out(script) -> None:
         assert starts == sorted(starts)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_ttl_expiry_happens_exactly_when_a_message_would_start_too_late(script) -> None:
     _, offered, records = run_script(script)
@@ -117,7 +120,7 @@ def test_ttl_expiry_happens_exactly_when_a_message_would_start_too_late(script) 
             assert rec.start_t <= rec.queued_t + a.ttl_s + 1e-9
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, **PROPERTY)
 @given(offers, st.sampled_from([0, 1, 2]), st.floats(min_value=0.5, max_value=5.0))
 def test_filters_drop_at_offer_time_and_spare_critical_and_warnings(script, level, limit_s) -> None:
     limits = QueueSettings(verbosity=level, rate_limits_s={"place": limit_s})

@@ -393,3 +393,24 @@ def test_isana_speak_without_audio_exits_2_at_once_with_advice(isana_cli, tmp_pa
     assert time.monotonic() - t0 < 10
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.startswith("isana: espeak-ng: no audio output (no PulseAudio server answers")
+
+
+def test_a_queue_keeps_going_when_audio_fails_and_speech_falls_back_to_silent(null_sink) -> None:
+    from isana.guidance.speech_queue import SpeechQueue
+    from isana.types import Announcement, Priority
+
+    primary = EspeakSpeech(VoiceProfile(), output="pulse", sink="no_such_sink_for_isana")
+    notes: list[str] = []
+    spare = SilentSpeech()
+    queue = SpeechQueue(FallbackSpeech(primary, spare, on_fallback=notes.append))
+    queue.offer(Announcement("Turn right at the next door.", Priority.GUIDANCE), 0.0)
+    queue.offer(Announcement("You are in the lobby.", Priority.LOCATION), 0.1)
+    records = []
+    t = 0.1
+    while len(records) < 2 and t < 20.0:
+        t += 0.05
+        records += queue.advance(t)
+        time.sleep(0.01)
+    assert [r.end for r in records] == ["finished", "finished"]
+    assert len(notes) == 1
+    assert spare.said == ["Turn right at the next door.", "You are in the lobby."]

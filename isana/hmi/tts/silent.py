@@ -24,7 +24,6 @@ class SilentSpeech:
         self.said: list[str] = []
         self.stops = 0
         self.closed = False
-        self._speaking = False
 
     def apply_profile(self, profile: VoiceProfile) -> None:
         """Use ``profile`` (rate, volume, voice) from the next utterance on."""
@@ -42,18 +41,18 @@ class SilentSpeech:
     def say(self, text: str) -> None:
         """Record ``text``."""
         self.said.append(text)
-        self._speaking = True
 
     def stop(self) -> None:
         """Record a stop."""
         self.stops += 1
-        self._speaking = False
 
     def is_speaking(self) -> bool:
-        """Whether a ``say`` has not been stopped (the clock lives in the queue)."""
-        return self._speaking
+        """Never blocks a poller: the silent voice has no clock, its timing is :meth:`duration_s`.
+
+        (A queue that was polling a failed real voice moves on at once after falling back here.)
+        """
+        return False
 
     def close(self) -> None:
         """Nothing to release."""
-        self._speaking = False
         self.closed = True
