@@ -18,6 +18,7 @@ import pytest
         "isana.io.sources.datasets",
         "isana.io.sources.ros2",
         "isana.io.sources.realsense",
+        "isana.io.sources.live",
         "isana.sim.scene",
     ],
 )

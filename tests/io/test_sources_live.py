@@ -280,3 +280,19 @@ def test_a_damaged_live_recording_gives_frames_or_one_isana_error(tmp_path: Path
             assert "\n" not in str(err)
             continue
         assert [f.stamp_ns for f in frames] == sorted(f.stamp_ns for f in frames)
+
+
+def test_live_source_names_choose_the_backend_or_say_what_is_expected(tmp_path: Path) -> None:
+    from isana.errors import UsageError
+    from isana.io.sources import open_live_source
+    from isana.io.sources.live import parse_live_spec
+
+    assert parse_live_spec("live") == ("realsense", None)
+    assert parse_live_spec("live:realsense:123") == ("realsense", "123")
+    assert parse_live_spec("live:ros2:/tmp/a.mcap") == ("ros2", "/tmp/a.mcap")
+    with pytest.raises(UsageError, match="live source kind 'kinect' is not one of realsense, ros2"):
+        parse_live_spec("live:kinect")
+    with pytest.raises(UsageError, match="live:ros2 needs the MCAP file"):
+        open_live_source("live:ros2")
+    source = open_live_source(f"live:ros2:{tmp_path / 'x.mcap'}")
+    assert isinstance(source, McapFollowSource) and source.path == tmp_path / "x.mcap"

@@ -16,6 +16,7 @@ from isana.io.sources.simulator import SimulatorSource
 from isana.sim import PoseDrift, Scene, SceneBox, SimSettings, Walker, WalkResult
 
 __all__ = [
+    "LIVE_SOURCES",
     "BagRecorder",
     "BagSource",
     "FrameSource",
@@ -31,6 +32,7 @@ __all__ = [
     "Walker",
     "load_scene",
     "open_bag_source",
+    "open_live_source",
 ]
 
 _LAZY = {
@@ -39,6 +41,8 @@ _LAZY = {
     "open_bag_source": ("isana.io.bags", "open_bag_source"),
     "McapFollowSource": ("isana.io.sources.ros2", "McapFollowSource"),
     "RealSenseSource": ("isana.io.sources.realsense", "RealSenseSource"),
+    "LIVE_SOURCES": ("isana.io.sources.live", "LIVE_SOURCES"),
+    "open_live_source": ("isana.io.sources.live", "open_live_source"),
 }
 
 

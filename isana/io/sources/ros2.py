@@ -7,7 +7,7 @@ schemas the file carries, and yields frames in stamp order through a short re-or
 file's footer, or when nothing new arrives for ``idle_timeout_s``.
 
 On the robot: ``ros2 bag record -s mcap -o live /camera/depth/image_rect_raw
-/camera/depth/camera_info /pose`` and ``isana tui --source live:live/live_0.mcap``.
+/camera/depth/camera_info /pose`` and ``--source live:ros2:live/live_0.mcap``.
 """
 
 from __future__ import annotations
