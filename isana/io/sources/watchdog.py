@@ -55,21 +55,14 @@ class FrameWatchdog:
     default the source's ``describe()``.
     """
 
-    def __init__(
-        self,
-        frames: Iterable[Frame],
-        *,
-        timeout_s: float = DEFAULT_TIMEOUT_S,
-        first_timeout_s: float | None = None,
-        name: str | None = None,
-    ) -> None:
+    def __init__(self, frames: Iterable[Frame], *, timeout_s: float = DEFAULT_TIMEOUT_S,
+                 first_timeout_s: float | None = None, name: str | None = None) -> None:
         if not timeout_s > 0:
             raise ValueError(f"timeout_s must be positive, got {timeout_s!r}")
         self.source = frames
         self.timeout_s = float(timeout_s)
-        self.first_timeout_s = float(
-            first_timeout_s if first_timeout_s is not None else max(timeout_s, DEFAULT_FIRST_TIMEOUT_S)
-        )
+        self.first_timeout_s = float(first_timeout_s if first_timeout_s is not None
+                                     else max(timeout_s, DEFAULT_FIRST_TIMEOUT_S))
         self.name = name or _describe(frames)
         #: frames handed to the consumer so far
         self.frames_delivered = 0
@@ -122,8 +115,7 @@ class FrameWatchdog:
             raise SensorLost(
                 f"sensor lost: {self.name} delivered no frame for {limit_s:.1f} s (waiting for "
                 f"{which} after {self.frames_delivered} frames); check the camera cable, the "
-                "device or the recording, then start the session again"
-            ) from None
+                "device or the recording, then start the session again") from None
         waited_s = time.monotonic() - t0
         if self.frames_delivered:
             self.longest_wait_s = max(self.longest_wait_s, waited_s)
@@ -151,9 +143,8 @@ class FrameWatchdog:
         self.close()
 
 
-def watch_frames(
-    frames: Iterable[Frame], timeout_s: float = DEFAULT_TIMEOUT_S, first_timeout_s: float | None = None
-) -> FrameWatchdog:
+def watch_frames(frames: Iterable[Frame], timeout_s: float = DEFAULT_TIMEOUT_S,
+                 first_timeout_s: float | None = None) -> FrameWatchdog:
     """``frames`` guarded by a :class:`FrameWatchdog` (the one-line form for run loops)."""
     return FrameWatchdog(frames, timeout_s=timeout_s, first_timeout_s=first_timeout_s)
 
