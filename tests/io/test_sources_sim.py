@@ -213,3 +213,20 @@ def test_depth_noise_and_dropouts_are_deterministic_and_grow_with_range() -> Non
     assert np.median(far) > 3 * np.median(near)
     with pytest.raises(UsageError, match=r"dropout fraction 1\.5 must be in"):
         SimSettings(dropout_fraction=1.5)
+
+
+def test_control_points_taken_on_a_drifting_walk_let_the_alignment_recover_the_map(tmp_path: Path) -> None:
+    from isana.localization.align import align_points
+
+    src = make_source(drift=PoseDrift(theta_rad=-0.7, tx_m=1.5, ty_m=2.5))
+    with pytest.raises(UsageError, match="no frame yet"):
+        src.control_point()
+    rows = []
+    for target in ((5.0, 2.0), (9.0, 4.5), (3.0, 4.0)):
+        for _ in range(200):
+            src.walker.follow(*target, src.settings.pose_period_s)
+            src.next_frame()
+        rows.append(src.control_point())
+    result = align_points([(r[0], r[1]) for r in rows], [(r[2], r[3]) for r in rows])
+    assert result.theta_rad == pytest.approx(-0.7, abs=1e-6)
+    assert (result.tx_m, result.ty_m) == pytest.approx((1.5, 2.5), abs=1e-6)

@@ -48,6 +48,7 @@ class SimulatorSource:
         self._walker = walker
         self._index = 0
         self._closed = False
+        self._last_reported: tuple[Pose, Pose] | None = None
         drift = self.settings.drift
         self._odom: list[float] | None = None
         if drift is not None:
@@ -83,6 +84,14 @@ class SimulatorSource:
     def true_pose(self, stamp_ns: int = 0) -> Pose:
         """The walker's pose in the map frame, with the camera's pitch."""
         return self._walker.pose(stamp_ns, pitch_rad=self.settings.tilt_down_rad)
+
+    def control_point(self) -> tuple[float, float, float, float]:
+        """``(x_src, y_src, x_map, y_map)`` where the walker stood at the last frame: a row of an
+        ``isana align`` control-point CSV (source = the reported, possibly drifting, odometry frame)."""
+        if self._last_reported is None:
+            raise UsageError("simulator: no frame yet; call next_frame() before taking a control point")
+        src, truth = self._last_reported
+        return (src.x_m, src.y_m, truth.x_m, truth.y_m)
 
     def _reported_pose(self, stamp_ns: int) -> Pose:
         truth = self.true_pose(stamp_ns)
@@ -142,6 +151,8 @@ class SimulatorSource:
         stamp = self.next_stamp_ns()
         depth = self.render_depth(stamp) if self._index % self.settings.depth_every == 0 else None
         frame = Frame(stamp_ns=stamp, depth=depth, pose=self._reported_pose(stamp))
+        assert frame.pose is not None
+        self._last_reported = (frame.pose, self.true_pose(stamp))
         if self.settings.obstacles_block:
             self._walker.blockers = self.scene_obstacles_at(stamp)
         self._index += 1
