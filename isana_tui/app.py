@@ -20,7 +20,13 @@ from textual.widgets import Input, Static
 
 from isana.errors import BackendUnavailable, IsanaError
 from isana_tui.facts import main_facts
-from isana_tui.session import SessionOptions, TrainerSession, TranscriptLine, TranscriptVoice
+from isana_tui.session import (
+    FieldSession,
+    SessionOptions,
+    TrainerSession,
+    TranscriptLine,
+    TranscriptVoice,
+)
 from isana_tui.widgets import FactList
 
 __all__ = ["IsanaApp", "run_app"]
@@ -48,6 +54,11 @@ APP_KEYS: tuple[tuple[str, str, str], ...] = (
     ("r", "review", "review sessions"), ("o", "settings", "settings"),
     ("colon", "command", "type a command, as you would say it"),
     ("k", "mark", "mark this place with a name"), ("v", "listen", "push to talk"),
+    ("n", "control_point", "record a control point here (for aligning a building)"),
+    ("p", "pause", "field console: pause or resume the replay"),
+    ("full_stop", "step", "field console: one frame forward"),
+    ("right_square_bracket", "faster", "field console: replay faster"),
+    ("left_square_bracket", "slower", "field console: replay slower"),
 )
 
 
@@ -167,6 +178,10 @@ class MapScreen(FactScreen):
         session = app.session
         state = session.state
         pose = state.pose
+        if session.smap is None:
+            return ["Map: no map is loaded (open one with --map). Escape goes back.",
+                    f"You: x {pose.x_m:.1f} m, y {pose.y_m:.1f} m" if pose else "You: unknown",
+                    f"Obstacles seen: {len(state.obstacles)}"]
         level = pose.level if pose else session.smap.levels[0].level
         lines = [f"Map of level {level}. Legend: # wall, + door, = furniture, arrow you "
                  "(pointing where you face), * route, o obstacle, space free floor. "
@@ -344,9 +359,12 @@ class IsanaApp(App[int]):
 
     def __init__(self, options: SessionOptions, *, speech: str | None, no_speech: bool,
                  asr: str | None = None, vosk_model: str | None = None,
-                 review_logs: list[str] | None = None, clock: Any = None) -> None:
+                 review_logs: list[str] | None = None, clock: Any = None,
+                 field_source: str | None = None, speed: float = 1.0) -> None:
         super().__init__()
         self.options = options
+        self.field_source = field_source
+        self.speed = speed
         self.speech_name = "off (screen reader)" if no_speech else (speech or "espeak")
         self.no_speech = no_speech
         self.asr_name = asr or "pocketsphinx"
@@ -358,7 +376,7 @@ class IsanaApp(App[int]):
         self._recognizer: Any = None
         self._place_text: str | None = None
         self._pending_notice: str | None = None
-        self.session: TrainerSession
+        self.session: TrainerSession | FieldSession
         self.animation_level = "none"
         self.main_screen = MainScreen()
 
@@ -366,7 +384,12 @@ class IsanaApp(App[int]):
     def on_mount(self) -> None:
         backend = self._open_backend()
         kwargs = {"clock": self.clock} if self.clock is not None else {}
-        self.session = TrainerSession(self.options, backend=backend, on_line=self._on_line, **kwargs)
+        if self.field_source is not None:
+            self.session = FieldSession(self.options, self.field_source, backend=backend,
+                                        on_line=self._on_line, speed=self.speed, **kwargs)
+        else:
+            self.session = TrainerSession(self.options, backend=backend, on_line=self._on_line,
+                                          **kwargs)
         if self._pending_notice:
             self.session.notice(self._pending_notice)
         self._refresh_place()
@@ -409,8 +432,11 @@ class IsanaApp(App[int]):
 
     def _refresh_place(self) -> None:
         pose = self.session.state.pose
-        if pose is not None:
-            self._place_text = self.session.engine.places.describe(pose)
+        places = self.session.engine.places
+        if pose is not None and places is not None:
+            self._place_text = places.describe(pose)
+        elif pose is not None:
+            self._place_text = f"x {pose.x_m:.1f} m, y {pose.y_m:.1f} m (no map loaded)"
 
     def refresh_main(self) -> None:
         """Rebuild the main screen's facts (a no-op when nothing changed)."""
@@ -420,11 +446,21 @@ class IsanaApp(App[int]):
     def main_lines(self) -> list[str]:
         """The main screen's facts."""
         s = self.session
-        name = os.path.basename(str(s.map_path))
-        return main_facts(s.engine, s.state, title=f"ISANA trainer, {name}. Press h for help.",
-                          speech=self.speech_name, listening=self.listening,
-                          last_said=self.transcript[-1].text if self.transcript else None,
-                          place_text=self._place_text)
+        name = os.path.basename(str(s.map_path)) if s.map_path else "no map"
+        if isinstance(s, FieldSession):
+            title = f"ISANA field console, {os.path.basename(self.field_source or '')} on {name}. " \
+                    "Press h for help."
+        else:
+            title = f"ISANA trainer, {name}. Press h for help."
+        lines = main_facts(s.engine, s.state, title=title, speech=self.speech_name,
+                           listening=self.listening,
+                           last_said=self.transcript[-1].text if self.transcript else None,
+                           place_text=self._place_text)
+        if isinstance(s, FieldSession):
+            state = "finished" if s.finished else ("paused" if s.paused else "playing")
+            lines.insert(1, f"Replay: {state} at {s.speed:g} times, "
+                            f"{s.runner.t_of(s.state.stamp_ns):.1f} s of the recording")
+        return lines
 
     def _on_line(self, line: TranscriptLine) -> None:
         self.transcript.append(line)
@@ -491,14 +527,61 @@ class IsanaApp(App[int]):
 
         self.push_screen(PromptScreen("Name for this place (Escape cancels)"), done)
 
+    def _field(self) -> FieldSession | None:
+        if isinstance(self.session, FieldSession):
+            return self.session
+        self.session.notice("That key is for the field console (isana tui --source BAG).")
+        self.refresh_main()
+        return None
+
+    def action_pause(self) -> None:
+        if (field := self._field()) is not None:
+            field.pause()
+            self.refresh_main()
+
+    def action_step(self) -> None:
+        if (field := self._field()) is not None:
+            field.step()
+            self._refresh_place()
+            self.refresh_main()
+
+    def action_faster(self) -> None:
+        if (field := self._field()) is not None:
+            field.set_speed(field.speed * 2)
+            self.refresh_main()
+
+    def action_slower(self) -> None:
+        if (field := self._field()) is not None:
+            field.set_speed(field.speed / 2)
+            self.refresh_main()
+
+    def action_control_point(self) -> None:
+        from isana.io.log import default_log_dir
+
+        csv_path = default_log_dir() / "control_points.csv"
+
+        def done(text: str | None) -> None:
+            if not text:
+                return
+            try:
+                self.session.record_control_point(text, csv_path)
+            except IsanaError as err:
+                self.say_error(f"Could not record the control point: {err}")
+            self.refresh_main()
+
+        self.push_screen(PromptScreen("Which map place are you at? e.g. room 601's door "
+                                      f"(saved to {csv_path}; Escape cancels)"), done)
+
     def action_listen(self) -> None:
         """Push to talk: the first press starts listening, the second recognises."""
         if not self.listening:
             try:
-                from isana.hmi.asr import open_microphone
+                from isana.hmi.asr import open_recognizer
+                from isana.hmi.asr.microphone import PushToTalk
 
                 names = [p.name for p in self.session.engine.destinations]
-                self._recognizer = open_microphone(self.asr_name, names, vosk_model=self.vosk_model)
+                recognizer = open_recognizer(self.asr_name, names, vosk_model=self.vosk_model)
+                self._recognizer = PushToTalk(recognizer)
                 self._recognizer.start()
             except (BackendUnavailable, IsanaError, ImportError) as err:
                 self.say_error(f"Voice input is unavailable: {err}. Press colon to type a command.")
@@ -582,12 +665,23 @@ def run_app(args: argparse.Namespace) -> int:
                              to_place=getattr(args, "to_place", None),
                              scene_path=getattr(args, "obstacles", None), speech=args.speech,
                              log_path=args.log, no_log=getattr(args, "no_log", False))
+    field_source = None
     if args.source not in ("sim", None):
-        from isana.errors import UsageError
+        if args.source == "live":
+            from isana.errors import UsageError
 
-        raise UsageError(f"--source {args.source}: the app's field console replays bags with "
-                         "'isana replay BAG' for now; the trainer uses --source sim")
+            raise UsageError("--source live: connect a camera with the realsense extra "
+                             "(pip install 'isana[realsense]') and record it to a bag with "
+                             "'isana import', or replay a bag: --source BAG")
+        from pathlib import Path
+
+        if not Path(args.source).exists():
+            from isana.errors import UsageError
+
+            raise UsageError(f"{args.source}: no such bag; --source takes sim, live or a bag path")
+        field_source = args.source
     app = IsanaApp(options, speech=args.speech, no_speech=args.no_speech, asr=args.asr,
-                   vosk_model=args.vosk_model, review_logs=args.review)
+                   vosk_model=args.vosk_model, review_logs=args.review,
+                   field_source=field_source, speed=float(getattr(args, "speed", 1.0) or 1.0))
     result = app.run()
     return int(result or 0)

@@ -21,10 +21,11 @@ from isana.io.log import SessionLogWriter
 from isana.mapping.model import SemanticMap
 from isana.mapping.places import PlaceRef, resolve_place
 from isana.pipeline import Engine, EngineSettings, EngineState
-from isana.runner import SessionRunner, SpeechSink
+from isana.runner import WALK_ACTIONS, SessionRunner, SpeechSink
 from isana.types import NS_PER_S, Announcement, Command, Priority
 
-__all__ = ["DEFAULT_START", "SessionOptions", "TrainerSession", "TranscriptLine", "TranscriptVoice"]
+__all__ = ["DEFAULT_START", "FieldSession", "SessionOptions", "TrainerSession", "TranscriptLine",
+           "TranscriptVoice"]
 
 DEFAULT_START = "Lobby"
 #: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
@@ -85,38 +86,26 @@ class TranscriptVoice:
         """Nothing to release."""
 
 
-class TrainerSession:
-    """The trainee in a simulated building; thread-safe entry points hold one lock."""
+class _Session:
+    """What the trainer and the field console share: engine, speech, log, transcript, input.
 
-    def __init__(self, options: SessionOptions, *, backend: Any,
-                 on_line: Callable[[TranscriptLine], None] | None = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    Subclasses provide ``_frame()`` (one frame through the runner) and ``advance()``.
+    """
+
+    mode_name = "session"
+
+    def _setup(self, options: SessionOptions, smap: SemanticMap | None, map_path: Path | None,
+               *, backend: Any, on_line: Callable[[TranscriptLine], None] | None,
+               clock: Callable[[], float], header: dict[str, Any], walker: Any = None,
+               start_ns: int = 0) -> None:
         from isana.guidance.speech_queue import QueueSettings, SpeechQueue
-        from isana.io.sources.scene_file import load_scene
-        from isana.io.sources.simulator import SimulatorSource
-        from isana.sim.scene import Scene
-        from isana.sim.settings import SimSettings
-        from isana.sim.walker import Walker
 
         self._lock = threading.RLock()
         self.options = options
         self.on_line = on_line
         self.clock = clock
-        self.smap: SemanticMap
-        self.smap, self.map_path = load_map_or_demo(options.map_path)
-        self.start: PlaceRef = resolve_place(self.smap, options.from_place or _default_start(self.smap))
-        if options.scene_path:
-            scene = load_scene(options.scene_path)
-        elif options.map_path is None and DEMO_SCENE.exists():
-            scene = load_scene(DEMO_SCENE)
-        else:
-            scene = Scene(())
-        self.sim_settings = SimSettings()
-        self.walker = Walker(self.smap.level(self.start.level), self.start.x_m, self.start.y_m, 0.0,
-                             step_m=self.sim_settings.step_m, turn_deg=self.sim_settings.turn_deg,
-                             speed_mps=self.sim_settings.walk_speed_mps,
-                             radius_m=self.sim_settings.walker_radius_m)
-        self.source = SimulatorSource(self.smap, scene, self.walker, self.sim_settings)
+        self.smap = smap
+        self.map_path = map_path
         self.backend = backend
         self.queue = SpeechQueue(backend, QueueSettings())
         self.transcript: list[TranscriptLine] = []
@@ -126,43 +115,21 @@ class TrainerSession:
         if not options.no_log:
             from isana.io.log import default_log_path
 
-            path = options.log_path or default_log_path("trainer")
-            self.log = SessionLogWriter(path, {"map": str(self.map_path), "source": "sim",
-                                               "from": self.start.name, "mode": "trainer"})
-        self.engine = Engine(self.smap, EngineSettings())
-        self.runner = SessionRunner(self.engine, speech=self.speech, log=self.log,
-                                    walker=self.walker, follow_route=False, connectors=self.smap)
+            path = options.log_path or default_log_path(self.mode_name)
+            self.log = SessionLogWriter(path, header)
+        self.engine = Engine(smap, EngineSettings())
+        self.runner = SessionRunner(self.engine, speech=self.speech, log=self.log, walker=walker,
+                                    follow_route=False, connectors=smap, start_ns=start_ns)
         self._t0 = clock()
         self._last_speaking: Announcement | None = None
-        self.listeners: list[Callable[[], None]] = []
-        with self._lock:
-            self._frame()  # the first frame: the pose is known at once, so `w` works
-            if options.to_place:
-                self.submit(Command("navigate", source="script", destination=options.to_place))
 
     # -- time ---------------------------------------------------------------------------
     def now_s(self) -> float:
         """Seconds since the session started, by the session's clock."""
         return self.clock() - self._t0
 
-    def _frame(self) -> None:
-        frame = self.source.next_frame()
-        self.runner.step_frame(frame)
-        self._after_speech()
-
-    def advance(self) -> bool:
-        """Bring simulated time up to the clock; True when something a screen shows changed."""
-        with self._lock:
-            before = self._signature()
-            target = self.now_s()
-            caught = 0.0
-            period = self.sim_settings.pose_period_s
-            while self._sim_t() + period <= target and caught < MAX_CATCH_UP_S:
-                self._frame()
-                caught += period
-            self.speech.advance(max(self._sim_t(), target))
-            self._after_speech()
-            return self._signature() != before
+    def _frame(self) -> bool:
+        raise NotImplementedError
 
     def _sim_t(self) -> float:
         return self.runner.t_of(self.state.stamp_ns)
@@ -207,12 +174,10 @@ class TrainerSession:
         return self.state.stamp_ns
 
     def press(self, key: str) -> bool:
-        """A key of the SmartCane emulation or the trainer; False when the key means nothing."""
+        """A key of the SmartCane emulation; False when the key means nothing here."""
         from isana.guidance.cane import command_for_key
 
         with self._lock:
-            if key in RIDE_KEYS:
-                return self._ride(RIDE_KEYS[key])
             cmd = command_for_key(key, self._stamp_ns())
             if cmd is None:
                 return False
@@ -235,15 +200,147 @@ class TrainerSession:
             return True
 
     def submit(self, cmd: Command) -> None:
-        """Run one command now; walking keys move the walker and take one frame at once."""
+        """Run one command now."""
         with self._lock:
             self.runner.submit([cmd], self._stamp_ns())
             self._after_speech()
-            if cmd.action in ("step_forward", "step_back", "turn_left", "turn_right",
-                              "turn_left_90", "turn_right_90"):
+
+    def notice(self, text: str, priority: Priority = Priority.INFO) -> None:
+        """Say something from the app itself (errors, confirmations) through the one path."""
+        with self._lock:
+            ann = Announcement(text, priority, stamp_ns=self._stamp_ns())
+            self.speech.offer(ann, self._sim_t())
+            self._after_speech()
+
+    def mark_place(self, name: str) -> str:
+        """Add a point of interest named ``name`` where the user stands, saved to the map."""
+        from isana.io.mapfile import save_map
+        from isana.mapping.editor import add_poi
+        from isana.mapping.places import destinations
+
+        with self._lock:
+            pose = self.state.pose
+            if pose is None:
+                raise IsanaError("position unknown; cannot mark a place yet")
+            if self.smap is None:
+                raise IsanaError("no map is loaded; open one with --map to mark places")
+            self.smap = add_poi(self.smap, name, pose.x_m, pose.y_m, pose.level)
+            if self.options.map_path is not None and self.map_path is not None:
+                save_map(self.smap, self.map_path)
+                where = str(self.map_path)
+            else:
+                where = "this session (the demo building is not changed on disk)"
+            self.engine.smap = self.smap
+            self.engine.destinations = destinations(self.smap)
+            self.notice(f"Marked {name} here. Saved to {where}.")
+            return where
+
+    def record_control_point(self, place_text: str, csv_path: str | Path) -> str:
+        """Append a control point: the map point of ``place_text`` against the current odometry.
+
+        For a sighted helper aligning a new building (the paper's section 4.3): stand at a
+        place the map knows ("room 601's door"), press the key, name the place.
+        """
+        from isana.io.control_points import record_control_point
+
+        with self._lock:
+            pose = self.raw_pose()
+            if pose is None:
+                raise IsanaError("no odometry pose yet; wait for the source to deliver one")
+            if self.smap is None:
+                raise IsanaError("no map is loaded; open one with --map to record control points")
+            record_control_point(csv_path, pose, self.smap, place_text)
+            self.notice(f"Control point recorded at {place_text}, in {csv_path}.")
+            return str(csv_path)
+
+    def raw_pose(self) -> Any:
+        """The pose as the source gives it (before any alignment)."""
+        return self.state.pose
+
+    def close(self) -> None:
+        """End the session: speak what is left, close the log and the voice."""
+        with self._lock:
+            self.speech.flush(self._sim_t())
+            if self.log is not None:
+                self.log.close()
+            close = getattr(self.backend, "close", None)
+            if close is not None:
+                close()
+
+
+class TrainerSession(_Session):
+    """The trainee in a simulated building; thread-safe entry points hold one lock."""
+
+    mode_name = "trainer"
+    is_field = False
+
+    def __init__(self, options: SessionOptions, *, backend: Any,
+                 on_line: Callable[[TranscriptLine], None] | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        from isana.io.sources.scene_file import load_scene
+        from isana.io.sources.simulator import SimulatorSource
+        from isana.sim.scene import Scene
+        from isana.sim.settings import SimSettings
+        from isana.sim.walker import Walker
+
+        smap, map_path = load_map_or_demo(options.map_path)
+        self.start: PlaceRef = resolve_place(smap, options.from_place or _default_start(smap))
+        if options.scene_path:
+            scene = load_scene(options.scene_path)
+        elif options.map_path is None and DEMO_SCENE.exists():
+            scene = load_scene(DEMO_SCENE)
+        else:
+            scene = Scene(())
+        self.sim_settings = SimSettings()
+        self.walker = Walker(smap.level(self.start.level), self.start.x_m, self.start.y_m, 0.0,
+                             step_m=self.sim_settings.step_m, turn_deg=self.sim_settings.turn_deg,
+                             speed_mps=self.sim_settings.walk_speed_mps,
+                             radius_m=self.sim_settings.walker_radius_m)
+        self.source = SimulatorSource(smap, scene, self.walker, self.sim_settings)
+        header = {"map": str(map_path), "source": "sim", "from": self.start.name, "mode": "trainer"}
+        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
+                    header=header, walker=self.walker)
+        with self._lock:
+            self._frame()  # the first frame: the pose is known at once, so `w` works
+            if options.to_place:
+                self.submit(Command("navigate", source="script", destination=options.to_place))
+
+    def _frame(self) -> bool:
+        frame = self.source.next_frame()
+        self.runner.step_frame(frame)
+        self._after_speech()
+        return True
+
+    def advance(self) -> bool:
+        """Bring simulated time up to the clock; True when something a screen shows changed."""
+        with self._lock:
+            before = self._signature()
+            target = self.now_s()
+            caught = 0.0
+            period = self.sim_settings.pose_period_s
+            while self._sim_t() + period <= target and caught < MAX_CATCH_UP_S:
+                self._frame()
+                caught += period
+            self.speech.advance(max(self._sim_t(), target))
+            self._after_speech()
+            return self._signature() != before
+
+    def press(self, key: str) -> bool:
+        """A key of the SmartCane emulation or the trainer; False when the key means nothing."""
+        with self._lock:
+            if key in RIDE_KEYS:
+                return self._ride(RIDE_KEYS[key])
+            return super().press(key)
+
+    def submit(self, cmd: Command) -> None:
+        """Run one command now; walking keys move the walker and take one frame at once."""
+        with self._lock:
+            super().submit(cmd)
+            if cmd.action in WALK_ACTIONS:
                 self._frame()
 
     def _ride(self, direction: int) -> bool:
+        assert self.smap is not None
         levels = sorted(self.smap.level_numbers)
         here = self.walker.level
         idx = levels.index(here) + direction
@@ -257,44 +354,116 @@ class TrainerSession:
         self.notice(f"You are on level {levels[idx]}.")
         return True
 
-    def notice(self, text: str, priority: Priority = Priority.INFO) -> None:
-        """Say something from the app itself (errors, confirmations) through the one path."""
+
+class FieldSession(_Session):
+    """The field console: a recorded bag (or a live source) through the same engine and screens.
+
+    Replays follow the clock at ``speed`` × real time; ``pause``, ``step`` and ``set_speed``
+    are the replay controls. Keys that walk do nothing here (the camera moves by itself).
+    """
+
+    mode_name = "field"
+    is_field = True
+
+    def __init__(self, options: SessionOptions, source_path: str, *, backend: Any,
+                 on_line: Callable[[TranscriptLine], None] | None = None,
+                 clock: Callable[[], float] = time.monotonic, speed: float = 1.0) -> None:
+        from isana.io.bags import open_bag_source
+
+        smap: SemanticMap | None = None
+        map_path: Path | None = None
+        if options.map_path is not None:
+            smap, map_path = load_map_or_demo(options.map_path)
+        self.source = open_bag_source(source_path)
+        self.alignment = _saved_alignment(smap)
+        self._frames = iter(self.source)
+        first = next(self._frames, None)
+        if first is None:
+            raise IsanaError(f"{source_path}: the bag gave no usable frames")
+        header = {"map": str(map_path) if map_path else None, "source": f"bag:{source_path}",
+                  "mode": "field", "source_description": self.source.describe()}
+        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
+                    header=header, start_ns=first.stamp_ns)
+        self.speed = speed
+        self.paused = False
+        self.finished = False
+        self._bag_t = 0.0  # bag seconds played
+        self._last_clock = clock()
+        self._raw_pose: Any = None
+        self._pending: Any = first
         with self._lock:
-            ann = Announcement(text, priority, stamp_ns=self._stamp_ns())
-            self.speech.offer(ann, self._sim_t())
+            self._frame()
+            if options.to_place:
+                self.submit(Command("navigate", source="script", destination=options.to_place))
+
+    def _next(self) -> Any:
+        if self._pending is not None:
+            frame, self._pending = self._pending, None
+            return frame
+        return next(self._frames, None)
+
+    def _frame(self) -> bool:
+        from isana.types import Frame
+
+        frame = self._next()
+        if frame is None:
+            if not self.finished:
+                self.finished = True
+                self.notice("End of the recording.")
+            return False
+        if frame.pose is not None:
+            self._raw_pose = frame.pose
+            if self.alignment is not None:
+                frame = Frame(frame.stamp_ns, frame.depth, self.alignment.apply_pose(frame.pose),
+                              frame.battery_fraction)
+        self.runner.step_frame(frame)
+        self._after_speech()
+        return True
+
+    def raw_pose(self) -> Any:
+        """The odometry pose as recorded (control points pair it with a map point)."""
+        return self._raw_pose
+
+    def advance(self) -> bool:
+        """Play the bag up to the clock × speed (nothing while paused)."""
+        with self._lock:
+            before = self._signature()
+            now = self.clock()
+            elapsed, self._last_clock = now - self._last_clock, now
+            if not self.paused and not self.finished:
+                self._bag_t += min(elapsed, MAX_CATCH_UP_S) * self.speed
+                while not self.finished and self._sim_t() < self._bag_t:
+                    if not self._frame():
+                        break
+            self.speech.advance(self._sim_t())
             self._after_speech()
+            return self._signature() != before
 
-    def mark_place(self, name: str) -> str:
-        """Add a point of interest named ``name`` where the trainee stands, saved to the map."""
-        from isana.io.mapfile import save_map
-        from isana.mapping.editor import add_poi
-
+    def pause(self) -> bool:
+        """Pause or resume; returns whether it is now paused."""
         with self._lock:
-            pose = self.state.pose
-            if pose is None:
-                raise IsanaError("position unknown; cannot mark a place yet")
-            self.smap = add_poi(self.smap, name, pose.x_m, pose.y_m, pose.level)
-            if self.options.map_path is not None:
-                save_map(self.smap, self.map_path)
-                where = str(self.map_path)
-            else:
-                where = "this session (the demo building is not changed on disk)"
-            self.engine.smap = self.smap
-            from isana.mapping.places import destinations
+            self.paused = not self.paused
+            self.notice("Paused." if self.paused else f"Playing at {self.speed:g} times.")
+            return self.paused
 
-            self.engine.destinations = destinations(self.smap)
-            self.notice(f"Marked {name} here. Saved to {where}.")
-            return where
-
-    def close(self) -> None:
-        """End the session: speak what is left, close the log and the voice."""
+    def step(self) -> None:
+        """One frame forward (pauses first)."""
         with self._lock:
-            self.speech.flush(self._sim_t())
-            if self.log is not None:
-                self.log.close()
-            close = getattr(self.backend, "close", None)
-            if close is not None:
-                close()
+            self.paused = True
+            if self._frame():
+                self._bag_t = self._sim_t()
+
+    def set_speed(self, factor: float) -> None:
+        """Replay speed as a factor of real time (0.25 to 16)."""
+        with self._lock:
+            self.speed = min(16.0, max(0.25, factor))
+            self.notice(f"Speed {self.speed:g} times.")
+
+
+def _saved_alignment(smap: SemanticMap | None) -> Any:
+    from isana.commands._session import _alignment_from_meta
+
+    return _alignment_from_meta(smap) if smap is not None else None
 
 
 def _default_start(smap: SemanticMap) -> str:

@@ -32,6 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--log", metavar="OUT.jsonl", default=None,
                    help="session log (default: a new file in logs/ or $ISANA_LOG_DIR)")
     p.add_argument("--no-log", action="store_true", help="write no session log")
+    p.add_argument("--speed", type=float, default=1.0, metavar="N",
+                   help="field console: replay speed as a factor of real time (default 1)")
     p.add_argument("--review", nargs="*", metavar="LOG", default=None,
                    help="open the review screen on these session logs")
     p.set_defaults(func=run)

@@ -176,3 +176,58 @@ async def test_nothing_repaints_while_idle(tmp_path):
         await pilot.pause(1.0)  # ticks run, the clock does not move: nothing changes
         assert facts.lines == before
         assert repaints == []
+
+
+def record_bag(tmp_path):
+    """A short real bag recorded by the simulator (depth, camera info, pose)."""
+    from isana.commands._session import run_sim_session
+
+    bag = tmp_path / "walk.bag"
+    run_sim_session(map_path=None, from_place="Lobby", to_place="101", scene_path=None,
+                    keys_path=None, log_path=None, speed=None, echo=False, record_path=bag,
+                    max_s=3.0)
+    return bag
+
+
+async def test_the_field_console_replays_a_bag_with_pause_step_and_speed(tmp_path):
+    bag = record_bag(tmp_path)
+    clock = FakeClock()
+    options = SessionOptions(map_path="maps/demo/building.json", no_log=True)
+    app = IsanaApp(options, speech=None, no_speech=True, clock=clock, field_source=str(bag))
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        lines = app.screen.query_one(FactList).lines
+        assert any(line.startswith("ISANA field console") for line in lines)
+        assert any(line.startswith("Replay: playing") for line in lines)
+        clock.t += 1.0
+        await pilot.pause(0.3)
+        t_played = app.session.runner.t_of(app.session.state.stamp_ns)
+        assert 0.5 <= t_played <= 1.6
+        await pilot.press("p")
+        clock.t += 1.0
+        await pilot.pause(0.3)
+        assert app.session.runner.t_of(app.session.state.stamp_ns) == t_played
+        await pilot.press("full_stop")
+        await pilot.pause()
+        assert app.session.runner.t_of(app.session.state.stamp_ns) > t_played
+        await pilot.press("right_square_bracket")
+        await pilot.pause()
+        assert app.session.speed == 2.0
+        await pilot.press("w")
+        await pilot.pause()
+        assert any(t.startswith("You are") for t in said(app))
+
+
+async def test_a_control_point_is_recorded_from_the_app(tmp_path, monkeypatch):
+    monkeypatch.setenv("ISANA_LOG_DIR", str(tmp_path))
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("n")
+        await pilot.pause()
+        for ch in "Lobby":
+            await pilot.press(ch)
+        await pilot.press("enter")
+        await pilot.pause()
+    rows = (tmp_path / "control_points.csv").read_text().splitlines()
+    assert rows[0].startswith("x_src,y_src,x_map,y_map")
+    assert len(rows) == 2
