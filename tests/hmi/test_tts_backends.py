@@ -131,6 +131,14 @@ def live_members(pgid: int) -> list[int]:
     return pids
 
 
+def wait_group_gone(pgid: int, timeout_s: float = 1.0) -> list[int]:
+    """Live members left in ``pgid`` after up to ``timeout_s`` (SIGKILL lands asynchronously)."""
+    deadline = time.monotonic() + timeout_s
+    while (alive := live_members(pgid)) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return alive
+
+
 def open_or_skip(name: str) -> object:
     try:
         backend = open_backend(name)
@@ -228,7 +236,7 @@ def test_stop_kills_the_whole_espeak_process_group(null_sink) -> None:
         assert os.getpgid(pgid) != os.getpgrp()
         assert live_members(pgid)
         backend.stop()
-        assert live_members(pgid) == []
+        assert wait_group_gone(pgid) == []
     finally:
         backend.close()
 
@@ -244,7 +252,7 @@ def test_pyttsx3_stop_kills_its_worker_group_and_a_fresh_worker_speaks_next(null
             time.sleep(0.01)
         assert len(live_members(old_pid)) >= 2  # the worker and its player
         backend.stop()
-        assert live_members(old_pid) == []
+        assert wait_group_gone(old_pid) == []
         backend.say("Next.")
         assert backend.began(timeout_s=10.0)
         assert backend._worker.proc.pid != old_pid
