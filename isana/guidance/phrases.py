@@ -19,6 +19,8 @@ from isana.errors import UsageError
 __all__ = [
     "FEET_PER_M",
     "Phrasebook",
+    "clock_hour",
+    "leftright_band",
     "load_phrasebook",
 ]
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from isana.geometry import heading_error_rad as _heading_error
-from isana.guidance.phrases import Phrasebook, load_phrasebook
+from isana.guidance.phrases import Phrasebook, clock_hour, load_phrasebook
 from isana.mapping.model import Connector, SemanticMap
 from isana.types import Announcement, Pose, Priority, Route, Waypoint
 
@@ -86,6 +86,7 @@ class RouteGuide:
         self._ride_to: int | None = None
         self.arrived = False
         self._last_text = ""
+        self._wrong_level: int | None = None
 
     # ----------------------------------------------------------------- state
     @property
@@ -232,7 +233,12 @@ class RouteGuide:
         for _ in range(len(wps)):  # several waypoints may be reached at once
             wp = wps[self._next]
             if wp.level != pose.level:
+                if self._wrong_level != pose.level:  # said once per floor, not every frame
+                    self._wrong_level = pose.level
+                    out.append(self._say(w.text("step.wrong_floor", here=w.floor(pose.level),
+                                                floor=w.floor(wp.level)), stamp))
                 return out
+            self._wrong_level = None
             d = pose.distance_to(wp.x_m, wp.y_m)
             if not (d <= s.waypoint_reach_m or self._overshot(pose, d)):
                 break
@@ -263,7 +269,7 @@ class RouteGuide:
         d = max(0.0, pose.distance_to(x_m, y_m) - radius_m)
         dist = w.distance(d, s.units, s.step_m)
         if s.direction_style == "clock":
-            hour = 12 if math.hypot(x_m - pose.x_m, y_m - pose.y_m) < 1e-6 else _hour(bearing)
+            hour = 12 if math.hypot(x_m - pose.x_m, y_m - pose.y_m) < 1e-6 else clock_hour(bearing)
             text = w.text(f"obstacles.{kind}", hour=hour, distance=dist)
         else:
             text = w.text(f"obstacles.{kind}_leftright",
@@ -273,6 +279,10 @@ class RouteGuide:
     def instructions(self) -> tuple[str, ...]:
         """The whole route as a list of instructions, turns from the route's own geometry."""
         return instructions_for(self)
+
+    def route_with_instructions(self) -> Route:
+        """The route with ``instructions`` filled in (the planner leaves them empty)."""
+        return replace(self.route, instructions=self.instructions())
 
     # -------------------------------------------------------------- helpers
     def _say(self, text: str, stamp_ns: int, key: str = "guidance") -> Announcement:
@@ -467,11 +477,6 @@ def _turn_at(a: Waypoint, b: Waypoint, c: Waypoint) -> float:
     h1 = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
     h2 = math.atan2(c.y_m - b.y_m, c.x_m - b.x_m)
     return (h2 - h1 + math.pi) % (2 * math.pi) - math.pi
-
-
-def _hour(bearing_rad: float) -> int:
-    hour = round(math.degrees(bearing_rad) / 30.0) % 12
-    return 12 if hour == 0 else hour
 
 
 def _place_words(words: Phrasebook, label: str) -> str:

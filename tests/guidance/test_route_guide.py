@@ -3,9 +3,12 @@ floor changes, arrival; units and direction styles from the settings; wording fr
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from isana.guidance.phrases import load_phrasebook
 from isana.guidance.route_guide import GuideSettings, RouteGuide
@@ -158,3 +161,34 @@ def test_an_unknown_language_is_refused_with_the_available_ones():
 def test_settings_refuse_unknown_units():
     with pytest.raises(ValueError, match="units 'metres'"):
         GuideSettings(units="metres")  # type: ignore[arg-type]
+
+
+def test_being_on_the_wrong_floor_is_said_once():
+    guide = RouteGuide(L_ROUTE)
+    first = guide.update(Pose(0.0, 0.0, 0.0, 6))
+    assert [a.text for a in first] == ["You are on the sixth floor. The route continues on the first floor."]
+    assert guide.update(Pose(0.5, 0.0, 0.0, 6)) == []
+
+
+def test_the_route_can_carry_its_instructions():
+    route = RouteGuide(L_ROUTE).route_with_instructions()
+    assert route.instructions[-1] == "You have arrived at room 601."
+    assert route.waypoints == L_ROUTE.waypoints
+
+
+@settings(max_examples=40, deadline=None)
+@given(points=st.lists(st.tuples(st.floats(-30, 30), st.floats(-30, 30)), min_size=2, max_size=7),
+       units=st.sampled_from(["steps", "feet"]), style=st.sampled_from(["clock", "leftright"]))
+def test_walking_any_route_ends_in_one_arrival_and_at_most_three_messages_a_waypoint(points, units, style):
+    wps = tuple(Waypoint(x, y, 1) for x, y in points)
+    length = sum(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in itertools.pairwise(wps))
+    route = Route(wps, length, 0, (1,), destination="the exit")
+    guide = RouteGuide(route, GuideSettings(units=units, direction_style=style))
+    start = Pose(wps[0].x_m, wps[0].y_m, 0.0, 1)
+    said = [a for a in guide.describe(start)]
+    said += [a for _, a in walk(guide, start, step_m=0.3, limit=20_000)]
+    assert guide.arrived
+    arrivals = [a for a in said if a.key == "arrived"]
+    assert len(arrivals) == 1 and said[-1] is arrivals[0]
+    assert len(said) <= 3 * len(wps) + 2
+    assert all(a.text and "{" not in a.text for a in said)
