@@ -46,6 +46,7 @@ __all__ = [
     "POSE_STAMPED",
     "POSE_WITH_COVARIANCE",
     "TF_MESSAGE",
+    "TRANSFORM_STAMPED",
     "BagRecorder",
     "BagSource",
     "CdrDecoder",
@@ -63,6 +64,9 @@ POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
 POSE_WITH_COVARIANCE = "geometry_msgs/msg/PoseWithCovarianceStamped"
 ODOMETRY = "nav_msgs/msg/Odometry"
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+TRANSFORM_STAMPED = "geometry_msgs/msg/TransformStamped"
+#: tf2's message and the old ROS1 tf package's, same layout
+_TF_TYPES = (TF_MESSAGE, "tf/msg/tfMessage")
 
 #: encoding -> (numpy dtype name, metres per unit)
 DEPTH_ENCODINGS: dict[str, tuple[str, float]] = {
@@ -70,7 +74,7 @@ DEPTH_ENCODINGS: dict[str, tuple[str, float]] = {
     "mono16": ("u2", 0.001),
     "32FC1": ("f4", 1.0),
 }
-_POSE_TYPES = (POSE_STAMPED, POSE_WITH_COVARIANCE, ODOMETRY)
+_POSE_TYPES = (POSE_STAMPED, POSE_WITH_COVARIANCE, ODOMETRY, TRANSFORM_STAMPED)
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _TF_TOPICS = ("/tf", "tf")
 _TF_STATIC_TOPICS = ("/tf_static", "tf_static")
@@ -205,6 +209,11 @@ def _pose_parts(msg: Any, msgtype: str) -> tuple[np.ndarray, np.ndarray, str, st
     elif msgtype == ODOMETRY:
         pose = msg.pose.pose
         child = str(msg.child_frame_id)
+    elif msgtype == TRANSFORM_STAMPED:  # motion capture (vicon_bridge) and the like
+        t, r = msg.transform.translation, msg.transform.rotation
+        xyz = np.array([t.x, t.y, t.z], dtype=np.float64)
+        quat = np.array([r.x, r.y, r.z, r.w], dtype=np.float64)
+        return xyz, quat, str(msg.header.frame_id).lstrip("/"), str(msg.child_frame_id).lstrip("/")
     else:
         raise BagError(f"{msgtype} is not a pose message; expected one of {', '.join(_POSE_TYPES)}")
     p, o = pose.position, pose.orientation
@@ -764,7 +773,7 @@ class BagSource:
         conns = [
             c
             for c in self._reader.connections
-            if c.msgtype == TF_MESSAGE and c.topic in (*_TF_TOPICS, *_TF_STATIC_TOPICS)
+            if c.msgtype in _TF_TYPES and c.topic in (*_TF_TOPICS, *_TF_STATIC_TOPICS)
         ]
         if not conns:
             return tree

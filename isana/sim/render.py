@@ -86,18 +86,19 @@ class DepthRenderer:
             self._wall_limit = np.repeat(limit.astype(np.float32), s.width_px)
         max_s = s.max_range_m * float(horiz.max())
         self._ray_s = np.arange(0.0, max_s, 1.0).astype(np.float64)  # replaced per grid resolution
-        self._grids: dict[int, _Grid] = {}
+        self._grids: list[tuple[LevelMap, _Grid]] = []
         self._samples: dict[float, np.ndarray] = {}
         self._max_s = max_s
 
     # ---------------------------------------------------------------- 2-D ray casting
 
     def _grid(self, level_map: LevelMap) -> _Grid:
-        key = id(level_map)
-        grid = self._grids.get(key)
-        if grid is None or grid.rows != level_map.walls.shape[0]:
-            grid = _Grid(level_map)
-            self._grids = {key: grid, **{k: v for k, v in list(self._grids.items())[:7]}}
+        """The level's cell codes, cached per level map (the map object is kept, so its id stays unique)."""
+        for cached_map, grid in self._grids:
+            if cached_map is level_map:
+                return grid
+        grid = _Grid(level_map)
+        self._grids = [(level_map, grid), *self._grids[:7]]
         return grid
 
     def _sample_distances(self, res: float) -> np.ndarray:

@@ -699,3 +699,37 @@ def test_interpolated_positions_lie_between_the_bracketing_poses(
     lo, hi = (i, i) if stamps[min(i, len(stamps) - 1)] == q else (i - 1, i)
     bracket = sorted([xs[lo], xs[hi]])
     assert bracket[0] - 1e-9 <= xyz[0, 0] <= bracket[1] + 1e-9
+
+
+def test_motion_capture_transforms_and_old_ros1_tf_messages_give_poses(tmp_path: Path) -> None:
+    b = BagBuilder(tmp_path / "mocap.bag")
+    b.store.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf/msg/tfMessage"))
+    for i in range(3):
+        t = NS + i * NS
+        msg = b.t("geometry_msgs/msg/TransformStamped")(
+            header=b.header(t, "world"),
+            child_frame_id="helmet",
+            transform=b.t("geometry_msgs/msg/Transform")(
+                translation=b.t("geometry_msgs/msg/Vector3")(x=1.0 + i, y=2.0, z=1.5),
+                rotation=b.t("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=0.0, w=1.0),
+            ),
+        )
+        b.add("/vicon/helmet", "geometry_msgs/msg/TransformStamped", t, msg)
+        old = b.t("tf/msg/tfMessage")(
+            transforms=[
+                b.t("geometry_msgs/msg/TransformStamped")(
+                    header=b.header(t, "odom"),
+                    child_frame_id="base_link",
+                    transform=b.t("geometry_msgs/msg/Transform")(
+                        translation=b.t("geometry_msgs/msg/Vector3")(x=5.0 + i, y=0.0, z=0.0),
+                        rotation=b.t("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=0.0, w=1.0),
+                    ),
+                )
+            ]
+        )
+        b.add("/tf", "tf/msg/tfMessage", t, old)
+    bag = b.write()
+    with open_bag_source(bag, pose_topic="/vicon/helmet") as source:
+        assert [f.pose.x_m for f in source] == [1.0, 2.0, 3.0]
+    with open_bag_source(bag, pose_frames="odom,base_link") as source:
+        assert [f.pose.x_m for f in source] == [5.0, 6.0, 7.0]

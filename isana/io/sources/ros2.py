@@ -39,6 +39,7 @@ _POSE_TYPES = (
     "geometry_msgs/msg/PoseStamped",
     "geometry_msgs/msg/PoseWithCovarianceStamped",
     "nav_msgs/msg/Odometry",
+    "geometry_msgs/msg/TransformStamped",
 )
 
 
