@@ -160,6 +160,7 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
               "keys": str(keys_path) if keys_path else None,
               "scene": str(scene_path) if scene_path else (str(DEMO_SCENE) if map_path is None
                                                            and DEMO_SCENE.exists() else None)}
+    pace = _pace(parse_speed(speed))  # bad flags are refused before the log is created
     speech_sink, backend = open_speech(speech, on_spoken=_echo if echo else None)
     log = open_log(log_path, header)
     engine = Engine(smap, EngineSettings())
@@ -172,7 +173,6 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
                            connectors=smap)
     if keys:
         max_s = min(max_s, keys[-1].t_s + KEYS_LINGER_S)
-    pace = _pace(parse_speed(speed))
     recorder = None
     if record_path is not None:
         from isana.io.bags import BagRecorder
@@ -194,8 +194,8 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
         if recorder is not None:
             recorder.__exit__(None, None, None)
         backend.close()
-    if log is not None:
-        log.close()
+        if log is not None:
+            log.close()  # also when the run stopped on an error: what was logged stays readable
     return result
 
 
