@@ -51,6 +51,11 @@ def _ms(seconds: list[float]) -> float:
     return statistics.median(seconds) * 1e3
 
 
+def _p10(seconds: list[float]) -> float:
+    """The 10th percentile: close to what the code costs when the shared machine is quiet."""
+    return float(np.percentile(seconds, 10)) * 1e3
+
+
 def seven_scenes() -> tuple[list[Path], list[np.ndarray]]:
     """The 7-Scenes depth files and their camera-to-world poses."""
     files = sorted(SEVEN.glob("frame-*.depth.png"))
@@ -102,6 +107,9 @@ def bench_speed_seven(rounds: int, baseline_frames: int) -> dict[str, float]:
         "fast_stream_ms": min(t_stream) * 1e3,
         "fast_ms": _ms(t_fast), "fast_detect_only_ms": _ms(t_detect), "decode_ms": _ms(t_decode),
         "floor_ms": _ms(t_floor), "baseline_ms": _ms(t_slow),
+        "fast_p10_ms": _p10(t_fast), "fast_detect_only_p10_ms": _p10(t_detect),
+        "decode_p10_ms": _p10(t_decode),
+        "floor_p10_ms": _p10(t_floor), "baseline_p10_ms": _p10(t_slow),
     }
     out["ratio_fast_to_baseline"] = out["fast_ms"] / out["baseline_ms"]
     out["ratio_fast_to_floor"] = out["fast_ms"] / out["floor_ms"]
@@ -137,8 +145,8 @@ def bench_speed_tango(n_frames: int, rounds: int) -> dict[str, float]:
                 d = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED)
                 slow.detect(d, TANGO, **kw)
                 t_slow.append(time.perf_counter() - t0)
-    return {"fast_ms": _ms(t_fast), "baseline_ms": _ms(t_slow),
-            "ratio_fast_to_baseline": _ms(t_fast) / _ms(t_slow)}
+    return {"fast_ms": _ms(t_fast), "baseline_ms": _ms(t_slow), "fast_p10_ms": _p10(t_fast),
+            "baseline_p10_ms": _p10(t_slow), "ratio_fast_to_baseline": _ms(t_fast) / _ms(t_slow)}
 
 
 def bench_quality(n_scenes: int, intrinsics: Intrinsics,
@@ -221,21 +229,44 @@ def bench_seven_consistency(figures: Path | None) -> dict[str, object]:
     return summary
 
 
-def _write_figures(folder: Path, files: list[Path], depths: list[np.ndarray], results: list) -> None:
+def _sheet(depth_mm: np.ndarray, result, max_mm: float) -> np.ndarray:
     from isana.perception.render import render_front_view, render_top_view
 
+    colour = cv2.applyColorMap(np.clip(depth_mm / max_mm * 255, 0, 255).astype(np.uint8), cv2.COLORMAP_TURBO)
+    colour[depth_mm == 0] = 0
+    top = render_top_view(result, px_per_cell=4)
+    front = render_front_view(result, px_per_cell=4)
+    scale = top.shape[1] / colour.shape[1]
+    colour = cv2.resize(colour, (top.shape[1], round(colour.shape[0] * scale)), interpolation=cv2.INTER_AREA)
+    return np.vstack([colour, top, front])
+
+
+def write_raycast_figure(folder: Path) -> None:
+    """A ray-cast room with a person, a chair-sized box and a head-level sign, as the docs show."""
+    from isana.perception.synthetic import Box, Cylinder
+
+    scene = Scene((Box(-0.9, 2.2, 0.3, 0.25, 0.0, 0.8, 0.3), Cylinder(0.6, 3.2, 0.22, 0.0, 1.75),
+                   Box(-0.2, 1.8, 0.3, 0.05, 1.35, 1.65, 0.0, "sign"), Box(1.6, 4.3, 0.5, 0.3, 0.0, 1.0)),
+                  camera_height_m=1.3, pitch_rad=math.radians(12), roll_rad=math.radians(3))
+    depth_m, _, cosine = render_depth(scene, KINECT)
+    noisy = add_kinect_noise(depth_m, cosine, np.random.default_rng(1))
+    result = ObstacleDetector(DetectionSettings(camera_height_m=1.3)).detect(
+        noisy, KINECT, depth_scale_m=0.001, roll_rad=scene.roll_rad, pitch_rad=scene.pitch_rad)
+    folder.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(folder / "perception_raycast_example.png"), _sheet(noisy, result, 5000))
+    for o in result.obstacles:
+        print(f"  figure obstacle x {o.x_m:+.2f} z {o.z_m:.2f} w {o.width_m:.2f} "
+              f"{o.bottom_m:.2f}-{o.top_m:.2f} m"
+              f"{' head level' if o.head_level else ''}")
+    print(f"  figure free directions {list(result.free_directions_deg)}")
+
+
+def _write_figures(folder: Path, files: list[Path], depths: list[np.ndarray], results: list) -> None:
+    write_raycast_figure(folder)
     folder.mkdir(parents=True, exist_ok=True)
     for index in (0, 25, 49):
-        depth = depths[index]
-        colour = cv2.applyColorMap(np.clip(depth / 3000 * 255, 0, 255).astype(np.uint8), cv2.COLORMAP_TURBO)
-        colour[depth == 0] = 0
-        top = render_top_view(results[index], px_per_cell=4)
-        front = render_front_view(results[index], px_per_cell=4)
-        scale = top.shape[1] / colour.shape[1]
-        colour = cv2.resize(colour, (top.shape[1], round(colour.shape[0] * scale)),
-                            interpolation=cv2.INTER_AREA)
-        sheet = np.vstack([colour, top, front])
         name = files[index].name.replace(".depth.png", "")
+        sheet = _sheet(depths[index], results[index], 3000)
         cv2.imwrite(str(folder / f"perception_7scenes_{name}.png"), sheet)
 
 
@@ -253,22 +284,24 @@ def main() -> int:
     if SEVEN.is_dir():
         speed = bench_speed_seven(rounds=2 if quick else 4, baseline_frames=10 if quick else 50)
         report["speed_640x480_7scenes"] = speed
-        print("640×480 7-Scenes frames, PNG decoding included (median per frame)")
-        print(f"  fast detector      {speed['fast_ms']:7.2f} ms  ({speed['rate_hz']:.0f} Hz; "
-              f"{speed['fast_detect_only_ms']:.2f} ms after decoding)")
+        print("640×480 7-Scenes frames, PNG decoding included (median per frame; 10th percentile)")
+        print(f"  fast detector      {speed['fast_ms']:7.2f} ms; {speed['fast_p10_ms']:.2f} ms  "
+              f"({speed['rate_hz']:.0f} Hz; {speed['fast_detect_only_ms']:.2f}; "
+              f"{speed['fast_detect_only_p10_ms']:.2f} ms after decoding)")
         print(f"  fast, streamed     {speed['fast_stream_ms']:7.2f} ms a frame (decoding the next frame "
               "on a helper thread, as isana detect does)")
-        print(f"  plain numpy        {speed['baseline_ms']:7.2f} ms")
-        print(f"  floor (decode+1 pass) {speed['floor_ms']:4.2f} ms  "
-              f"(PNG decode alone {speed['decode_ms']:.2f} ms)")
+        print(f"  plain numpy        {speed['baseline_ms']:7.2f} ms; {speed['baseline_p10_ms']:.2f} ms")
+        print(f"  floor (decode+1 pass) {speed['floor_ms']:4.2f} ms; {speed['floor_p10_ms']:.2f} ms  "
+              f"(PNG decode alone {speed['decode_ms']:.2f}; {speed['decode_p10_ms']:.2f} ms)")
         print(f"  fast / baseline    {speed['ratio_fast_to_baseline']:7.3f}   (target <= 0.25)")
         print(f"  fast / floor       {speed['ratio_fast_to_floor']:7.2f}")
     else:
         print(f"7-Scenes frames not found at {SEVEN}; skipping the real-frame benchmarks")
     tango = bench_speed_tango(n_frames=10 if quick else 30, rounds=3 if quick else 10)
     report["speed_224x172_raycast"] = tango
-    print("224×172 ray-cast frames, PNG decoding included (median per frame)")
-    print(f"  fast {tango['fast_ms']:.2f} ms, plain numpy {tango['baseline_ms']:.2f} ms, "
+    print("224×172 ray-cast frames, PNG decoding included (median per frame; 10th percentile)")
+    print(f"  fast {tango['fast_ms']:.2f}; {tango['fast_p10_ms']:.2f} ms, plain numpy "
+          f"{tango['baseline_ms']:.2f}; {tango['baseline_p10_ms']:.2f} ms, "
           f"ratio {tango['ratio_fast_to_baseline']:.3f}")
 
     for name, intrinsics in (("640x480", KINECT), ("224x172", TANGO)):
