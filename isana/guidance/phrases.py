@@ -76,11 +76,19 @@ class Phrasebook:
         return self.text("floors.numbered", n=level)
 
     def connector(self, kind: str, name: str | None = None) -> str:
-        """"the elevator" (or "the elevator, Elevator A" when its name says more)."""
+        """"the elevator"; "the north stairs" for a name that holds the kind; else "the elevator, B"."""
         base = self.text(f"connectors.{kind}") if kind in self.templates.get("connectors", {}) else kind
-        if name and name.strip().lower() not in {kind, base.lower(), base.lower().removeprefix("the ")}:
-            return self.text("connectors.named", kind=base, name=name)
-        return base
+        clean = (name or "").strip()
+        if not clean or clean.lower() in {kind, base.lower(), base.lower().removeprefix("the ")}:
+            return base
+        if kind in clean.lower():  # "North stairs" -> "the north stairs", "Elevator A" -> "the elevator A"
+            words = clean.split()
+            if words[0].lower() == kind or words[0].lower() in base.lower().split():
+                words[0] = words[0].lower()
+            else:
+                words[0] = words[0][:1].lower() + words[0][1:] if words[0][1:].islower() else words[0]
+            return self.text("connectors.the_named", name=" ".join(words))
+        return self.text("connectors.named", kind=base, name=clean)
 
     def direction(self, bearing_rad: float, style: Literal["clock", "leftright"]) -> str:
         """Where a bearing (positive = right of ahead) points: "3 o'clock" or "slightly right"."""

@@ -167,7 +167,7 @@ class RouteGuide:
         if self.route.reason != "start":
             first = self._parts[0]
             out.append(self._say(w.text("route.new_route", destination=dest,
-                                        waypoints=self._waypoint_count(first)), stamp))
+                                        waypoints=self._waypoint_count(first)), stamp, key="overview"))
         else:
             place = self._place_at(self.route.waypoints[0])
             if place:
@@ -178,29 +178,25 @@ class RouteGuide:
                 p = parts[0]
                 turns = w.count(self.route.turns, "route.turn_one", "route.turns", "route.turn_none")
                 key = "route.single" if self.destination else "route.single_unnamed"
-                out.append(self._say(w.text(key, destination=dest, waypoints=self._waypoint_count(p),
-                                            turns=turns,
-                                            distance=w.distance(self.route.length_m, s.units, s.step_m)),
-                                     stamp))
+                text = w.text(key, destination=dest, waypoints=self._waypoint_count(p), turns=turns,
+                              distance=w.distance(self.route.length_m, s.units, s.step_m))
+                out.append(self._say(text, stamp, key="overview"))
             else:
                 last_level = parts[-1].level
-                pieces = [w.text("route.destination_floor", destination=dest, floor=w.floor(last_level))]
+                pieces = [w.text("route.destination_floor", floor=w.floor(last_level))]
                 for k, p in enumerate(parts):
-                    dist = w.distance(p.length_m, s.units, s.step_m)
+                    count = self._waypoint_count(p)
                     if k < len(parts) - 1:
                         conn = self._connector_words(p.connector)
                         if k == 0:
-                            pieces.append(w.text("route.first_part", waypoints=self._waypoint_count(p),
-                                                 connector=conn, distance=dist))
+                            pieces.append(_capital(w.text("route.first_part", waypoints=count, connector=conn)))
                         elif p.length_m > 0.5:
-                            pieces.append(w.text("route.last_part", waypoints=self._waypoint_count(p),
-                                                 destination=conn, distance=dist))
+                            pieces.append(w.text("route.between_part", waypoints=count, connector=conn))
                         pieces.append(w.text("route.middle_part", connector=conn,
                                              floor=w.floor(parts[k + 1].level)))
                     else:
-                        pieces.append(w.text("route.last_part", waypoints=self._waypoint_count(p),
-                                             destination=dest, distance=dist))
-                out.append(self._say(" ".join(pieces), stamp))
+                        pieces.append(w.text("route.last_part", waypoints=count, destination=dest))
+                out.append(self._say(" ".join(pieces), stamp, key="overview"))
         if len(self.route.waypoints) == 1 or self.route.length_m < 1e-6:
             out.append(self._arrive(stamp))
             return out
@@ -286,6 +282,8 @@ class RouteGuide:
 
     # -------------------------------------------------------------- helpers
     def _say(self, text: str, stamp_ns: int, key: str = "guidance") -> Announcement:
+        """A guidance announcement; ``key`` lets the speech queue replace a stale one of its kind
+        (the overview has its own key so the first instruction never replaces it)."""
         self._last_text = text
         return Announcement(text, Priority.GUIDANCE, key=key, stamp_ns=stamp_ns)
 

@@ -94,11 +94,10 @@ def test_a_multi_floor_route_names_the_floor_and_the_connector():
     start = Pose(1.0, 1.0, 0.0, 1)
     description = [a.text for a in guide.describe(start)]
     assert description[0] == "You are in room 101."
-    assert description[1].startswith("Your destination, room 601, is on the sixth floor. First, ")
-    assert "to the stairs, north stairs" in description[1]
-    assert "Then take the stairs, north stairs to the sixth floor." in description[1]
+    assert description[1] == ("Your destination is on the sixth floor. 3 waypoints to the north stairs, "
+                              "then take the north stairs to the sixth floor, then 3 waypoints to room 601.")
     texts = [a.text for _, a in walk(guide, start, step_m=0.1)]
-    assert "You are at the stairs, north stairs. Go up to the sixth floor." in texts
+    assert "You are at the north stairs. Go up to the sixth floor." in texts
     on_floor = [t for t in texts if t.startswith("You are on the sixth floor.")]
     assert len(on_floor) == 1
     assert texts[-1] == "You have arrived at room 601."
@@ -192,3 +191,14 @@ def test_walking_any_route_ends_in_one_arrival_and_at_most_three_messages_a_wayp
     assert len(arrivals) == 1 and said[-1] is arrivals[0]
     assert len(said) <= 3 * len(wps) + 2
     assert all(a.text and "{" not in a.text for a in said)
+
+
+@pytest.mark.parametrize(("kind", "name", "spoken"), [
+    ("elevator", "Elevator", "the elevator"),
+    ("elevator", "Elevator A", "the elevator A"),
+    ("stairs", "North stairs", "the north stairs"),
+    ("elevator", "B", "the elevator, B"),
+    ("stairs", None, "the stairs"),
+])
+def test_connectors_are_named_as_spoken(kind, name, spoken):
+    assert load_phrasebook("en").connector(kind, name) == spoken
