@@ -189,7 +189,8 @@ class RouteGuide:
                     if k < len(parts) - 1:
                         conn = self._connector_words(p.connector)
                         if k == 0:
-                            pieces.append(_capital(w.text("route.first_part", waypoints=count, connector=conn)))
+                            first = w.text("route.first_part", waypoints=count, connector=conn)
+                            pieces.append(_capital(first))
                         elif p.length_m > 0.5:
                             pieces.append(w.text("route.between_part", waypoints=count, connector=conn))
                         pieces.append(w.text("route.middle_part", connector=conn,
