@@ -1241,9 +1241,12 @@ class BagRecorder:
     """Write what a session saw (depth, camera info, pose) into a bag other ROS tools read.
 
     ``OUT.bag`` is a ROS1 bag; ``OUT.mcap`` a single ROS 2 MCAP file; any other path a ROS 2 bag
-    folder with MCAP storage. Depth is ``sensor_msgs/Image`` ``16UC1`` in millimetres; the pose is
-    ``geometry_msgs/PoseStamped`` of the user's floor point (z = 0, orientation with the
-    camera's roll and pitch) in frame ``map`` (``map_level_N`` for level N ≠ 0).
+    folder with MCAP storage. Depth is ``sensor_msgs/Image`` ``16UC1`` in millimetres, or with
+    ``depth_format="png"`` a ``sensor_msgs/CompressedImage`` ``"16UC1; compressedDepth png"`` on
+    ``DEPTH_TOPIC/compressedDepth`` (image_transport's format; about 7× smaller). ``compression``
+    compresses the bag itself: ``lz4`` or ``bz2`` chunks for ROS1, ``zstd`` messages for a ROS 2
+    folder. The pose is ``geometry_msgs/PoseStamped`` of the user's floor point (z = 0, orientation
+    with the camera's roll and pitch) in frame ``map`` (``map_level_N`` for level N ≠ 0).
     """
 
     def __init__(
@@ -1255,8 +1258,26 @@ class BagRecorder:
         pose_topic: str = "/pose",
         camera_frame: str = "camera_depth_optical_frame",
         map_frame: str = "map",
+        depth_format: str = "raw",
+        compression: str = "none",
     ) -> None:
         self.path = Path(path)
+        if depth_format not in ("raw", "png"):
+            raise BagError(f"{self.path}: depth format {depth_format!r}: expected 'raw' (16UC1) or 'png'")
+        allowed = (
+            ("none", "lz4", "bz2")
+            if self.path.suffix == ".bag"
+            else (("none",) if self.path.suffix == ".mcap" else ("none", "zstd"))
+        )
+        if compression not in allowed:
+            raise BagError(
+                f"{self.path}: compression {compression!r} is not available for this kind of bag; "
+                f"choose one of {', '.join(allowed)} (zstd needs a ROS 2 bag folder, lz4/bz2 a .bag)"
+            )
+        self.depth_format = depth_format
+        self.compression = compression
+        if depth_format == "png":
+            depth_topic = depth_topic.rstrip("/") + "/compressedDepth"
         self.depth_topic = depth_topic
         self.camera_info_topic = camera_info_topic
         self.pose_topic = pose_topic
@@ -1296,6 +1317,8 @@ class BagRecorder:
 
                 self._store = get_typestore(Stores.ROS1_NOETIC)
                 self._writer = Writer1(self.path)
+                if self.compression != "none":
+                    self._writer.set_compression(Writer1.CompressionFormat[self.compression.upper()])
             else:
                 from rosbags.rosbag2 import StoragePlugin
                 from rosbags.rosbag2 import Writer as Writer2
@@ -1304,9 +1327,13 @@ class BagRecorder:
                 if self._target.exists():
                     shutil.rmtree(self._target)
                 self._writer = Writer2(self._target, version=8, storage_plugin=StoragePlugin.MCAP)
+                if self.compression == "zstd":
+                    from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+                    self._writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
             self._writer.open()
             for topic, msgtype in (
-                (self.depth_topic, IMAGE),
+                (self.depth_topic, COMPRESSED_IMAGE if self.depth_format == "png" else IMAGE),
                 (self.camera_info_topic, CAMERA_INFO),
                 (self.pose_topic, POSE_STAMPED),
             ):
@@ -1362,16 +1389,32 @@ class BagRecorder:
         mm = mm.astype("<u2", copy=False)
         height, width = mm.shape
         stamp = depth.stamp_ns or bag_ns
-        image = types[IMAGE](
-            header=self._header(stamp, self.camera_frame),
-            height=height,
-            width=width,
-            encoding="16UC1",
-            is_bigendian=0,
-            step=width * 2,
-            data=np.frombuffer(mm.tobytes(), dtype=np.uint8),
-        )
-        self._writer.write(self._conns[self.depth_topic], bag_ns, self._serialize(image, IMAGE))
+        if self.depth_format == "png":
+            import cv2
+
+            ok, png = cv2.imencode(".png", mm, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+            if not ok:
+                raise BagError(f"{self.path}: could not PNG-encode a depth image of shape {mm.shape}")
+            # compressed_depth_image_transport's ConfigHeader: int32 format (PNG = 0), float32 quantA, quantB
+            payload = struct.pack("<iff", 0, 0.0, 0.0) + png.tobytes()
+            image = types[COMPRESSED_IMAGE](
+                header=self._header(stamp, self.camera_frame),
+                format="16UC1; compressedDepth png",
+                data=np.frombuffer(payload, dtype=np.uint8),
+            )
+            msgtype = COMPRESSED_IMAGE
+        else:
+            image = types[IMAGE](
+                header=self._header(stamp, self.camera_frame),
+                height=height,
+                width=width,
+                encoding="16UC1",
+                is_bigendian=0,
+                step=width * 2,
+                data=np.frombuffer(mm.tobytes(), dtype=np.uint8),
+            )
+            msgtype = IMAGE
+        self._writer.write(self._conns[self.depth_topic], bag_ns, self._serialize(image, msgtype))
         intr = depth.intrinsics
         k = np.array([intr.fx, 0, intr.cx, 0, intr.fy, intr.cy, 0, 0, 1], dtype=np.float64)
         r = np.eye(3).ravel()

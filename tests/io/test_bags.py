@@ -733,3 +733,48 @@ def test_motion_capture_transforms_and_old_ros1_tf_messages_give_poses(tmp_path:
         assert [f.pose.x_m for f in source] == [1.0, 2.0, 3.0]
     with open_bag_source(bag, pose_frames="odom,base_link") as source:
         assert [f.pose.x_m for f in source] == [5.0, 6.0, 7.0]
+
+
+@pytest.mark.parametrize(
+    ("name", "depth_format", "compression"),
+    [
+        ("c.bag", "png", "none"),
+        ("c.bag", "raw", "lz4"),
+        ("c.bag", "png", "bz2"),
+        ("c_dir", "raw", "zstd"),
+        ("c_dir", "png", "zstd"),
+        ("c.mcap", "png", "none"),
+    ],
+)
+def test_compressed_recordings_read_back_exactly_and_smaller(
+    tmp_path: Path, name: str, depth_format: str, compression: str
+) -> None:
+    frames = sim_like_frames()
+    with BagRecorder(tmp_path / name, depth_format=depth_format, compression=compression) as rec:
+        for f in frames:
+            rec.write(f)
+    with BagRecorder(tmp_path / ("plain" + Path(name).suffix)) as plain:
+        for f in frames:
+            plain.write(f)
+
+    def size(p: Path) -> int:
+        return sum(x.stat().st_size for x in p.rglob("*")) if p.is_dir() else p.stat().st_size
+
+    assert size(tmp_path / name) < size(tmp_path / ("plain" + Path(name).suffix))
+    with open_bag_source(tmp_path / name) as source:
+        back = list(source)
+        if depth_format == "png":
+            assert source.depth_topic == "/camera/depth/image_rect_raw/compressedDepth"
+    depth_in = [f.depth.depth for f in frames if f.depth is not None]
+    depth_out = [f.depth.depth for f in back if f.depth is not None]
+    assert len(depth_out) == len(depth_in) and all(np.array_equal(a, b) for a, b in zip(depth_in, depth_out))
+    assert [f.stamp_ns for f in back] == [f.stamp_ns for f in frames]
+
+
+def test_compression_that_the_bag_kind_cannot_hold_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(BagError, match="compression 'zstd' is not available for this kind of bag"):
+        BagRecorder(tmp_path / "x.bag", compression="zstd")
+    with pytest.raises(BagError, match="compression 'lz4' is not available"):
+        BagRecorder(tmp_path / "x.mcap", compression="lz4")
+    with pytest.raises(BagError, match="depth format 'jpeg'"):
+        BagRecorder(tmp_path / "x.bag", depth_format="jpeg")
