@@ -306,7 +306,7 @@ def _waypoints_of(record: Mapping[str, Any]) -> tuple[tuple[float, float, int | 
     for wp in record.get("waypoints") or ():
         if isinstance(wp, Mapping) and "x_m" in wp and "y_m" in wp:
             level = wp.get("level")
-            out.append((_num(wp["x_m"]), _num(wp["y_m"]), None if level is None else int(level)))
+            out.append((_num(wp["x_m"]), _num(wp["y_m"]), int(level) if _is_number(level) else None))
         elif isinstance(wp, (list, tuple)) and len(wp) >= 2:
             out.append((_num(wp[0]), _num(wp[1]), int(wp[2]) if len(wp) > 2 else None))
     return tuple(out)

@@ -139,7 +139,8 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
     on_level = f" (level {level})" if level is not None and len(levels_walked(review)) > 1 else ""
     ax.set_title(f"{review.name}{on_level}: {n_err} walking error{'' if n_err == 1 else 's'}, "
                  f"{review.travel_time_s:.0f} s, {review.distance_m:.0f} m, {status}", fontsize=9)
-    ax.legend(loc="best", fontsize=7, framealpha=0.8)
+    if ax.get_legend_handles_labels()[0]:  # a one-pose log has nothing to label
+        ax.legend(loc="best", fontsize=7, framealpha=0.8)
 
 
 def plot_reviews(
