@@ -226,6 +226,8 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
 
     pending_geometry: list[PlanShape] = []
     door_layer_lines: list[PlanShape] = []
+    door_groups: dict[tuple[str, str], list[PlanShape]] = {}  # door block references: their shapes
+    swing_groups: set[tuple[str, str]] = set()
     for s in plan.shapes:
         cat, rule = layer_cat[s.layer]
         if cat is None or (cat == "ignore" and not rule.startswith("--layers")):
@@ -240,7 +242,10 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
                 out.count("ignore", f"{rule} {s.layer!r} (walls come from named layers)")
             continue
         if cat in ("door", "doorwindow"):
+            if s.block:
+                door_groups.setdefault((s.handle, s.block.split("/")[0]), []).append(s)
             if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_LAYER_M):
+                swing_groups.add((s.handle, s.block.split("/")[0]))
                 out.doors.append(_swing_of(s, f"{rule}: swing arc"))
                 out.door_symbols.append(s)
                 out.count("door", f"{rule}: swing {s.dxftype}")
@@ -304,6 +309,15 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             out.door_symbols.append(s)
             out.count("door_symbol", f"{rule}: leaf or frame")
 
+    # door blocks drawn without a swing (sliding doors, plain leaves): the outline's long side
+    for key, shapes in door_groups.items():
+        if key in swing_groups:
+            continue
+        door = _door_from_outline(shapes, f"door block {key[1]!r} without a swing")
+        if door is not None:
+            out.doors.append(door)
+            out.count("door", "door block without a swing: its outline's long side")
+
     furniture_blocks = {s.block for s in out.furniture if s.block}
     for t in plan.texts:
         cat, rule = layer_cat[t.layer]
@@ -325,6 +339,22 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         out.labels.append(t)
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
     return out
+
+
+def _door_from_outline(shapes: list[PlanShape], rule: str) -> DoorSwing | None:
+    """A door across the long side of a door block's outline, when that side is door-sized."""
+    import cv2
+
+    pts = np.concatenate([s.points_m for s in shapes]).astype(np.float32)
+    if len(pts) < 2:
+        return None
+    (cx, cy), (w, h), angle = cv2.minAreaRect(pts)
+    length = max(w, h)
+    if not (DOOR_RADIUS_LAYER_M[0] <= length <= DOOR_RADIUS_LAYER_M[1]):
+        return None
+    a = math.radians(angle if w >= h else angle + 90.0)
+    ux, uy = math.cos(a) * length / 2, math.sin(a) * length / 2
+    return DoorSwing(float(cx - ux), float(cy - uy), float(length), ((float(cx + ux), float(cy + uy)),), rule)
 
 
 def interior_point(poly: np.ndarray) -> tuple[float, float]:

@@ -98,3 +98,33 @@ def test_the_map_records_which_rule_classified_what(tmp_path: Path) -> None:
     assert source["layers"]["A-WALL"] == "wall"
     assert any("A-WALL" in rule for rule in source["rules"]["wall"])
     assert source["units"] == "m"
+
+
+def test_a_door_block_without_a_swing_still_opens_its_wall(tmp_path: Path) -> None:
+    p = _room_plan(tmp_path)
+    doc = ezdxf.readfile(p)
+    msp = doc.modelspace()
+    for e in list(msp.query("*[layer=='A-DOOR']")):
+        msp.delete_entity(e)
+    blk = doc.blocks.new("SLIDING DOOR 900")
+    blk.add_lwpolyline([(0, -0.03), (0.9, -0.03), (0.9, 0.03), (0, 0.03)], close=True)
+    msp.add_blockref("SLIDING DOOR 900", (5, 1.5), dxfattribs={"layer": "A-DOOR", "rotation": 90})
+    doc.saveas(p)
+    smap = _build(p)
+    lvl = smap.levels[0]
+    assert codes(smap) == []
+    assert [len(r.door_ids) for r in lvl.rooms] == [1, 1]
+    assert lvl.doors[0].width_m == pytest.approx(0.9, abs=0.02)
+
+
+def test_a_door_drawn_as_a_full_ellipse_marker_joins_its_rooms(tmp_path: Path) -> None:
+    p = _room_plan(tmp_path)
+    doc = ezdxf.readfile(p)
+    msp = doc.modelspace()
+    for e in list(msp.query("*[layer=='A-DOOR']")):
+        msp.delete_entity(e)
+    msp.add_ellipse((5, 1.95), major_axis=(0, 0.45, 0), ratio=0.3, dxfattribs={"layer": "A-DOOR"})
+    doc.saveas(p)
+    lvl = _build(p).levels[0]
+    assert [len(r.door_ids) for r in lvl.rooms] == [1, 1]
+    assert len(lvl.doors) == 1

@@ -1,0 +1,43 @@
+"""Public names of the map modules: a sorted ``__all__`` naming things that exist."""
+
+from __future__ import annotations
+
+import importlib
+import re
+
+import pytest
+
+MODULES = [
+    "isana.io.floorplan",
+    "isana.io.mapfile",
+    "isana.io.map_cache",
+    "isana.mapping.build",
+    "isana.mapping.classify",
+    "isana.mapping.editor",
+    "isana.mapping.plan",
+    "isana.mapping.raster",
+    "isana.mapping.regions",
+    "isana.mapping.render",
+    "isana.mapping.topology",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_all_is_sorted_and_every_name_exists(name: str) -> None:
+    module = importlib.import_module(name)
+    assert module.__all__ == sorted(module.__all__)
+    for public in module.__all__:
+        assert hasattr(module, public), public
+
+
+def test_only_the_floorplan_reader_imports_ezdxf(repo_root) -> None:  # type: ignore[no-untyped-def]
+    for path in sorted((repo_root / "isana").rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        if "import ezdxf" in text or "from ezdxf" in text:
+            assert path.relative_to(repo_root).as_posix() == "isana/io/floorplan.py", path
+
+
+def test_the_map_engine_touches_no_io_package(repo_root) -> None:  # type: ignore[no-untyped-def]
+    pattern = re.compile(r"^\s*(from|import)\s+(isana\.io|isana\.hmi|textual)\b", re.MULTILINE)
+    for path in sorted((repo_root / "isana" / "mapping").glob("*.py")):
+        assert not pattern.search(path.read_text(encoding="utf-8")), path
