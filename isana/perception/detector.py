@@ -91,7 +91,7 @@ class DetectionSettings:
     pixel_stride: int = 1
     refine_floor: bool = True
     floor_band_m: float = 0.15
-    max_floor_tilt_deg: float = 6.0
+    max_floor_tilt_deg: float = 4.0
     max_floor_offset_m: float = 0.25
     head_low_m: float = 1.0
     head_high_m: float = 2.0

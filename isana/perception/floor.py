@@ -69,8 +69,9 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
     candidates, tilted at most ``max_tilt_deg``; the one with most points within ``inlier_m``)
     and then fitted by least squares to its inliers. The random draws use a fixed seed: the
     same points give the same floor. The fit is applied only with at least ``min_points``
-    inliers spread over 0.5 m forward and 0.3 m sideways, and an offset of at most
-    ``max_offset_m``.
+    inliers spread over an area (0.5 m forward, 0.3 m sideways and 0.1 m standard deviation
+    across their main direction, which the foot of a wall seen alone never has) and an offset
+    of at most ``max_offset_m``.
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
@@ -110,7 +111,11 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
     if n < min_points:
         return FloorFit(n_points=n)
     xs, zs = pts[inliers, 0], pts[inliers, 2]
-    spread_ok = float(np.ptp(zs)) >= 0.5 and float(np.ptp(xs)) >= 0.3
+    # A floor covers an area; the feet of a wall, seen alone, only a line (its (x, z) spread is
+    # thin across its length): a plane through them is not the floor.
+    spread = np.linalg.eigvalsh(np.cov(np.vstack([xs, zs])))
+    spread_ok = (float(np.ptp(zs)) >= 0.5 and float(np.ptp(xs)) >= 0.3
+                 and math.sqrt(max(float(spread[0]), 0.0)) >= 0.1)
     small = math.hypot(pa, pb) <= max_slope and abs(pc) <= max_offset_m
     return FloorFit(pa, pb, pc, n, applied=spread_ok and small)
 

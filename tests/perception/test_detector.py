@@ -270,3 +270,15 @@ def test_known_structure_is_not_an_obstacle_but_still_closes_directions() -> Non
     assert told.obstacles[0].x_m == pytest.approx(1.2, abs=0.1)
     assert 0.0 not in told.free_directions_deg  # the wall ahead still blocks the way
     assert told.free_directions_deg == plain.free_directions_deg
+
+
+def test_the_foot_of_a_wall_is_not_mistaken_for_a_tilted_floor() -> None:
+    # The wall fills the view so low that hardly any floor shows: only its foot lies in the
+    # floor band, and a plane through a line must not re-level the frame.
+    scene = Scene((Box(0.0, 1.9, 2.5, 0.1, 0.0, 2.6, kind="wall"),), camera_height_m=1.2,
+                  pitch_rad=math.radians(10))
+    result = detect(scene, noise_seed=8)
+    assert not result.floor.applied or result.floor.tilt_error_deg < 1.0
+    assert len(result.obstacles) == 1
+    wall = result.obstacles[0]
+    assert wall.bottom_m == 0.0 and wall.top_m == pytest.approx(2.0)
