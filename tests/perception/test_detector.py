@@ -281,4 +281,5 @@ def test_the_foot_of_a_wall_is_not_mistaken_for_a_tilted_floor() -> None:
     assert not result.floor.applied or result.floor.tilt_error_deg < 1.0
     assert len(result.obstacles) == 1
     wall = result.obstacles[0]
-    assert wall.bottom_m == 0.0 and wall.top_m == pytest.approx(2.0)
+    assert wall.bottom_m == 0.0
+    assert wall.top_m == pytest.approx(1.2 + 1.8 * math.tan(math.atan(240 / 585) - math.radians(10)), abs=0.1)
