@@ -453,6 +453,29 @@ def _sample_track(
     return xyz, quat, ok
 
 
+def _poses_of_track(track: _Track) -> list[Pose]:
+    """Every sample of a track as a Pose (the vectorised form of :func:`_pose_from_arrays`)."""
+    q = track.quat
+    if track.child.endswith(("optical_frame", "_optical")):
+        q = _quat_multiply(q, _Q_OPTICAL_FROM_BODY[None, :])
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    level = _level_of_frame(track.frame_id)
+    return [
+        Pose(px, py, yw, level, st, rl, pt)
+        for px, py, yw, st, rl, pt in zip(
+            track.xyz[:, 0].tolist(),
+            track.xyz[:, 1].tolist(),
+            yaw.tolist(),
+            track.stamps.tolist(),
+            roll.tolist(),
+            pitch.tolist(),
+        )
+    ]
+
+
 # --------------------------------------------------------------------------- tf chains
 
 
@@ -653,8 +676,15 @@ class BagSource:
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
 
-        reader = AnyReader([self.path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
-        reader.open()
+        reader = AnyReader([self.path])
+        try:
+            reader.open()
+        except Exception as err:
+            if "no type definitions" not in str(err):
+                raise
+            # an older ROS 2 bag without embedded definitions: use the standard ones (costs ~0.2 s)
+            reader = AnyReader([self.path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+            reader.open()
         self._reader = reader
         topics: dict[str, tuple[str, int]] = {}
         for conn in reader.connections:
@@ -981,16 +1011,7 @@ class BagSource:
             self._track = self._chain_track(tf, self._pose.links)
         if self._track.size == 0:
             raise BagError(f"{self.path}: pose source {self._pose.label} holds no usable poses")
-        self._pose_frames_list = [
-            _pose_from_arrays(
-                self._track.xyz[i],
-                self._track.quat[i],
-                int(self._track.stamps[i]),
-                self._track.frame_id,
-                self._track.child,
-            )
-            for i in range(self._track.size)
-        ]
+        self._pose_frames_list = _poses_of_track(self._track)
 
     def _chain_track(self, tf: _TfTree, links: list[tuple[str, str]]) -> _Track:
         label = _chain_text(links)

@@ -778,3 +778,28 @@ def test_compression_that_the_bag_kind_cannot_hold_is_refused(tmp_path: Path) ->
         BagRecorder(tmp_path / "x.mcap", compression="lz4")
     with pytest.raises(BagError, match="depth format 'jpeg'"):
         BagRecorder(tmp_path / "x.bag", depth_format="jpeg")
+
+
+def test_a_pose_of_an_optical_frame_is_turned_to_body_axes(tmp_path: Path) -> None:
+    b = BagBuilder(tmp_path / "optical.bag")
+    # an optical frame (x right, y down, z forward) looking along the world's +y
+    yaw = math.pi / 2
+    r_opt = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)  # looking along +x
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+    from isana.io.bags import _quat_from_matrix
+
+    qx, qy, qz, qw = _quat_from_matrix(rz @ r_opt)
+    msg = b.t("geometry_msgs/msg/TransformStamped")(
+        header=b.header(NS, "map"),
+        child_frame_id="camera_color_optical_frame",
+        transform=b.t("geometry_msgs/msg/Transform")(
+            translation=b.t("geometry_msgs/msg/Vector3")(x=1.0, y=2.0, z=1.2),
+            rotation=b.t("geometry_msgs/msg/Quaternion")(x=qx, y=qy, z=qz, w=qw),
+        ),
+    )
+    b.add("/camera_pose", "geometry_msgs/msg/TransformStamped", NS, msg)
+    with open_bag_source(b.write()) as source:
+        (frame,) = list(source)
+    assert frame.pose.yaw_rad == pytest.approx(yaw)
+    assert frame.pose.pitch_rad == pytest.approx(0.0, abs=1e-9)
+    assert frame.pose.roll_rad == pytest.approx(0.0, abs=1e-9)
