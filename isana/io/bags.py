@@ -225,8 +225,8 @@ def _pose_parts(msg: Any, msgtype: str) -> tuple[np.ndarray, np.ndarray, str, st
 def pose_from_message(msg: Any, msgtype: str, stamp_ns: int | None = None) -> Pose | None:
     """The pose a PoseStamped / PoseWithCovarianceStamped / Odometry message holds (None if invalid)."""
     xyz, quat, frame_id, child = _pose_parts(msg, msgtype)
-    norm = float(np.linalg.norm(quat))
-    if not (np.all(np.isfinite(xyz)) and math.isfinite(norm)) or norm < 1e-6:
+    norm = math.hypot(*quat.tolist())
+    if not (math.isfinite(float(xyz.sum())) and math.isfinite(norm)) or norm < 1e-6:
         return None
     stamp = _stamp_of(msg) if stamp_ns is None else stamp_ns
     return _pose_from_arrays(xyz, quat / norm, stamp, frame_id, child)
@@ -821,8 +821,8 @@ class BagSource:
                 t, r = tr.transform.translation, tr.transform.rotation
                 xyz = np.array([t.x, t.y, t.z], dtype=np.float64)
                 quat = np.array([r.x, r.y, r.z, r.w], dtype=np.float64)
-                norm = float(np.linalg.norm(quat))
-                if not (np.all(np.isfinite(xyz)) and math.isfinite(norm)) or norm < 1e-6:
+                norm = math.hypot(*quat.tolist())
+                if not (math.isfinite(float(xyz.sum())) and math.isfinite(norm)) or norm < 1e-6:
                     bad += 1
                     continue
                 quat /= norm
@@ -1000,8 +1000,8 @@ class BagSource:
                 except Exception as err:  # noqa: BLE001 - corrupt message: counted
                     self.stats.skip("pose message cannot be decoded", f"{type(err).__name__}")
                     continue
-                norm = float(np.linalg.norm(quat))
-                if not (np.all(np.isfinite(xyz)) and math.isfinite(norm)) or norm < 1e-6:
+                norm = math.hypot(*quat.tolist())
+                if not (math.isfinite(float(xyz.sum())) and math.isfinite(norm)) or norm < 1e-6:
                     self.stats.skip("invalid pose (NaN or zero quaternion)", self._pose.topic)
                     continue
                 stamp = (_stamp_of(msg) or log_ns) if self._use_header else log_ns
