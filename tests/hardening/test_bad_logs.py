@@ -72,7 +72,8 @@ def test_a_damaged_record_is_skipped_counted_and_never_read_as_a_position(case: 
 
 
 ODD = {
-    "route waypoints as text": '{"t": 1, "type": "route", "waypoints": "x", "length_m": 1, "reason": "start"}\n',
+    "route waypoints as text": ('{"t": 1, "type": "route", "waypoints": "x", "length_m": 1, '
+                                '"reason": "start"}\n'),
     "route waypoint without y": '{"t": 1, "type": "route", "waypoints": [{"x_m": 1}], "length_m": 1}\n',
     "route waypoint level as text": ('{"t": 1, "type": "route", "waypoints": [{"x_m": 1, "y_m": 1, '
                                      '"level": "six"}], "length_m": 1, "reason": "start"}\n'),
