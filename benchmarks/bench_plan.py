@@ -5,8 +5,8 @@ Run: ``python benchmarks/bench_plan.py [--repeats 3] [--queries 300]``.
 1. Whole process, the issue's target: a 700 × 640 building grid (35 × 32 m at 5 cm, walls
    inflated by 0.3 m) with long queries. ``isana plan --grid --scen --json`` against a Python
    process that reads the same files and runs pyastar2d (C++ A*, not exact on diagonals).
-2. In process, per query: our kernel with the octile heuristic, with ALT landmarks, the plain
-   Python fallback, scipy's Dijkstra, pyastar2d.
+2. In process, per query: our jump point search (the default), A* with the octile heuristic,
+   A* with ALT landmarks, the plain Python fallback, scipy's Dijkstra, pyastar2d.
 3. Inflation, pruning and re-planning around a new obstacle on the same grid.
 
 Absolute times are noise on a shared machine; read the ratios. pyastar2d is needed only here
@@ -185,18 +185,31 @@ def main() -> int:
     search = GridSearch(free)
     search.length(*queries[0])
     sample = queries[: min(100, len(queries))]
-    per_q = _per_query(search.length, sample)
-    expansions = []
+    per_jps = _per_query(search.length, sample)
+    exp_jps = []
     for s, g in sample[:30]:
         search.length(s, g)
+        exp_jps.append(search.expanded)
+    print(
+        f"   ours, jump point search  : {per_jps:7.2f} ms/query, "
+        f"{statistics.median(exp_jps):,.0f} expansions (the default)"
+    )
+
+    def astar(s, g):
+        return search._run(search._index(s), search._index(g), 0, None)
+
+    per_q = _per_query(astar, sample)
+    expansions = []
+    for s, g in sample[:30]:
+        astar(s, g)
         expansions.append(search.expanded)
     print(
-        f"   ours, octile heuristic   : {per_q:7.2f} ms/query, "
+        f"   ours, A* octile heuristic: {per_q:7.2f} ms/query, "
         f"{statistics.median(expansions):,.0f} expansions"
     )
     lm = GridSearch(free)
     t0 = time.perf_counter()
-    lm.add_landmarks(16)
+    lm.add_landmarks(12)
     pre = time.perf_counter() - t0
     per_lm = _per_query(lm.length, sample)
     exp_lm = []
@@ -204,7 +217,8 @@ def main() -> int:
         lm.length(s, g)
         exp_lm.append(lm.expanded)
     print(
-        f"   ours, 16 ALT landmarks   : {per_lm:7.2f} ms/query, {statistics.median(exp_lm):,.0f} expansions "
+        f"   ours, A* 12 ALT landmarks: {per_lm:7.2f} ms/query, "
+        f"{statistics.median(exp_lm):,.0f} expansions "
         f"(+ {pre:.2f} s preprocessing, paid once per grid)"
     )
     if pyastar2d is not None:

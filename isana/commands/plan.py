@@ -73,10 +73,7 @@ def _run_benchmark(args: argparse.Namespace) -> int:
             if not (0 <= r < rows and 0 <= c < cols):
                 raise InputFileError(f"{scen_path}: scenario {k} {what} (x={c}, y={r}) lies outside "
                                      f"the {cols}×{rows} map {grid_path.name}")
-    search = GridSearch(grid)
-    n_lm = _landmarks_worth(int(grid.sum()), len(scenarios))
-    if n_lm:
-        search.add_landmarks(n_lm)
+    search = GridSearch(grid)  # jump point search: exact, no preprocessing (docs/PLANNING.md)
     out = sys.stdout
     for k, sc in enumerate(scenarios):
         length = search.length(sc.start, sc.goal)
@@ -84,13 +81,6 @@ def _run_benchmark(args: argparse.Namespace) -> int:
         out.write(f'{{"index":{k},"length":{text}}}\n')
     out.flush()
     return 0
-
-
-def _landmarks_worth(free_cells: int, queries: int) -> int:
-    """How many ALT landmarks pay off: each costs about one full search of the grid."""
-    if free_cells < 20_000 or queries < 40:
-        return 0
-    return min(12, queries // 25)
 
 
 def _run_route(args: argparse.Namespace) -> int:

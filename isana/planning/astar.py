@@ -5,7 +5,9 @@ is allowed only when both cells it passes between are free (no corner cutting), 
 MovingAI benchmarks (Sturtevant 2012). The kernels are compiled with numba when it is
 installed and run as plain Python otherwise (same code, about a hundred times slower).
 
-Three heuristics share one kernel:
+Single queries use jump point search (Harabor and Grastien 2011) in its variant without
+corner cutting: exact, and several times faster than plain A* on building grids because it
+expands only jump points. Three heuristics share the A* kernel:
 
 * ``octile``: the octile distance, consistent, for single queries;
 * ``field``: a cost-to-go field of the same goal on a grid with *fewer* blocked cells (the
@@ -259,6 +261,204 @@ def _alt(lm, n_lm, base_v, base_goal):  # pragma: no cover - compiled
 
 
 @_jit
+def _jump_straight(free, width, u, dx, dy, goal):  # noqa: PLR0917  # pragma: no cover - compiled
+    """Jump from ``u`` along a straight direction: the first jump point (forced neighbour or
+    goal), or -1 at a blocked cell."""
+    step = dy * width + dx
+    v = u
+    while True:
+        v += step
+        if free[v] == 0:
+            return -1
+        if v == goal:
+            return v
+        if dx != 0:
+            if (free[v - width] != 0 and free[v - dx - width] == 0) or (
+                    free[v + width] != 0 and free[v - dx + width] == 0):
+                return v
+        else:
+            back = dy * width
+            if (free[v - 1] != 0 and free[v - 1 - back] == 0) or (
+                    free[v + 1] != 0 and free[v + 1 - back] == 0):
+                return v
+
+
+@_jit
+def _jump_diag(free, width, u, dx, dy, goal):  # noqa: PLR0917  # pragma: no cover - compiled
+    """Jump diagonally from ``u`` (never between two blocked corners): the first cell from which a
+    straight jump finds a jump point, the goal, or -1."""
+    v = u
+    while True:
+        if free[v + dx] == 0 or free[v + dy * width] == 0:
+            return -1
+        v += dy * width + dx
+        if free[v] == 0:
+            return -1
+        if v == goal:
+            return v
+        if _jump_straight(free, width, v, dx, 0, goal) >= 0 or \
+                _jump_straight(free, width, v, 0, dy, goal) >= 0:
+            return v
+
+
+@_jit
+def _jps(free, width, start, goal, g, parent, seen, pos, stamp,  # noqa: PLR0917
+         heap_n, heap_f, heap_g):  # pragma: no cover - compiled
+    """Jump point search (Harabor and Grastien 2011), the variant without corner cutting.
+
+    Same arrays and result as :func:`_search` with the octile heuristic
+    ``parent`` links
+    jump points, joined by straight or diagonal runs.
+    """
+    sqrt2 = 1.4142135623730951
+    gr = goal // width
+    gc = goal - gr * width
+    seen[start] = stamp
+    g[start] = 0.0
+    parent[start] = -1
+    sr = start // width
+    a = abs(sr - gr)
+    b = abs(start - sr * width - gc)
+    heap_n[0] = start
+    heap_f[0] = (a + b) + (sqrt2 - 2.0) * min(a, b)
+    heap_g[0] = 0.0
+    pos[start] = 0
+    size = 1
+    expanded = 0
+    dirs_x = np.empty(8, np.int64)
+    dirs_y = np.empty(8, np.int64)
+    while size > 0:
+        u = heap_n[0]
+        gu = heap_g[0]
+        size -= 1
+        if size > 0:
+            heap_n[0] = heap_n[size]
+            heap_f[0] = heap_f[size]
+            heap_g[0] = heap_g[size]
+            pos[heap_n[0]] = 0
+            _sift_down(heap_n, heap_f, heap_g, pos, size, 0)
+        pos[u] = -2
+        expanded += 1
+        if u == goal:
+            return gu, expanded
+        ur = u // width
+        uc = u - ur * width
+        nd = 0
+        p = parent[u]
+        if p < 0:
+            for ddy in range(-1, 2):
+                for ddx in range(-1, 2):
+                    if ddx == 0 and ddy == 0:
+                        continue
+                    dirs_x[nd] = ddx
+                    dirs_y[nd] = ddy
+                    nd += 1
+        else:
+            pr = p // width
+            pc = p - pr * width
+            dx = 0 if uc == pc else (1 if uc > pc else -1)
+            dy = 0 if ur == pr else (1 if ur > pr else -1)
+            if dx != 0 and dy != 0:
+                fx = free[u + dx] != 0
+                fy = free[u + dy * width] != 0
+                if fy:
+                    dirs_x[nd] = 0
+                    dirs_y[nd] = dy
+                    nd += 1
+                if fx:
+                    dirs_x[nd] = dx
+                    dirs_y[nd] = 0
+                    nd += 1
+                if fx and fy:
+                    dirs_x[nd] = dx
+                    dirs_y[nd] = dy
+                    nd += 1
+            elif dx != 0:
+                nxt = free[u + dx] != 0
+                top = free[u - width] != 0
+                bot = free[u + width] != 0
+                if nxt:
+                    dirs_x[nd] = dx
+                    dirs_y[nd] = 0
+                    nd += 1
+                    if top:
+                        dirs_x[nd] = dx
+                        dirs_y[nd] = -1
+                        nd += 1
+                    if bot:
+                        dirs_x[nd] = dx
+                        dirs_y[nd] = 1
+                        nd += 1
+                if top:
+                    dirs_x[nd] = 0
+                    dirs_y[nd] = -1
+                    nd += 1
+                if bot:
+                    dirs_x[nd] = 0
+                    dirs_y[nd] = 1
+                    nd += 1
+            else:
+                nxt = free[u + dy * width] != 0
+                lft = free[u - 1] != 0
+                rgt = free[u + 1] != 0
+                if nxt:
+                    dirs_x[nd] = 0
+                    dirs_y[nd] = dy
+                    nd += 1
+                    if lft:
+                        dirs_x[nd] = -1
+                        dirs_y[nd] = dy
+                        nd += 1
+                    if rgt:
+                        dirs_x[nd] = 1
+                        dirs_y[nd] = dy
+                        nd += 1
+                if lft:
+                    dirs_x[nd] = -1
+                    dirs_y[nd] = 0
+                    nd += 1
+                if rgt:
+                    dirs_x[nd] = 1
+                    dirs_y[nd] = 0
+                    nd += 1
+        for k in range(nd):
+            ddx = dirs_x[k]
+            ddy = dirs_y[k]
+            if ddx != 0 and ddy != 0:
+                v = _jump_diag(free, width, u, ddx, ddy, goal)
+            else:
+                v = _jump_straight(free, width, u, ddx, ddy, goal)
+            if v < 0:
+                continue
+            vr = v // width
+            vc = v - vr * width
+            a = abs(vr - ur)
+            b = abs(vc - uc)
+            gv = gu + (a + b) + (sqrt2 - 2.0) * min(a, b)
+            known = seen[v] == stamp
+            if known and (pos[v] == -2 or gv >= g[v] - 1e-12):
+                continue
+            a = abs(vr - gr)
+            b = abs(vc - gc)
+            hv = (a + b) + (sqrt2 - 2.0) * min(a, b)
+            if not known:
+                seen[v] = stamp
+                pos[v] = -1
+            g[v] = gv
+            parent[v] = u
+            i = pos[v]
+            if i < 0:
+                i = size
+                size += 1
+                heap_n[i] = v
+                pos[v] = i
+            heap_f[i] = gv + hv
+            heap_g[i] = gv
+            _sift_up(heap_n, heap_f, heap_g, pos, i)
+    return np.inf, expanded
+
+
+@_jit
 def _trace(parent, goal, out):  # pragma: no cover - compiled
     """Write the path ending at ``goal`` into ``out`` backwards; returns its first index."""
     i = out.shape[0]
@@ -267,6 +467,29 @@ def _trace(parent, goal, out):  # pragma: no cover - compiled
         i -= 1
         out[i] = u
         u = parent[u]
+    return i
+
+
+@_jit
+def _trace_jumps(parent, goal, width, out):  # pragma: no cover - compiled
+    """Like :func:`_trace`, filling the straight or diagonal runs between jump points."""
+    i = out.shape[0]
+    u = goal
+    i -= 1
+    out[i] = u
+    while parent[u] >= 0:
+        p = parent[u]
+        ur = u // width
+        pr = p // width
+        dr = 0 if ur == pr else (1 if pr > ur else -1)
+        dc = 0 if u - ur * width == p - pr * width else (1 if p - pr * width > u - ur * width else -1)
+        step = dr * width + dc
+        v = u
+        while v != p:
+            v += step
+            i -= 1
+            out[i] = v
+        u = p
     return i
 
 
@@ -362,7 +585,15 @@ class GridSearch:
             return math.inf
         if self._lm is not None:
             return self._run(s, t, _H_LANDMARKS, self._lm, n_lm=self._n_lm)
-        return self._run(s, t, _H_OCTILE, None)
+        return self._run_jps(s, t)
+
+    def _run_jps(self, start: int, goal: int, kernel: Callable[..., Any] | None = None) -> float:
+        stamp = self._next_stamp()
+        fn = kernel or _jps
+        cost, expanded = fn(self._free, self._width, start, goal, self._g, self._parent, self._seen,
+                            self._pos, stamp, self._heap_n, self._heap_f, self._heap_g)
+        self.expanded = int(expanded)
+        return float(cost)
 
     def add_landmarks(self, count: int = 8) -> None:
         """Precompute ALT landmark distances so that many queries on this grid run faster.
@@ -410,18 +641,20 @@ class GridSearch:
         try:
             if not (self._free[s] and self._free[t]):
                 return np.empty((0, 2), dtype=np.int64), math.inf
+            jumps = False
             if field is not None:
                 cost = self._run(s, t, _H_FIELD, self._padded_field(field))
             elif self._lm is not None:
                 cost = self._run(s, t, _H_LANDMARKS, self._lm, n_lm=self._n_lm)
             else:
-                cost = self._run(s, t, _H_OCTILE, None)
+                cost = self._run_jps(s, t)
+                jumps = True
         finally:
             if padded_extra is not None:
                 self._free[padded_extra] = 1
         if not math.isfinite(cost):
             return np.empty((0, 2), dtype=np.int64), math.inf
-        return self._trace_cells(t), cost
+        return self._trace_cells(t, jumps=jumps), cost
 
     def cost_to_go(self, goal: tuple[int, int]) -> np.ndarray:
         """The exact distance (cells) from every cell to ``goal``: (rows, cols) float, inf if cut off."""
@@ -446,9 +679,13 @@ class GridSearch:
         """A field in the padded flat layout, to pass to :meth:`path` repeatedly without copying."""
         return self._padded_field(field)
 
-    def _trace_cells(self, goal: int) -> np.ndarray:
-        buf = np.empty(self._free.shape[0] if self.expanded > 4096 else 8192, dtype=np.int64)
-        first = _trace(self._parent, goal, buf)
+    def _trace_cells(self, goal: int, *, jumps: bool = False) -> np.ndarray:
+        if jumps:  # runs between jump points can be long: size the buffer for any path
+            buf = np.empty(self._free.shape[0], dtype=np.int64)
+            first = _trace_jumps(self._parent, goal, self._width, buf)
+        else:  # every cell of an A* path was expanded
+            buf = np.empty(self._free.shape[0] if self.expanded > 4096 else 8192, dtype=np.int64)
+            first = _trace(self._parent, goal, buf)
         flat = buf[first:]
         rows, cols = np.divmod(flat, self._width)
         return np.stack([rows - 1, cols - 1], axis=1)

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from isana.planning.astar import GridSearch, _search, octile_distance
+from isana.planning.astar import GridSearch, _jps, _search, octile_distance
 from isana.planning.movingai import parse_map, parse_scen
 
 MOVINGAI = ["room-32-32-4", "room-64-64-8", "maze-32-32-4", "maze-128-128-1", "den312d", "lak303d",
@@ -140,3 +140,34 @@ def test_the_plain_python_kernel_gives_the_compiled_answer():
 def test_a_cell_outside_the_grid_is_refused():
     with pytest.raises(ValueError, match=r"outside the 3×3 grid"):
         GridSearch(np.ones((3, 3), dtype=bool)).length((0, 0), (5, 1))
+
+
+def test_plain_a_star_and_jump_point_search_agree_on_a_game_map(shared_data):
+    folder = shared_data / "movingai"
+    grid = parse_map((folder / "lak303d.map").read_text(encoding="latin-1"))
+    scenarios = parse_scen((folder / "lak303d.scen").read_text())[::7]
+    search = GridSearch(grid)
+    for sc in scenarios:
+        a_star = search._run(search._index(sc.start), search._index(sc.goal), 0, None)
+        assert a_star == pytest.approx(sc.optimal_length, abs=1e-3)
+        assert search.length(sc.start, sc.goal) == pytest.approx(a_star, abs=1e-9)
+
+
+def test_the_plain_python_jump_point_search_gives_the_compiled_answer():
+    rng = np.random.default_rng(8)
+    free = rng.random((25, 30)) > 0.25
+    cells = np.argwhere(free)
+    search = GridSearch(free)
+    for a, b in [(tuple(cells[0]), tuple(cells[-1])), (tuple(cells[5]), tuple(cells[-9]))]:
+        compiled = search.length(a, b)
+        plain = search._run_jps(search._index(a), search._index(b), kernel=getattr(_jps, "py_func", _jps))
+        assert plain == pytest.approx(compiled)
+
+
+def test_a_jump_point_path_is_filled_in_cell_by_cell():
+    free = np.ones((30, 30), dtype=bool)
+    free[5:25, 15] = False
+    path, length = GridSearch(free).path((15, 2), (15, 28))
+    steps = np.abs(np.diff(path, axis=0))
+    assert (steps.max(axis=1) == 1).all()
+    assert length == pytest.approx(float(np.where(steps.sum(axis=1) == 2, math.sqrt(2.0), 1.0).sum()))

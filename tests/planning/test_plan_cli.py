@@ -30,7 +30,7 @@ def test_scenario_lengths_are_json_lines_in_order_equal_to_the_optimum(isana_cli
     assert max(abs(r["length"] - o) for r, o in zip(rows, optima)) <= 1e-3
 
 
-def test_a_large_scenario_file_uses_landmarks_and_stays_exact(isana_cli, shared_data):
+def test_a_large_city_map_stays_exact_over_all_its_scenarios(isana_cli, shared_data):
     folder = shared_data / "movingai"
     done = isana_cli("plan", "--grid", str(folder / "Berlin_1_256.map"),
                      "--scen", str(folder / "Berlin_1_256.scen"), "--json")
