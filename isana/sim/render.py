@@ -242,10 +242,16 @@ class DepthRenderer:
             for a in (-box.length_m / 2, box.length_m / 2)
             for b in (-box.width_m / 2, box.width_m / 2)
         ]
-        # the camera inside the footprint (or touching it): every column may see the box
+        # the camera inside the footprint (or touching it): every column may see the box, unless the
+        # camera is inside the box itself, which then shows nothing (rays start inside and only leave)
         rel_f, rel_l = -cf * cp - cl * sp, cf * sp - cl * cp
         if abs(rel_f) <= box.length_m / 2 + 0.05 and abs(rel_l) <= box.width_m / 2 + 0.05:
-            return (0, s.width_px)
+            inside = (
+                abs(rel_f) < box.length_m / 2
+                and abs(rel_l) < box.width_m / 2
+                and box.bottom_m < s.camera_height_m < box.top_m
+            )
+            return None if inside else (0, s.width_px)
         nearest = min(math.hypot(fw, lf) for fw, lf in corners)
         if nearest > self._max_s:
             return None

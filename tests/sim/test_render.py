@@ -164,3 +164,16 @@ def test_the_pixel_window_of_a_near_box_loses_none_of_it(
     a = fast.render_metres(room, 6.0, 6.0, yaw, [box])
     b = full.render_metres(room, 6.0, 6.0, yaw, [box])
     assert np.array_equal(a, b)
+
+
+def test_a_camera_inside_a_box_sees_through_it() -> None:
+    """A walker who walks into a person (obstacles not blocking) sees the room, not the person's inside."""
+    room = box_room(10.0, 6.0)
+    r = DepthRenderer(SimSettings())
+    person = SceneBox("person", "p", 2.05, 3.0, 0.0, 0.5, 0.3, 0.0, 1.7, 0)
+    assert np.array_equal(r.render(room, 2.0, 3.0, 0.0, [person]), r.render(room, 2.0, 3.0, 0.0))
+    # but a sign hanging right above the camera still shows its underside to rays looking up
+    s = SimSettings(tilt_down_deg=-40.0)
+    up = DepthRenderer(s)
+    sign = SceneBox("sign", "s", 2.0, 3.0, 0.0, 0.8, 0.8, 1.5, 1.9, 0)
+    assert not np.array_equal(up.render(room, 2.0, 3.0, 0.0, [sign]), up.render(room, 2.0, 3.0, 0.0))
