@@ -46,6 +46,7 @@ class FloorFit:
 
 
 NO_FLOOR = FloorFit()
+_COLUMN_M = 0.2  # floor cells with something standing in them are not used for the fit
 
 
 def _plane(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float, float, float] | None:
@@ -64,9 +65,11 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
               trials: int = 64) -> FloorFit:
     """The floor plane among user-frame points (metres, 1-D arrays), or an unapplied fit.
 
-    Points within ``band_m`` of height 0 are the candidates; they also hold the feet of walls,
-    cabinets and chair legs, so the plane is found by RANSAC (``trials`` planes through three
-    candidates, tilted at most ``max_tilt_deg``; the one with most points within ``inlier_m``)
+    Points within ``band_m`` of height 0 are the candidates, except in 0.2 m cells where
+    something stands (points just above the band: the feet of walls, cabinets, chair legs);
+    the plane is found by RANSAC (``trials`` planes through three
+    candidates, tilted at most ``max_tilt_deg``; the one whose points within ``inlier_m`` cover
+    the most floor area)
     and then fitted by least squares to its inliers. The random draws use a fixed seed: the
     same points give the same floor. The fit is applied only with at least ``min_points``
     inliers spread over an area (0.5 m forward, 0.3 m sideways and 0.1 m standard deviation
@@ -77,6 +80,15 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
     y = np.asarray(y, dtype=np.float64)
     z = np.asarray(z, dtype=np.float64)
     sel = np.abs(y) < band_m
+    # The foot of a wall, a cabinet or a chair leg lies in the band too; its (x, z) cell also
+    # holds points just above the band. Keep only cells with nothing standing in them.
+    if sel.any():
+        cell = np.floor(x / _COLUMN_M).astype(np.int64) * 8191 + np.floor(z / _COLUMN_M).astype(np.int64)
+        _, cell = np.unique(cell, return_inverse=True)
+        cell = cell.ravel()
+        standing = (y >= band_m) & (y < band_m + 0.5)
+        tall = np.bincount(cell[standing], minlength=int(cell.max()) + 1) > 0
+        sel &= ~tall[cell]
     n_band = int(sel.sum())
     if n_band < min_points:
         return FloorFit(n_points=n_band)
@@ -95,7 +107,16 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
         return FloorFit(n_points=n_band)
     a, b, c = a[ok], b[ok], c[ok]
     residual = np.abs(pts[:, 1][None, :] - (a[:, None] * pts[:, 0] + b[:, None] * pts[:, 2] + c[:, None]))
-    best = int(np.argmax((residual < inlier_m).sum(axis=1)))
+    # Score a plane by the floor area its inliers cover (0.25 m cells), not by their number: the
+    # foot of a wall packs many points into a line of cells, a floor spreads them out.
+    cell = (np.floor(pts[:, 0] / 0.25).astype(np.int64) * 4099 + np.floor(pts[:, 2] / 0.25).astype(np.int64))
+    cell = np.unique(cell, return_inverse=True)[1].ravel()
+    n_cells = int(cell.max()) + 1
+    trial, point = np.nonzero(residual < inlier_m)
+    covered = np.unique(trial * n_cells + cell[point]) // n_cells
+    area = np.bincount(covered, minlength=len(a))
+    count = (residual < inlier_m).sum(axis=1)
+    best = int(np.lexsort((count, area))[-1])  # most cells, then most points
     plane: tuple[float, float, float] | None = (float(a[best]), float(b[best]), float(c[best]))
     inliers = residual[best] < inlier_m
     for _ in range(2):
