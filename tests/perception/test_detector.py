@@ -283,3 +283,14 @@ def test_the_foot_of_a_wall_is_not_mistaken_for_a_tilted_floor() -> None:
     wall = result.obstacles[0]
     assert wall.bottom_m == 0.0
     assert wall.top_m == pytest.approx(1.2 + 1.8 * math.tan(math.atan(240 / 585) - math.radians(10)), abs=0.1)
+
+
+def test_walls_around_a_well_seen_floor_do_not_tilt_the_floor_fit() -> None:
+    walls = (Box(-1.6, 3.0, 0.1, 3.0, 0.0, 2.6, kind="wall"), Box(1.6, 3.0, 0.1, 3.0, 0.0, 2.6, kind="wall"),
+             Box(0.0, 4.0, 1.7, 0.1, 0.0, 2.6, kind="wall"), Box(-0.5, 2.2, 0.25, 0.25, 0.0, 0.45))
+    for tilt_deg in (0, 10, 25):
+        scene = Scene(walls, camera_height_m=1.2, pitch_rad=math.radians(tilt_deg))
+        result = detect(scene, noise_seed=tilt_deg)
+        assert result.floor.applied
+        assert result.floor.tilt_error_deg < 0.3
+        assert abs(result.floor.offset_m) < 0.02
