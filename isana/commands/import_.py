@@ -29,6 +29,18 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("folder", metavar="DIR", help="the dataset folder")
     p.add_argument("-o", "--output", metavar="OUT.bag", required=True, help="the bag to write")
     p.add_argument("--force", action="store_true", help="replace OUT if it exists")
+    p.add_argument(
+        "--depth-format",
+        choices=["raw", "png"],
+        default="raw",
+        help="raw 16UC1 images (default) or lossless PNG compressedDepth images, about 5× smaller",
+    )
+    p.add_argument(
+        "--compression",
+        choices=["none", "lz4", "bz2", "zstd"],
+        default="none",
+        help="compress the bag: lz4/bz2 chunks (.bag) or zstd messages (ROS 2 folder)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.set_defaults(func=run)
 
@@ -48,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
             out.unlink()
     source = open_dataset(args.kind, args.folder)
     print(f"isana import: {source.describe()}", file=sys.stderr)
-    recorder = BagRecorder(out, map_frame="world")
+    recorder = BagRecorder(
+        out, map_frame="world", depth_format=args.depth_format, compression=args.compression
+    )
     try:
         with recorder:
             for frame in source:

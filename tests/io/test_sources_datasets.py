@@ -39,6 +39,16 @@ def test_the_7scenes_frames_import_and_replay_through_the_cli(
     # the camera moves 0.25 m over the 50 frames (SOURCES.md); its floor point moves at most that
     travel = math.hypot(frames[-1].pose.x_m - frames[0].pose.x_m, frames[-1].pose.y_m - frames[0].pose.y_m)
     assert 0.01 < travel <= 0.26
+    small = tmp_path / "kitchen_png.bag"
+    result = isana_cli(
+        "import", "7scenes", str(folder), "-o", str(small), "--depth-format", "png", "--compression", "lz4"
+    )
+    assert result.returncode == 0, result.stderr
+    assert small.stat().st_size < out.stat().st_size / 2
+    with open_bag_source(small) as source:
+        assert np.array_equal(next(f for f in source if f.depth is not None).depth.depth, raw)
+    bad = isana_cli("import", "7scenes", str(folder), "-o", str(tmp_path / "z.bag"), "--compression", "zstd")
+    assert bad.returncode == 2 and "compression 'zstd' is not available" in bad.stderr
     again = isana_cli("import", "7scenes", str(folder), "-o", str(out))
     assert again.returncode == 2 and "exists already; choose another name or pass --force" in again.stderr
 
