@@ -16,6 +16,7 @@ Writing (:class:`BagRecorder`): depth (``sensor_msgs/Image`` ``16UC1``), camera 
 from __future__ import annotations
 
 import bisect
+import contextlib
 import math
 import re
 import shutil
@@ -1258,6 +1259,17 @@ class CdrDecoder:
 # --------------------------------------------------------------------------- recording
 
 
+def _make_private(path: Path) -> None:
+    """Owner-only modes for a recording: 0600 files, 0700 folders (best effort)."""
+    with contextlib.suppress(OSError):
+        if path.is_dir():
+            path.chmod(0o700)
+            for child in path.iterdir():
+                child.chmod(0o600)
+        elif path.exists():
+            path.chmod(0o600)
+
+
 class BagRecorder:
     """Write what a session saw (depth, camera info, pose) into a bag other ROS tools read.
 
@@ -1353,6 +1365,7 @@ class BagRecorder:
 
                     self._writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
             self._writer.open()
+            _make_private(self._target)  # a recording is a location trace, like a session log
             for topic, msgtype in (
                 (self.depth_topic, COMPRESSED_IMAGE if self.depth_format == "png" else IMAGE),
                 (self.camera_info_topic, CAMERA_INFO),
@@ -1488,3 +1501,4 @@ class BagRecorder:
             inner = self._target / f"{self._target.name}.mcap"
             shutil.move(str(inner), str(self.path))
             shutil.rmtree(self._target, ignore_errors=True)
+        _make_private(self.path)
