@@ -221,3 +221,15 @@ def test_map_build_records_plan_names_not_paths(tmp_path: Path, demo_dxf: Path) 
     doc = json.loads(out.read_text(encoding="utf-8"))
     assert [s["file"] for s in doc["sources"]] == ["level6.dxf"]
     assert str(tmp_path) not in out.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name", ["walk.bag", "walk.mcap", "walk_ros2"])
+def test_a_recorded_bag_is_private_like_a_log(name: str, tmp_path: Path) -> None:
+    from isana.io.bags import BagRecorder
+
+    path = tmp_path / name
+    with BagRecorder(path):
+        pass
+    assert stat.S_IMODE(path.stat().st_mode) == (0o700 if path.is_dir() else 0o600)
+    if path.is_dir():
+        assert {stat.S_IMODE(p.stat().st_mode) for p in path.iterdir()} == {0o600}
