@@ -453,6 +453,13 @@ class FieldSession(_Session):
             if self._frame():
                 self._bag_t = self._sim_t()
 
+    def close(self) -> None:
+        """End the session and close the bag."""
+        try:
+            super().close()
+        finally:
+            self.source.close()
+
     def set_speed(self, factor: float) -> None:
         """Replay speed as a factor of real time (0.25 to 16)."""
         with self._lock:

@@ -50,3 +50,15 @@ def run_isana(*args: str, stdin: str | None = None, timeout: float = 120, cwd: P
 def isana_cli():
     """The :func:`run_isana` helper as a fixture."""
     return run_isana
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """``--update-golden`` rewrites the golden replay logs instead of comparing with them."""
+    parser.addoption("--update-golden", action="store_true", default=False,
+                     help="rewrite tests/golden/*.jsonl from the current code (review the diff)")
+
+
+@pytest.fixture
+def update_golden(request: pytest.FixtureRequest) -> bool:
+    """Whether this run refreshes the golden files."""
+    return bool(request.config.getoption("--update-golden"))

@@ -90,6 +90,23 @@ def load_keys(path: str | Path) -> list[TimedCommand]:
     return out
 
 
+def sim_settings_for(depth_size: tuple[int, int]) -> Any:
+    """Simulator settings with the depth image scaled to ``depth_size`` (same field of view)."""
+    from dataclasses import replace as dc_replace
+
+    from isana.sim.settings import SimSettings
+
+    base = SimSettings()
+    width, height = depth_size
+    if (width, height) == (base.width_px, base.height_px):
+        return base
+    if not (8 <= width <= 4096 and 8 <= height <= 4096):
+        raise UsageError(f"depth size {width}x{height}: each side must be 8 to 4096 pixels")
+    sx, sy = width / base.width_px, height / base.height_px
+    return dc_replace(base, width_px=width, height_px=height, fx=base.fx * sx, fy=base.fy * sy,
+                      cx=(base.cx + 0.5) * sx - 0.5, cy=(base.cy + 0.5) * sy - 0.5)
+
+
 def open_speech(name: str | None, *, on_spoken: Callable[[str, Any], None] | None = None,
                 verbosity: int = 1) -> tuple[SpeechSink, Any]:
     """A speech sink on the named backend (``silent`` for headless runs)."""
@@ -131,13 +148,14 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
                     scene_path: str | Path | None, keys_path: str | Path | None,
                     log_path: str | Path | None, speed: str | None, echo: bool,
                     source_name: str = "sim", record_path: str | Path | None = None,
-                    max_s: float = 900.0, speech: str | None = None) -> RunResult:
+                    max_s: float = 900.0, speech: str | None = None,
+                    record_depth: str = "raw", record_compression: str = "none",
+                    depth_size: tuple[int, int] = (640, 480)) -> RunResult:
     """A simulated walk: the walker follows the guidance (or the keys) from one place to another."""
     from isana.io.sources.scene_file import load_scene
     from isana.io.sources.simulator import SimulatorSource
     from isana.mapping.places import resolve_place
     from isana.sim.scene import Scene
-    from isana.sim.settings import SimSettings
     from isana.sim.walker import Walker
 
     smap, mpath = load_map_or_demo(map_path)
@@ -150,7 +168,7 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
     else:
         scene = Scene(())
     keys = load_keys(keys_path) if keys_path else []
-    settings = SimSettings()
+    settings = sim_settings_for(depth_size)
     walker = Walker(smap.level(start.level), start.x_m, start.y_m, 0.0,
                     step_m=settings.step_m, turn_deg=settings.turn_deg,
                     speed_mps=settings.walk_speed_mps, radius_m=settings.walker_radius_m)
@@ -177,7 +195,7 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
     if record_path is not None:
         from isana.io.bags import BagRecorder
 
-        recorder = BagRecorder(record_path)
+        recorder = BagRecorder(record_path, depth_format=record_depth, compression=record_compression)
         recorder.__enter__()
 
     def frames() -> Iterator[Frame]:

@@ -23,6 +23,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--obstacles", metavar="SCENE.json", default=None, help="scripted obstacles")
     p.add_argument("--record", metavar="OUT.bag", default=None,
                    help="record depth, camera info and pose (.bag ROS1, .mcap, or a ROS 2 folder)")
+    p.add_argument("--record-depth", choices=("raw", "png"), default="raw",
+                   help="record depth as raw 16UC1 images (default) or PNG compressedDepth")
+    p.add_argument("--record-compression", choices=("none", "lz4", "bz2", "zstd"), default="none",
+                   help="compress the recorded bag (lz4/bz2 for .bag, zstd for ROS 2)")
+    p.add_argument("--depth-size", default="640x480", metavar="WxH",
+                   help="simulated depth image size (default 640x480; intrinsics scale with it)")
     p.add_argument("--speed", default="max", metavar="max|1|N",
                    help="max (default headless) or a factor of real time")
     p.add_argument("--headless", action="store_true", help="no app; print what is said")
@@ -48,10 +54,16 @@ def run(args: argparse.Namespace) -> int:
 
     if not (args.max_s > 0):
         raise UsageError(f"--max-s {args.max_s}: must be a positive number of seconds")
+    try:
+        width, height = (int(v) for v in args.depth_size.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--depth-size {args.depth_size!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
     result = run_sim_session(
         map_path=args.map, from_place=args.from_place, to_place=args.to_place,
         scene_path=args.obstacles, keys_path=args.keys, log_path=args.log, speed=args.speed,
-        echo=not args.quiet, source_name="sim", record_path=args.record, max_s=args.max_s)
+        echo=not args.quiet, source_name="sim", record_path=args.record, max_s=args.max_s,
+        record_depth=args.record_depth, record_compression=args.record_compression,
+        depth_size=(width, height))
     import sys
 
     print(f"isana sim: {result.stopped_because} after {result.duration_s:.1f} s of simulated time, "
