@@ -302,6 +302,7 @@ class _EntityReader:
     _hidden_layers: set[str] = field(default_factory=set)
     _in_progress: set[str] = field(default_factory=set)
     _skipped: Counter[str] = field(default_factory=Counter)
+    _bases: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for layer in self.doc.layers:
@@ -421,7 +422,7 @@ class _EntityReader:
         return [], []
 
     def _lwpolyline(self, e: Any, layer: str, tol: float) -> list[_Local]:
-        pts = np.array(list(e.get_points("xyb")), dtype=np.float64).reshape(-1, 3)
+        pts = np.array(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)[:, (0, 1, 4)]
         closed = bool(e.closed)
         extrusion = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
         if len(pts) and not np.any(pts[:, 2]) and tuple(extrusion) == (0.0, 0.0, 1.0):
@@ -512,6 +513,8 @@ class _EntityReader:
             mid = next(iter(ce.vertices([mid_param])))
             start, end = ce.start_point, ce.end_point
             ratio = float(ce.ratio)
+        elif tuple(e.dxf.get("extrusion", (0.0, 0.0, 1.0))) == (0.0, 0.0, 1.0):
+            return _plain_arc(e, layer, t, tol)  # the common case, without ezdxf's per-vertex objects
         else:
             ocs = e.ocs()
             centre = ocs.to_wcs(e.dxf.center)
@@ -625,9 +628,9 @@ class _EntityReader:
         out: list[_Local] = []
         out_t: list[_LocalText] = []
         inserts = list(e.multi_insert()) if e.dxftype() == "MINSERT" or _is_grid(e) else [e]
+        base = self._base_point(name, block)
         for ins in inserts:
-            mat = ins.matrix44()
-            m = np.array([list(mat.get_row(i)) for i in range(4)], dtype=np.float64)
+            m = insert_matrix(ins, base)
             for loc in prims:
                 out.append(
                     _Local(
@@ -657,6 +660,13 @@ class _EntityReader:
                 out_t.append(self._text(attrib, str(attrib.dxf.get("layer", layer) or layer)))
         return out, out_t
 
+    def _base_point(self, name: str, block: Any) -> tuple[float, float, float]:
+        cached = self._bases.get(name)
+        if cached is None:
+            bp = block.block.dxf.get("base_point", (0.0, 0.0, 0.0)) if block.block is not None else (0, 0, 0)
+            cached = self._bases[name] = (float(bp[0]), float(bp[1]), float(bp[2]))
+        return cached
+
     def _block_contents(self, name: str, tol: float, depth: int) -> tuple[list[_Local], list[_LocalText]]:
         cached = self._blocks.get(name)
         if cached is not None:
@@ -685,6 +695,65 @@ class _EntityReader:
         self._in_progress.discard(name)
         self._blocks[name] = (prims, texts)
         return prims, texts
+
+
+def insert_matrix(ins: Any, base: tuple[float, float, float]) -> np.ndarray:
+    """The 4 × 4 row-vector matrix of a block reference (as ezdxf's ``Insert.matrix44()``).
+
+    Computed directly for the usual extrusion (0, 0, 1); any other extrusion goes through ezdxf.
+    """
+    dxf = ins.dxf
+    if tuple(dxf.get("extrusion", (0.0, 0.0, 1.0))) != (0.0, 0.0, 1.0):
+        mat = ins.matrix44()
+        return np.array([list(mat.get_row(i)) for i in range(4)], dtype=np.float64)
+    sx = float(dxf.get("xscale", 1.0))
+    sy = float(dxf.get("yscale", 1.0))
+    sz = float(dxf.get("zscale", 1.0))
+    a = math.radians(float(dxf.get("rotation", 0.0)))
+    c, s = math.cos(a), math.sin(a)
+    m = np.zeros((4, 4))
+    m[0, :3] = (sx * c, sx * s, 0.0)
+    m[1, :3] = (-sy * s, sy * c, 0.0)
+    m[2, :3] = (0.0, 0.0, sz)
+    ip = dxf.get("insert", (0.0, 0.0, 0.0))
+    m[3, :3] = np.array([ip[0], ip[1], ip[2]], dtype=np.float64) - np.array(base) @ m[:3, :3]
+    m[3, 3] = 1.0
+    return m
+
+
+def _plain_arc(e: Any, layer: str, t: str, tol: float) -> _Local:
+    """ARC or CIRCLE in the WCS plane: points from numpy, end points exact."""
+    c = e.dxf.center
+    cx, cy, cz = float(c[0]), float(c[1]), float(c[2])
+    r = float(e.dxf.radius)
+    full = t == "CIRCLE"
+    if full:
+        a0, span = 0.0, 2 * math.pi
+    else:
+        a0 = math.radians(float(e.dxf.start_angle))
+        span = (math.radians(float(e.dxf.end_angle)) - a0) % (2 * math.pi) or 2 * math.pi
+    if r > tol > 0:
+        step = 2 * math.acos(1 - tol / r)
+        n = max(2, min(512, math.ceil(span / step)))
+    else:
+        n = 8
+    n = max(n, 8 if full else 2)
+    k = np.arange(n) if full else np.arange(n + 1)
+    ang = a0 + span * k / n
+    pts = np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang), np.full(len(ang), cz)])
+    a1 = a0 + span
+    am = a0 + span / 2
+    arc = np.array(
+        [
+            [cx, cy, cz],
+            [cx + r * math.cos(a0), cy + r * math.sin(a0), cz],
+            [cx + r * math.cos(a1), cy + r * math.sin(a1), cz],
+            [cx + r * math.cos(am), cy + r * math.sin(am), cz],
+        ]
+    )
+    if full:
+        arc[3] = (cx - r, cy, cz)
+    return _Local(pts, full, layer, t, arc=arc, arc_full=full)
 
 
 def _is_grid(e: Any) -> bool:

@@ -10,6 +10,8 @@ import ezdxf
 import numpy as np
 import pytest
 from ezdxf.math import OCS
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from isana.errors import MapError
 from isana.io.floorplan import parse_layer_rules, read_floorplan
@@ -222,3 +224,43 @@ def test_geometry_values_are_finite(tmp_path: Path) -> None:
     assert np.all(np.isfinite(s.points_m))
     assert s.arc is not None and s.arc.full
     assert math.isclose(s.arc.radius_m, 0.5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rotation=st.floats(-720, 720),
+    sx=st.sampled_from([1.0, -1.0, 2.5, -0.5]),
+    sy=st.sampled_from([1.0, -1.0, 0.3]),
+    ix=st.floats(-1e4, 1e4),
+    iy=st.floats(-1e4, 1e4),
+    bx=st.floats(-50, 50),
+    by=st.floats(-50, 50),
+)
+def test_block_matrices_equal_ezdxf_matrix44(rotation, sx, sy, ix, iy, bx, by) -> None:  # type: ignore[no-untyped-def]  # noqa: PLR0917
+    from isana.io.floorplan import insert_matrix
+
+    doc = ezdxf.new()
+    blk = doc.blocks.new("B", base_point=(bx, by))
+    blk.add_line((0, 0), (1, 0))
+    ref = doc.modelspace().add_blockref(
+        "B", (ix, iy), dxfattribs={"rotation": rotation, "xscale": sx, "yscale": sy}
+    )
+    mat = ref.matrix44()
+    want = np.array([list(mat.get_row(i)) for i in range(4)])
+    got = insert_matrix(ref, (bx, by, 0.0))
+    assert np.allclose(got, want, atol=1e-6 * (1 + abs(ix) + abs(iy)))
+
+
+def test_plain_arcs_follow_the_circle_and_keep_exact_end_points(tmp_path: Path) -> None:
+    doc = _doc()
+    doc.modelspace().add_arc((2, 3), 5.0, 350, 80)
+    (s,) = read_floorplan(_save(doc, tmp_path)).shapes
+    d = np.hypot(s.points_m[:, 0] - 2, s.points_m[:, 1] - 3)
+    assert np.allclose(d, 5.0)
+    assert s.arc is not None and s.arc.sweep_deg == pytest.approx(90)
+    assert (s.points_m[0, 0], s.points_m[0, 1]) == pytest.approx(
+        (2 + 5 * math.cos(math.radians(-10)), 3 + 5 * math.sin(math.radians(-10)))
+    )
+    # chord sagitta stays within the 2 cm flattening tolerance
+    step = np.radians(90) / (len(s.points_m) - 1)
+    assert 5.0 * (1 - math.cos(step / 2)) <= 0.02 + 1e-9
