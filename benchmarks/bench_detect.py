@@ -71,10 +71,19 @@ def bench_speed_seven(rounds: int, baseline_frames: int) -> dict[str, float]:
     fast = ObstacleDetector()
     slow = ReferenceDetector()
     t_fast, t_detect, t_decode, t_floor, t_slow = [], [], [], [], []
+    args = [{"depth_scale_m": 0.001, "roll_rad": lv.roll_rad, "pitch_rad": lv.pitch_rad,
+             "camera_height_m": lv.camera_height_m} for lv in levels]
+    # Each round runs every variant over the frames in turn (so none pays for the cache damage
+    # another leaves), the slow baseline on the first rounds only.
     for r in range(rounds):
-        for i, (f, lv) in enumerate(zip(files, levels)):
-            kw = {"depth_scale_m": 0.001, "roll_rad": lv.roll_rad, "pitch_rad": lv.pitch_rad,
-                  "camera_height_m": lv.camera_height_m}
+        for f in files:  # the floor: decode, then one float pass over the pixels
+            t0 = time.perf_counter()
+            d = read_depth_image(f)
+            t1 = time.perf_counter()
+            _ = d.astype(np.float32) * np.float32(0.001)
+            t_floor.append(time.perf_counter() - t0)
+            t_decode.append(t1 - t0)
+        for f, kw in zip(files, args):
             t0 = time.perf_counter()
             d = read_depth_image(f)
             t1 = time.perf_counter()
@@ -82,12 +91,8 @@ def bench_speed_seven(rounds: int, baseline_frames: int) -> dict[str, float]:
             t2 = time.perf_counter()
             t_fast.append(t2 - t0)
             t_detect.append(t2 - t1)
-            t_decode.append(t1 - t0)
-            t0 = time.perf_counter()
-            d = read_depth_image(f)
-            _ = d.astype(np.float32) * np.float32(0.001)
-            t_floor.append(time.perf_counter() - t0)
-            if r == 0 and i < baseline_frames:
+        if r < 2:
+            for f, kw in list(zip(files, args))[: max(1, baseline_frames // 2)]:
                 t0 = time.perf_counter()
                 d = read_depth_image(f)
                 slow.detect(d, KINECT, **kw)
