@@ -322,7 +322,7 @@ def _bench_replan(blocked: np.ndarray, sample) -> None:
         f"   re-plan around an obstacle: {1e3 * statistics.median(replan):6.2f} ms median, "
         f"{1e3 * max(replan):.2f} ms worst (target < 50 ms), goal field reused"
     )
-    print(f"   same re-plan, octile A*   : {1e3 * statistics.median(plain):6.2f} ms median (no field)")
+    print(f"   same re-plan, JPS, no field: {1e3 * statistics.median(plain):6.2f} ms median")
 
 
 def _per_query(fn, sample) -> float:
