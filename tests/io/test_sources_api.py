@@ -19,6 +19,8 @@ import pytest
         "isana.io.sources.ros2",
         "isana.io.sources.realsense",
         "isana.io.sources.live",
+        "isana.io.sources.bridge",
+        "isana.io.sources.sync",
         "isana.sim.scene",
     ],
 )

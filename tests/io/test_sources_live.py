@@ -290,7 +290,8 @@ def test_live_source_names_choose_the_backend_or_say_what_is_expected(tmp_path: 
     assert parse_live_spec("live") == ("realsense", None)
     assert parse_live_spec("live:realsense:123") == ("realsense", "123")
     assert parse_live_spec("live:ros2:/tmp/a.mcap") == ("ros2", "/tmp/a.mcap")
-    with pytest.raises(UsageError, match="live source kind 'kinect' is not one of realsense, ros2"):
+    assert parse_live_spec("live:bridge:ws://robot:9090") == ("bridge", "ws://robot:9090")
+    with pytest.raises(UsageError, match="live source kind 'kinect' is not one of bridge, realsense, ros2"):
         parse_live_spec("live:kinect")
     with pytest.raises(UsageError, match="live:ros2 needs the MCAP file"):
         open_live_source("live:ros2")

@@ -23,6 +23,7 @@ __all__ = [
     "McapFollowSource",
     "PoseDrift",
     "RealSenseSource",
+    "RosbridgeSource",
     "Scene",
     "SceneBox",
     "SimSettings",
@@ -41,6 +42,7 @@ _LAZY = {
     "open_bag_source": ("isana.io.bags", "open_bag_source"),
     "McapFollowSource": ("isana.io.sources.ros2", "McapFollowSource"),
     "RealSenseSource": ("isana.io.sources.realsense", "RealSenseSource"),
+    "RosbridgeSource": ("isana.io.sources.bridge", "RosbridgeSource"),
     "LIVE_SOURCES": ("isana.io.sources.live", "LIVE_SOURCES"),
     "open_live_source": ("isana.io.sources.live", "open_live_source"),
 }

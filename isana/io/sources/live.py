@@ -1,4 +1,4 @@
-"""Live sources chosen by name, as ``--source live`` / ``live:realsense:SERIAL`` / ``live:ros2:FILE.mcap``.
+"""Live sources chosen by name: ``live``, ``live:realsense``, ``live:ros2:FILE.mcap``, ``live:bridge[:URL]``.
 
 ``LIVE_SOURCES`` maps each kind to its opener (the rosbags ``STORAGE_PLUGINS`` pattern); an optional
 back end that is not installed or not connected raises :class:`BackendUnavailable` with what to do.
@@ -32,8 +32,15 @@ def _ros2(arg: str | None) -> FrameSource:
     return McapFollowSource(Path(arg))
 
 
+def _bridge(arg: str | None) -> FrameSource:
+    from isana.io.sources.bridge import RosbridgeSource
+
+    return RosbridgeSource(arg or "ws://localhost:9090")
+
+
 #: kind -> opener(argument) for ``live:KIND[:ARG]``
 LIVE_SOURCES: dict[str, Callable[[str | None], FrameSource]] = {
+    "bridge": _bridge,
     "realsense": _realsense,
     "ros2": _ros2,
 }
@@ -46,7 +53,8 @@ def parse_live_spec(spec: str) -> tuple[str, str | None]:
         return ("realsense", None)
     if not text.startswith("live:"):
         raise UsageError(
-            f"live source {spec!r}: expected 'live', 'live:realsense[:SERIAL]' or 'live:ros2:FILE.mcap'"
+            f"live source {spec!r}: expected 'live', 'live:realsense[:SERIAL]', 'live:ros2:FILE.mcap' or "
+            "'live:bridge[:ws://HOST:9090]'"
         )
     kind, _, arg = text[len("live:") :].partition(":")
     if kind not in LIVE_SOURCES:

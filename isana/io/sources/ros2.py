@@ -13,19 +13,16 @@ On the robot: ``ros2 bag record -s mcap -o live /camera/depth/image_rect_raw
 from __future__ import annotations
 
 import importlib
-import math
 import struct
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import numpy as np
 
 from isana.errors import BagError, SensorLost
 from isana.io.sources.base import SourceStats
-from isana.types import DepthFrame, Frame, Intrinsics, Pose
+from isana.io.sources.sync import FrameSynchroniser
+from isana.types import Frame
 
 __all__ = ["MCAP_MAGIC", "McapFollowSource", "McapRecord", "parse_mcap_records"]
 
@@ -138,12 +135,9 @@ class McapFollowSource:
         self._schemas: dict[int, tuple[str, str, str]] = {}
         self._channels: dict[int, _Channel] = {}
         self._closed = False
-        self._intrinsics: Intrinsics | None = None
-        self._poses: list[Pose] = []  # pending pose frames (stamp order)
-        self._track: list[Pose] = []  # recent poses for interpolation
-        self._depth: list[tuple[int, np.ndarray, float]] = []
-        self._newest_ns = 0
-        self._last_out_ns: int | None = None
+        self._sync = FrameSynchroniser(
+            self.stats, self.latency_ns, require_pose=lambda: self.pose_topic is not None
+        )
 
     def describe(self) -> str:
         """What is followed, in one line."""
@@ -223,105 +217,21 @@ class McapFollowSource:
         if kind == "info":
             intr = intrinsics_from_camera_info(msg)
             if intr is not None:
-                self._intrinsics = intr
+                self._sync.intrinsics = intr
             return
         if kind == "pose":
             pose = pose_from_message(msg, ch.msgtype, stamp)
             if pose is None:
                 self.stats.skip("invalid pose (NaN or zero quaternion)", ch.topic)
                 return
-            self._poses.append(pose)
-            self._track.append(pose)
-            self._track = [p for p in self._track if p.stamp_ns >= stamp - 5_000_000_000]
+            self._sync.add_pose(pose)
         else:
             try:
                 depth, scale = decode_depth(msg, ch.msgtype)
             except ValueError as err:
                 self.stats.skip("unusable depth image", str(err))
                 return
-            self._depth.append((stamp, depth, scale))
-        self._newest_ns = max(self._newest_ns, stamp)
-
-    # ---------------------------------------------------------------- frames
-
-    def _pose_at(self, stamp_ns: int) -> Pose | None:
-        from isana.io.bags import MAX_POSE_GAP_NS, MAX_POSE_HOLD_NS
-
-        track = sorted(self._track, key=lambda p: p.stamp_ns)
-        before = [p for p in track if p.stamp_ns <= stamp_ns]
-        after = [p for p in track if p.stamp_ns >= stamp_ns]
-        if before and after:
-            a, b = before[-1], after[0]
-            if b.stamp_ns == a.stamp_ns:
-                return Pose(a.x_m, a.y_m, a.yaw_rad, a.level, stamp_ns, a.roll_rad, a.pitch_rad)
-            if b.stamp_ns - a.stamp_ns <= MAX_POSE_GAP_NS:
-                w = (stamp_ns - a.stamp_ns) / (b.stamp_ns - a.stamp_ns)
-                dyaw = math.atan2(math.sin(b.yaw_rad - a.yaw_rad), math.cos(b.yaw_rad - a.yaw_rad))
-                return Pose(
-                    a.x_m + (b.x_m - a.x_m) * w,
-                    a.y_m + (b.y_m - a.y_m) * w,
-                    a.yaw_rad + dyaw * w,
-                    a.level,
-                    stamp_ns,
-                    a.roll_rad + (b.roll_rad - a.roll_rad) * w,
-                    a.pitch_rad + (b.pitch_rad - a.pitch_rad) * w,
-                )
-        near = min(track, key=lambda p: abs(p.stamp_ns - stamp_ns), default=None)
-        if near is not None and abs(near.stamp_ns - stamp_ns) <= MAX_POSE_HOLD_NS:
-            return Pose(near.x_m, near.y_m, near.yaw_rad, near.level, stamp_ns, near.roll_rad, near.pitch_rad)
-        return None
-
-    def _ready(self, flush: bool) -> Iterator[Frame]:
-        watermark = None if flush else self._newest_ns - self.latency_ns
-        items: list[tuple[int, int, Any]] = []
-        keep_poses: list[Pose] = []
-        keep_depth: list[tuple[int, np.ndarray, float]] = []
-        for sample in self._poses:
-            if watermark is None or sample.stamp_ns <= watermark:
-                items.append((sample.stamp_ns, 1, sample))
-            else:
-                keep_poses.append(sample)
-        for entry in self._depth:
-            if watermark is None or entry[0] <= watermark:
-                items.append((entry[0], 0, entry))
-            else:
-                keep_depth.append(entry)
-        self._poses, self._depth = keep_poses, keep_depth
-        items.sort(key=lambda it: (it[0], it[1]))
-        i = 0
-        while i < len(items):
-            stamp, kind, payload = items[i]
-            if self._last_out_ns is not None and stamp <= self._last_out_ns:
-                self.stats.skip("arrived too late for stamp order", f"t={stamp / 1e9:.3f} s")
-                i += 1
-                continue
-            if kind == 0:
-                _, depth, scale = payload
-                pose = self._pose_at(stamp) if self.pose_topic else None
-                if self.pose_topic and pose is None:
-                    self.stats.skip("depth frame without a pose", f"t={stamp / 1e9:.3f} s")
-                    i += 1
-                    continue
-                if i + 1 < len(items) and items[i + 1][0] == stamp and items[i + 1][1] == 1:
-                    pose = items[i + 1][2]
-                    i += 1
-                if self._intrinsics is None:
-                    self.stats.skip("depth before any camera_info", f"t={stamp / 1e9:.3f} s")
-                    i += 1
-                    continue
-                intr = self._intrinsics
-                if (intr.width_px, intr.height_px) != (depth.shape[1], depth.shape[0]):
-                    sx, sy = depth.shape[1] / intr.width_px, depth.shape[0] / intr.height_px
-                    intr = Intrinsics(
-                        depth.shape[1], depth.shape[0], intr.fx * sx, intr.fy * sy, intr.cx * sx, intr.cy * sy
-                    )
-                frame = Frame(stamp, depth=DepthFrame(stamp, depth, intr, scale), pose=pose)
-            else:
-                frame = Frame(stamp, pose=payload)
-            self._last_out_ns = stamp
-            self.stats.count_frame(frame)
-            yield frame
-            i += 1
+            self._sync.add_depth(stamp, depth, scale)
 
     def __iter__(self) -> Iterator[Frame]:
         start = self._clock()
@@ -370,14 +280,14 @@ class McapFollowSource:
                             finished = True
                             break
                         if record.opcode == _OP_MESSAGE:
-                            yield from self._ready(flush=False)  # in arrival order, as a live stream
-                    yield from self._ready(flush=finished)
+                            yield from self._sync.ready(flush=False)  # in arrival order, as a live stream
+                    yield from self._sync.ready(flush=finished)
                     if finished:
                         return
                 if not chunk:
                     if self._clock() - last_data > self.idle_timeout_s:
                         self.stats.warn(f"{self.path}: no new data for {self.idle_timeout_s:g} s; stopping")
-                        yield from self._ready(flush=True)
+                        yield from self._sync.ready(flush=True)
                         return
                     self._sleep(self.poll_s)
-        yield from self._ready(flush=True)
+        yield from self._sync.ready(flush=True)

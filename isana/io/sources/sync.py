@@ -1,0 +1,132 @@
+"""Live depth and pose messages into frames in stamp order, through a short re-order window.
+
+Live streams deliver depth images and poses on their own schedules (a depth image often arrives
+after the poses around it). :class:`FrameSynchroniser` holds everything younger than
+``latency_ns`` behind the newest stamp seen, then releases it in stamp order, each depth image with
+the pose interpolated at its stamp (or the nearest within 0.1 s). Used by the live ROS 2 sources.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+from isana.io.sources.base import SourceStats
+from isana.types import DepthFrame, Frame, Intrinsics, Pose
+
+__all__ = ["FrameSynchroniser"]
+
+#: poses kept for interpolation behind the newest one
+_TRACK_NS = 5_000_000_000
+
+
+class FrameSynchroniser:
+    """Pending poses and depth images, released as frames once the re-order window has passed."""
+
+    def __init__(
+        self, stats: SourceStats, latency_ns: int, *, require_pose: Callable[[], bool] = lambda: True
+    ) -> None:
+        self.stats = stats
+        self.latency_ns = int(latency_ns)
+        self.intrinsics: Intrinsics | None = None
+        self._require_pose = require_pose
+        self._poses: list[Pose] = []  # pending pose frames
+        self._track: list[Pose] = []  # recent poses for interpolation
+        self._depth: list[tuple[int, np.ndarray, float]] = []
+        self._newest_ns = 0
+        self._last_out_ns: int | None = None
+
+    def add_pose(self, pose: Pose) -> None:
+        """A pose message (its own pose-only frame, and a sample for interpolation)."""
+        self._poses.append(pose)
+        self._track.append(pose)
+        self._track = [p for p in self._track if p.stamp_ns >= pose.stamp_ns - _TRACK_NS]
+        self._newest_ns = max(self._newest_ns, pose.stamp_ns)
+
+    def add_depth(self, stamp_ns: int, depth: np.ndarray, depth_scale_m: float) -> None:
+        """A decoded depth image."""
+        self._depth.append((stamp_ns, depth, depth_scale_m))
+        self._newest_ns = max(self._newest_ns, stamp_ns)
+
+    def pose_at(self, stamp_ns: int) -> Pose | None:
+        from isana.io.bags import MAX_POSE_GAP_NS, MAX_POSE_HOLD_NS
+
+        track = sorted(self._track, key=lambda p: p.stamp_ns)
+        before = [p for p in track if p.stamp_ns <= stamp_ns]
+        after = [p for p in track if p.stamp_ns >= stamp_ns]
+        if before and after:
+            a, b = before[-1], after[0]
+            if b.stamp_ns == a.stamp_ns:
+                return Pose(a.x_m, a.y_m, a.yaw_rad, a.level, stamp_ns, a.roll_rad, a.pitch_rad)
+            if b.stamp_ns - a.stamp_ns <= MAX_POSE_GAP_NS:
+                w = (stamp_ns - a.stamp_ns) / (b.stamp_ns - a.stamp_ns)
+                dyaw = math.atan2(math.sin(b.yaw_rad - a.yaw_rad), math.cos(b.yaw_rad - a.yaw_rad))
+                return Pose(
+                    a.x_m + (b.x_m - a.x_m) * w,
+                    a.y_m + (b.y_m - a.y_m) * w,
+                    a.yaw_rad + dyaw * w,
+                    a.level,
+                    stamp_ns,
+                    a.roll_rad + (b.roll_rad - a.roll_rad) * w,
+                    a.pitch_rad + (b.pitch_rad - a.pitch_rad) * w,
+                )
+        near = min(track, key=lambda p: abs(p.stamp_ns - stamp_ns), default=None)
+        if near is not None and abs(near.stamp_ns - stamp_ns) <= MAX_POSE_HOLD_NS:
+            return Pose(near.x_m, near.y_m, near.yaw_rad, near.level, stamp_ns, near.roll_rad, near.pitch_rad)
+        return None
+
+    def ready(self, flush: bool) -> Iterator[Frame]:
+        watermark = None if flush else self._newest_ns - self.latency_ns
+        items: list[tuple[int, int, Any]] = []
+        keep_poses: list[Pose] = []
+        keep_depth: list[tuple[int, np.ndarray, float]] = []
+        for sample in self._poses:
+            if watermark is None or sample.stamp_ns <= watermark:
+                items.append((sample.stamp_ns, 1, sample))
+            else:
+                keep_poses.append(sample)
+        for entry in self._depth:
+            if watermark is None or entry[0] <= watermark:
+                items.append((entry[0], 0, entry))
+            else:
+                keep_depth.append(entry)
+        self._poses, self._depth = keep_poses, keep_depth
+        items.sort(key=lambda it: (it[0], it[1]))
+        i = 0
+        while i < len(items):
+            stamp, kind, payload = items[i]
+            if self._last_out_ns is not None and stamp <= self._last_out_ns:
+                self.stats.skip("arrived too late for stamp order", f"t={stamp / 1e9:.3f} s")
+                i += 1
+                continue
+            if kind == 0:
+                _, depth, scale = payload
+                wants_pose = self._require_pose()
+                pose = self.pose_at(stamp) if wants_pose else None
+                if wants_pose and pose is None:
+                    self.stats.skip("depth frame without a pose", f"t={stamp / 1e9:.3f} s")
+                    i += 1
+                    continue
+                if i + 1 < len(items) and items[i + 1][0] == stamp and items[i + 1][1] == 1:
+                    pose = items[i + 1][2]
+                    i += 1
+                if self.intrinsics is None:
+                    self.stats.skip("depth before any camera_info", f"t={stamp / 1e9:.3f} s")
+                    i += 1
+                    continue
+                intr = self.intrinsics
+                if (intr.width_px, intr.height_px) != (depth.shape[1], depth.shape[0]):
+                    sx, sy = depth.shape[1] / intr.width_px, depth.shape[0] / intr.height_px
+                    intr = Intrinsics(
+                        depth.shape[1], depth.shape[0], intr.fx * sx, intr.fy * sy, intr.cx * sx, intr.cy * sy
+                    )
+                frame = Frame(stamp, depth=DepthFrame(stamp, depth, intr, scale), pose=pose)
+            else:
+                frame = Frame(stamp, pose=payload)
+            self._last_out_ns = stamp
+            self.stats.count_frame(frame)
+            yield frame
+            i += 1
