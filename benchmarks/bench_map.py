@@ -111,11 +111,19 @@ def main() -> int:
         n = make_big_plan(plan, args.entities)
         print(f"plan: {n} modelspace entities, {plan.stat().st_size / 1e6:.1f} MB")
 
-        t_ours = median_time(lambda: read_floorplan(plan), args.repeat)
-        t_base = median_time(lambda: read_baseline(plan), args.repeat)
+        # interleaved, so that both see the same load on a shared machine
+        import ezdxf
+
+        ours, base, floor = [], [], []
+        for _ in range(args.repeat):
+            floor.append(median_time(lambda: ezdxf.readfile(plan), 1))
+            ours.append(median_time(lambda: read_floorplan(plan), 1))
+            base.append(median_time(lambda: read_baseline(plan), 1))
+        t_floor, t_ours, t_base = (statistics.median(v) for v in (floor, ours, base))
         print(
-            f"read  ours {t_ours:.2f} s   baseline (virtual entities + make_path) {t_base:.2f} s   "
-            f"ratio {t_base / t_ours:.2f}x"
+            f"read  ours {t_ours:.2f} s   baseline (recursive_decompose + make_path) {t_base:.2f} s   "
+            f"ratio {t_base / t_ours:.2f}x   [ezdxf.readfile alone {t_floor:.2f} s: "
+            f"ours adds {t_ours - t_floor:.2f} s, the baseline {t_base - t_floor:.2f} s]"
         )
 
         os.environ["ISANA_CACHE_DIR"] = str(tmpd / "cache")

@@ -84,10 +84,10 @@ def map_errors(path: Path) -> Iterator[None]:
         yield
     except MapError:
         raise
-    except (ezdxf.DXFError, UnicodeDecodeError, EOFError) as err:
-        raise MapError(f"{path}: not a readable DXF file ({_short(err)}); export it again as DXF") from err
     except OSError as err:
         raise MapError(f"{path}: cannot read the file ({err.strerror or err})") from None
+    except (ezdxf.DXFError, UnicodeDecodeError, EOFError, ValueError, TypeError, KeyError, IndexError) as err:
+        raise MapError(f"{path}: not a readable DXF file ({_short(err)}); export it again as DXF") from err
 
 
 def read_floorplan(
@@ -188,10 +188,10 @@ def _open_document(p: Path, data: bytes, recover: bool, issues: list[MapIssue]) 
     if not recover:
         try:
             return ezdxf.readfile(str(p))
-        except (ezdxf.DXFError, UnicodeDecodeError, ValueError, EOFError, IndexError, KeyError, TypeError):
-            pass  # damaged: fall back to the recover module below
         except OSError as err:
             raise MapError(f"{p}: cannot read the file ({err.strerror or err})") from None
+        except Exception:  # noqa: BLE001 - any damage: fall back to the recover module below
+            pass
     try:
         doc, auditor = dxf_recover.readfile(str(p))
     except Exception as err:  # noqa: BLE001 - any failure of recovery means unusable input
