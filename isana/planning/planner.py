@@ -64,6 +64,8 @@ class PlannerSettings:
     """Waypoints closer than this to the next one are merged when the line of sight allows."""
     smooth_radius_fraction: float = 0.5
     """Merging waypoints may cut corners down to this fraction of the safety radius."""
+    tiny_leg_m: float = 1.0
+    """Legs shorter than this (about a step) are merged even where that grazes a wall corner."""
     """Waypoints closer than this to the next one are merged when the line of sight allows."""
     fallback_radii: tuple[float, ...] = (0.5, 0.0)
     """Fractions of the safety radius tried, in order, when no route keeps the full clearance."""
@@ -234,9 +236,16 @@ class RoutePlanner:
         if len(extra):
             relaxed = relaxed.copy()
             relaxed.ravel()[extra] = False
+        bare = None
+        if self.settings.tiny_leg_m > 0:
+            bare = self._fallback(grids, 0.0).free
+            if len(extra):
+                bare = bare.copy()
+                bare.ravel()[extra] = False
         cells = prune_path(free, path, relaxed=relaxed,
                            min_leg_cells=self.settings.min_leg_m / lvl.resolution_m,
-                           straight_rad=math.radians(self.settings.turn_min_deg))
+                           straight_rad=math.radians(self.settings.turn_min_deg),
+                           bare=bare, tiny_leg_cells=self.settings.tiny_leg_m / lvl.resolution_m)
         points = [lvl.centre_of(int(r), int(c)) for r, c in cells]
         # unsnapped ends keep the exact requested point (it lies in the same free cell)
         if lvl.cell_of(*a) == (int(cells[0][0]), int(cells[0][1])):

@@ -143,12 +143,16 @@ def corner_cells(path: np.ndarray) -> np.ndarray:
 
 
 def prune_path(free: np.ndarray, path: np.ndarray, *, relaxed: np.ndarray | None = None,
-               min_leg_cells: float = 0.0, straight_rad: float = 0.0) -> np.ndarray:
+               min_leg_cells: float = 0.0, straight_rad: float = 0.0,
+               bare: np.ndarray | None = None, tiny_leg_cells: float = 0.0) -> np.ndarray:
     """Waypoint cells of a cell path: start, goal and few line-of-sight corners between.
 
     Then, when ``relaxed`` (a grid with less clearance, e.g. half the safety radius) is given,
     a waypoint that makes a leg shorter than ``min_leg_cells`` or turns less than
-    ``straight_rad`` is dropped if its neighbours see each other on ``relaxed``.
+    ``straight_rad`` is dropped if its neighbours see each other on ``relaxed``. Last, with
+    ``bare`` (walls and obstacles only), a waypoint making a leg shorter than
+    ``tiny_leg_cells`` (a step or so: no instruction worth saying) goes if its neighbours see
+    each other there.
     """
     pts = corner_cells(path)
     if len(pts) <= 2:
@@ -158,6 +162,8 @@ def prune_path(free: np.ndarray, path: np.ndarray, *, relaxed: np.ndarray | None
     if relaxed is not None and (min_leg_cells > 0 or straight_rad > 0):
         _smooth(np.ascontiguousarray(relaxed, dtype=bool), pts, keep, float(min_leg_cells) ** 2,
                 float(math.cos(straight_rad)))
+    if bare is not None and tiny_leg_cells > 0:
+        _smooth(np.ascontiguousarray(bare, dtype=bool), pts, keep, float(tiny_leg_cells) ** 2, 2.0)
     return pts[keep]
 
 

@@ -94,8 +94,11 @@ def test_a_multi_floor_route_names_the_floor_and_the_connector():
     start = Pose(1.0, 1.0, 0.0, 1)
     description = [a.text for a in guide.describe(start)]
     assert description[0] == "You are in room 101."
-    assert description[1] == ("Your destination is on the sixth floor. 3 waypoints to the north stairs, "
-                              "then take the north stairs to the sixth floor, then 3 waypoints to room 601.")
+    first, last = ("1 waypoint" if n == 1 else f"{n} waypoints"
+                   for n in (len(leg.points) - 1 for leg in planner.legs))
+    assert description[1] == (
+        f"Your destination is on the sixth floor. {first} to the north stairs, "
+        f"then take the north stairs to the sixth floor, then {last} to room 601.")
     texts = [a.text for _, a in walk(guide, start, step_m=0.1)]
     assert "You are at the north stairs. Go up to the sixth floor." in texts
     on_floor = [t for t in texts if t.startswith("You are on the sixth floor.")]
