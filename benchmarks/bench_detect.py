@@ -51,6 +51,12 @@ def _ms(seconds: list[float]) -> float:
     return statistics.median(seconds) * 1e3
 
 
+def _best_of_rounds(seconds: list[float], n_frames: int) -> float:
+    """Median over frames of each frame's fastest round: the cost with the least interference."""
+    per_frame = np.asarray(seconds[: len(seconds) // n_frames * n_frames]).reshape(-1, n_frames)
+    return float(np.median(per_frame.min(axis=0))) * 1e3
+
+
 def _p10(seconds: list[float]) -> float:
     """The 10th percentile: close to what the code costs when the shared machine is quiet."""
     return float(np.percentile(seconds, 10)) * 1e3
@@ -115,6 +121,11 @@ def bench_speed_seven(rounds: int, baseline_frames: int) -> dict[str, float]:
         "fast_p10_ms": _p10(t_fast), "fast_detect_only_p10_ms": _p10(t_detect),
         "decode_p10_ms": _p10(t_decode),
         "floor_p10_ms": _p10(t_floor), "baseline_p10_ms": _p10(t_slow),
+        "fast_best_ms": _best_of_rounds(t_fast, len(files)),
+        "fast_detect_only_best_ms": _best_of_rounds(t_detect, len(files)),
+        "decode_best_ms": _best_of_rounds(t_decode, len(files)),
+        "floor_best_ms": _best_of_rounds(t_floor, len(files)),
+        "baseline_best_ms": _best_of_rounds(t_slow, max(1, baseline_frames // 2)),
     }
     out["ratio_fast_to_baseline"] = out["fast_ms"] / out["baseline_ms"]
     out["ratio_fast_to_floor"] = out["fast_ms"] / out["floor_ms"]
@@ -300,6 +311,9 @@ def main() -> int:
               f"(PNG decode alone {speed['decode_ms']:.2f}; {speed['decode_p10_ms']:.2f} ms)")
         print(f"  fast / baseline    {speed['ratio_fast_to_baseline']:7.3f}   (target <= 0.25)")
         print(f"  fast / floor       {speed['ratio_fast_to_floor']:7.2f}")
+        print(f"  best of rounds (median over frames): fast {speed['fast_best_ms']:.2f} ms "
+              f"(detect {speed['fast_detect_only_best_ms']:.2f} + decode {speed['decode_best_ms']:.2f}), "
+              f"floor {speed['floor_best_ms']:.2f} ms, plain numpy {speed['baseline_best_ms']:.1f} ms")
     else:
         print(f"7-Scenes frames not found at {SEVEN}; skipping the real-frame benchmarks")
     tango = bench_speed_tango(n_frames=10 if quick else 30, rounds=3 if quick else 10)
