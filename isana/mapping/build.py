@@ -74,11 +74,19 @@ class LevelBuild:
 
 
 def grid_frame_for(
-    plans: Sequence[FloorPlan], resolution_m: float, classified: Sequence[Classified] | None = None
+    plans: Sequence[FloorPlan],
+    resolution_m: float,
+    classified: Sequence[Classified] | None = None,
+    issues: list[MapIssue] | None = None,
 ) -> GridFrame:
-    """One grid frame covering every plan's walls, doors and labels (shared by all levels)."""
-    xs: list[float] = []
-    ys: list[float] = []
+    """One grid frame covering every plan's walls, doors and furniture (shared by all levels).
+
+    When stray geometry far from the rest (a title block, a point at 10⁹) would make the grid
+    too large, the frame covers the bulk of the drawing instead (the 5–95 % range of shape
+    centres, widened by half its size and 5 m), and an ``outlying_geometry`` issue says so.
+    """
+    lo_list: list[np.ndarray] = []
+    hi_list: list[np.ndarray] = []
     for i, plan in enumerate(plans):
         shapes: list[PlanShape]
         if classified is not None:
@@ -86,16 +94,42 @@ def grid_frame_for(
             shapes = c.walls + c.door_symbols + c.furniture + c.stairs + c.elevators
         else:
             shapes = list(plan.shapes)
-        arrays = [s.points_m for s in shapes if len(s.points_m)]
-        if arrays:
-            allpts = np.concatenate(arrays)
-            finite = allpts[np.isfinite(allpts).all(axis=1)]
-            if len(finite):
-                xs += [float(finite[:, 0].min()), float(finite[:, 0].max())]
-                ys += [float(finite[:, 1].min()), float(finite[:, 1].max())]
-    if not xs:
+        for s in shapes:
+            if len(s.points_m) and np.isfinite(s.points_m).all():
+                lo_list.append(s.points_m.min(axis=0))
+                hi_list.append(s.points_m.max(axis=0))
+    if not lo_list:
         raise MapError(f"{plans[0].source}: no walls found; nothing to build a map from")
-    frame = GridFrame.around((min(xs), min(ys), max(xs), max(ys)), resolution_m, MARGIN_M)
+    lo = np.array(lo_list)
+    hi = np.array(hi_list)
+    bounds = (float(lo[:, 0].min()), float(lo[:, 1].min()), float(hi[:, 0].max()), float(hi[:, 1].max()))
+    frame = GridFrame.around(bounds, resolution_m, MARGIN_M)
+    if frame.rows * frame.cols > MAX_GRID_CELLS and len(lo) >= 20:
+        centres = (lo + hi) / 2
+        q0 = np.percentile(centres, 5, axis=0)
+        q1 = np.percentile(centres, 95, axis=0)
+        pad = 0.5 * (q1 - q0) + 5.0  # the building spans about q0..q1; keep what lies near it
+        inner = (float(q0[0] - pad[0]), float(q0[1] - pad[1]), float(q1[0] + pad[0]), float(q1[1] + pad[1]))
+        trimmed = GridFrame.around(inner, resolution_m, 0.0)
+        if trimmed.rows * trimmed.cols <= MAX_GRID_CELLS:
+            outside = int(
+                np.count_nonzero(
+                    (hi[:, 0] < inner[0])
+                    | (lo[:, 0] > inner[2])
+                    | (hi[:, 1] < inner[1])
+                    | (lo[:, 1] > inner[3])
+                )
+            )
+            if issues is not None:
+                issues.append(
+                    MapIssue(
+                        "outlying_geometry",
+                        f"{outside} shapes lie far from the rest of the drawing "
+                        f"(bounds {bounds[0]:.0f}..{bounds[2]:.0f} × {bounds[1]:.0f}..{bounds[3]:.0f} m); "
+                        "the map covers the bulk of the plan",
+                    )
+                )
+            return trimmed
     if frame.rows * frame.cols > MAX_GRID_CELLS:
         w = frame.cols * resolution_m
         h = frame.rows * resolution_m
@@ -137,14 +171,17 @@ def build_semantic_map(
     if len(set(level_numbers)) != len(level_numbers):
         raise MapError(f"--levels {','.join(map(str, level_numbers))}: level numbers must differ")
     classified = [classify_plan(p) for p in plans]
-    frame = grid_frame_for(plans, resolution_m, classified)
+    frame_issues: list[MapIssue] = []
+    frame = grid_frame_for(plans, resolution_m, classified, frame_issues)
     builds = [
         build_level(p, lvl, frame, door_min=door_min, classified=c)
         for p, lvl, c in zip(plans, level_numbers, classified, strict=True)
     ]
-    issues: list[MapIssue] = []
-    for p in plans:
-        issues += [MapIssue(i.code, i.message, i.level, i.x_m, i.y_m) for i in p.issues]
+    issues: list[MapIssue] = list(frame_issues)
+    for p, lvl in zip(plans, level_numbers, strict=True):
+        issues += [
+            MapIssue(i.code, i.message, lvl if i.level is None else i.level, i.x_m, i.y_m) for i in p.issues
+        ]
     for b in builds:
         issues += b.issues
     connectors: list[Connector] = []

@@ -128,3 +128,16 @@ def test_a_door_drawn_as_a_full_ellipse_marker_joins_its_rooms(tmp_path: Path) -
     lvl = _build(p).levels[0]
     assert [len(r.door_ids) for r in lvl.rooms] == [1, 1]
     assert len(lvl.doors) == 1
+
+
+def test_a_stray_entity_far_away_does_not_blow_up_the_grid(tmp_path: Path) -> None:
+    def stray(msp) -> None:  # type: ignore[no-untyped-def]
+        for k in range(30):  # furniture so the drawing has enough shapes to tell bulk from outliers
+            msp.add_circle((1 + 0.25 * k, 1), 0.1, dxfattribs={"layer": "I-FURN"})
+        msp.add_line((1e7, 1e7), (1e7 + 1, 1e7), dxfattribs={"layer": "A-WALL"})
+
+    smap = _build(_room_plan(tmp_path, extra=stray))
+    assert "outlying_geometry" in codes(smap)
+    lvl = smap.levels[0]
+    assert lvl.shape[0] * lvl.shape[1] < 1_000_000
+    assert [r.label for r in lvl.rooms] == ["101", "102"]

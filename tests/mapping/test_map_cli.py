@@ -92,7 +92,7 @@ def test_layers_override_maps_unknown_layer_names(isana_cli, tmp_path: Path) -> 
 
 def test_render_writes_a_png_of_every_level_or_one(isana_cli, demo_copy: Path, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     for extra, name in (([], "all.png"), (["--level", "6"], "six.png")):
-        res = isana_cli("map", "render", str(demo_copy), "-o", str(tmp_path / name), *extra)
+        res = isana_cli("map", "render", str(demo_copy), "-o", str(tmp_path / name), "--dpi", "40", *extra)
         assert res.returncode == 0, res.stderr
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     res = isana_cli("map", "render", str(demo_copy), "-o", str(tmp_path / "x.png"), "--level", "2")
