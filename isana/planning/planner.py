@@ -133,6 +133,18 @@ class RoutePlanner:
         """The inflated traversable grid of a level (True = free), read-only."""
         return self.grids(level).search.free
 
+    def clearance_grid(self, level: int, fraction: float) -> np.ndarray:
+        """The level's grid inflated by ``fraction`` of the safety radius (doors kept open)."""
+        grids = self.grids(level)
+        if fraction == 1.0:
+            return grids.search.free
+        return self._fallback(grids, fraction).free
+
+    def snap(self, level: int, x_m: float, y_m: float, what: str = "point") -> tuple[int, int]:
+        """The free cell (row, col) a map point plans from: its own, else the nearest within
+        ``snap_tolerance_m``; PlanningError naming ``what`` when there is none."""
+        return self._snap(self.grids(level), x_m, y_m, what)
+
     def _fallback(self, grids: _LevelGrids, fraction: float) -> GridSearch:
         got = grids.fallbacks.get(fraction)
         if got is None:

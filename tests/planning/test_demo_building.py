@@ -24,14 +24,13 @@ def test_every_room_and_connector_lies_in_one_walkable_part_of_its_floor(demo):
     for lvl in demo.levels:
         free = planner.traversable(lvl.level)
         labels, _ = ndimage.label(free, structure=[[1, 1, 1], [1, 1, 1], [1, 1, 1]])
-        grids = planner.grids(lvl.level)
         parts = set()
         for room in lvl.rooms:
-            r, c = planner._snap(grids, *room.anchor, f"room {room.label}")
+            r, c = planner.snap(lvl.level, *room.anchor, f"room {room.label}")
             parts.add(labels[r, c])
         for conn in demo.connectors:
             if lvl.level in conn.levels:
-                r, c = planner._snap(grids, conn.x_m, conn.y_m, conn.name)
+                r, c = planner.snap(lvl.level, conn.x_m, conn.y_m, conn.name)
                 parts.add(labels[r, c])
         assert len(parts) == 1, f"level {lvl.level}: rooms split into {len(parts)} parts"
 

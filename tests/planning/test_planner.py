@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 
@@ -34,13 +35,14 @@ def test_a_route_through_a_narrow_door_starts_and_ends_at_the_requested_points()
             assert 1.75 <= a.y_m + t * (b.y_m - a.y_m) <= 2.25
 
 
-def test_legs_keep_the_safety_clearance_on_the_inflated_grid():
+def test_every_leg_is_a_straight_walk_that_crosses_no_wall():
     planner = RoutePlanner(one_floor(8))
     route = planner.plan(Waypoint(0.5, 0.5, 1), Waypoint(5.5, 3.5, 1))
     lvl = planner.grids(1).level
-    relaxed = planner._fallback(planner.grids(1), planner.settings.smooth_radius_fraction).free
-    for a, b in zip(route.waypoints[:-1], route.waypoints[1:]):
-        assert line_of_sight(relaxed, lvl.cell_of(a.x_m, a.y_m), lvl.cell_of(b.x_m, b.y_m))
+    bare = planner.clearance_grid(1, 0.0)
+    assert len(route.waypoints) >= 3  # it has to pass the door
+    for a, b in itertools.pairwise(route.waypoints):
+        assert line_of_sight(bare, lvl.cell_of(a.x_m, a.y_m), lvl.cell_of(b.x_m, b.y_m))
 
 
 def test_a_start_inside_a_wall_snaps_to_the_nearest_free_floor():
