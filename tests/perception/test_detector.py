@@ -294,3 +294,35 @@ def test_walls_around_a_well_seen_floor_do_not_tilt_the_floor_fit() -> None:
         assert result.floor.applied
         assert result.floor.tilt_error_deg < 0.3
         assert abs(result.floor.offset_m) < 0.02
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), tilt_deg=st.floats(-10.0, 40.0), roll_deg=st.floats(-20.0, 20.0),
+       height=st.floats(0.5, 2.0), blank=st.floats(0.0, 1.0))
+def test_any_depth_image_gives_well_formed_obstacles(seed: int, tilt_deg: float, roll_deg: float,
+                                                     height: float, blank: float) -> None:
+    rng = np.random.default_rng(seed)
+    depth = (rng.random((120, 160)) * 6000).astype(np.uint16)
+    depth[rng.random(depth.shape) < blank] = 0
+    result = ObstacleDetector(DetectionSettings(camera_height_m=height)).detect(
+        depth, SMALL, depth_scale_m=0.001, roll_rad=math.radians(roll_deg), pitch_rad=math.radians(tilt_deg))
+    for o in result.obstacles:
+        assert o.width_m > 0 and o.length_m > 0
+        assert 0.0 <= o.bottom_m < o.top_m <= 2.0
+        assert o.head_level == (1.0 <= o.bottom_m < 2.0)
+        assert o.range_m <= 5.0 + 0.1
+    assert list(result.free_directions_deg) == sorted(result.free_directions_deg)
+    assert 0.0 <= result.valid_fraction <= 1.0
+
+
+def test_byte_order_and_memory_layout_do_not_matter() -> None:
+    scene = Scene((Box(0.3, 2.5, 0.3, 0.3, 0.0, 0.9),), camera_height_m=1.2, pitch_rad=math.radians(10))
+    mm = depth_mm(scene)
+    detector = ObstacleDetector()
+    kw = {"depth_scale_m": 0.001, "pitch_rad": scene.pitch_rad}
+    expected = detector.detect(mm, KINECT, **kw).obstacles
+    big_endian = mm.astype(">u2")
+    strided = np.asfortranarray(mm)
+    as_int32 = mm.astype(np.int32)
+    for variant in (big_endian, strided, as_int32):
+        assert detector.detect(variant, KINECT, **kw).obstacles == expected
