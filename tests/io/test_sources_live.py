@@ -297,3 +297,51 @@ def test_live_source_names_choose_the_backend_or_say_what_is_expected(tmp_path: 
         open_live_source("live:ros2")
     source = open_live_source(f"live:ros2:{tmp_path / 'x.mcap'}")
     assert isinstance(source, McapFollowSource) and source.path == tmp_path / "x.mcap"
+
+
+def tf_recording(tmp_path: Path, with_map: bool = True) -> bytes:
+    """A live-style MCAP: static base_footprint→camera_link, odometry at 20 Hz, map→odom from 0.5 s, depth."""
+    b = BagBuilder(tmp_path / "tf.mcap")
+    b.tf(NS, [("base_footprint", "camera_link", 0.0, 0.0, 0.0)], static=True)
+    for i in range(41):
+        t = NS + i * 50_000_000
+        b.tf(t, [("odom", "base_footprint", 0.05 * i, 0.0, 0.0)])
+        if with_map and i >= 10 and i % 10 == 0:
+            b.tf(t, [("map", "odom", 10.0, 5.0, math.pi / 2)])
+        if i % 4 == 0:
+            b.image(
+                "/camera/depth/image_rect_raw", t + 5_000_000, np.full((48, 64), 1000, np.uint16), "16UC1"
+            )
+            b.camera_info("/camera/depth/camera_info", t + 5_000_000)
+    return b.write().read_bytes()
+
+
+def test_the_follower_takes_poses_from_a_tf_chain_preferring_the_map(tmp_path: Path) -> None:
+    live = tmp_path / "live.mcap"
+    live.write_bytes(tf_recording(tmp_path))
+    source = McapFollowSource(live, sleep=lambda s: None)
+    frames = list(source)
+    assert source.tf is not None and source.tf.label == "map→odom→base_footprint"
+    poses = [f.pose for f in frames if f.pose is not None]
+    # until AMCL's first map→odom (at 0.5 s) the chain cannot be composed: no pose yet
+    assert poses[0].stamp_ns >= NS + 500_000_000
+    last = poses[-1]
+    # odom x = 2.0 m, turned 90° into the map and moved to (10, 5)
+    assert (last.x_m, last.y_m) == pytest.approx((10.0, 7.0)) and last.yaw_rad == pytest.approx(math.pi / 2)
+    depth = [f for f in frames if f.depth is not None]
+    assert depth and all(f.pose is not None for f in depth)
+    assert source.stats.skipped["depth frame without a pose"] >= 1  # the images before the map chain
+    assert "/tf map→odom→base_footprint" in source.describe()
+
+
+def test_named_frames_and_an_odometry_only_chain(tmp_path: Path) -> None:
+    live = tmp_path / "live.mcap"
+    live.write_bytes(tf_recording(tmp_path, with_map=False))
+    source = McapFollowSource(live, sleep=lambda s: None)
+    poses = [f.pose for f in source if f.pose is not None]
+    assert source.tf.label == "odom→base_footprint"  # settled on odometry after a second of /tf
+    assert poses[-1].x_m == pytest.approx(2.0)
+    named = McapFollowSource(live, pose_frames="odom,camera_link", sleep=lambda s: None)
+    assert [f.pose.x_m for f in named if f.depth is None][:2] == pytest.approx([0.0, 0.05])
+    with pytest.raises(BagError, match="expected PARENT,CHILD"):
+        McapFollowSource(live, pose_frames="odom")

@@ -13,15 +13,18 @@ On the robot: ``ros2 bag record -s mcap -o live /camera/depth/image_rect_raw
 from __future__ import annotations
 
 import importlib
+import math
 import struct
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from isana.errors import BagError, SensorLost
 from isana.io.sources.base import SourceStats
-from isana.io.sources.sync import FrameSynchroniser
+from isana.io.sources.sync import FrameSynchroniser, TfChainTracker
 from isana.types import Frame
 
 __all__ = ["MCAP_MAGIC", "McapFollowSource", "McapRecord", "parse_mcap_records"]
@@ -29,6 +32,7 @@ __all__ = ["MCAP_MAGIC", "McapFollowSource", "McapRecord", "parse_mcap_records"]
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 _OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 1, 2, 3, 4, 5, 6, 15
 
+_TF_TYPES = ("tf2_msgs/msg/TFMessage", "tf/msg/tfMessage")
 _IMAGE = "sensor_msgs/msg/Image"
 _COMPRESSED = "sensor_msgs/msg/CompressedImage"
 _CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
@@ -112,6 +116,7 @@ class McapFollowSource:
         *,
         depth_topic: str | None = None,
         pose_topic: str | None = None,
+        pose_frames: tuple[str, str] | str | None = None,
         latency_s: float = 0.3,
         poll_s: float = 0.05,
         idle_timeout_s: float = 5.0,
@@ -124,6 +129,15 @@ class McapFollowSource:
         self.path = Path(path)
         self.depth_topic = depth_topic
         self.pose_topic = pose_topic
+        if isinstance(pose_frames, str):
+            parts = [p.strip() for p in pose_frames.split(",")]
+            if len(parts) != 2 or not all(parts):
+                raise BagError(f"pose frames {pose_frames!r}: expected PARENT,CHILD (e.g. map,base_link)")
+            pose_frames = (parts[0], parts[1])
+        self.pose_frames = pose_frames
+        #: the /tf chain followed when there is no pose topic (or the frames were named)
+        self.tf = TfChainTracker(pose_frames) if pose_topic is None else None
+        self._tf_channel = False
         self.latency_ns = int(latency_s * 1e9)
         self.poll_s = poll_s
         self.idle_timeout_s = idle_timeout_s
@@ -135,14 +149,19 @@ class McapFollowSource:
         self._schemas: dict[int, tuple[str, str, str]] = {}
         self._channels: dict[int, _Channel] = {}
         self._closed = False
-        self._sync = FrameSynchroniser(
-            self.stats, self.latency_ns, require_pose=lambda: self.pose_topic is not None
-        )
+        self._sync = FrameSynchroniser(self.stats, self.latency_ns, require_pose=self._has_pose_source)
 
     def describe(self) -> str:
         """What is followed, in one line."""
         depth = self.depth_topic or "the first depth image topic"
-        pose = self.pose_topic or "the first pose topic"
+        if self.pose_topic:
+            pose = self.pose_topic
+        elif self.tf is not None and self.pose_frames is not None:
+            pose = f"/tf {self.tf.label}"
+        elif self.tf is not None:
+            pose = f"the first pose topic, else /tf {self.tf.label}"
+        else:
+            pose = "the first pose topic"
         return f"live ROS 2 recording {self.path}: depth from {depth}, pose from {pose}"
 
     def close(self) -> None:
@@ -159,9 +178,15 @@ class McapFollowSource:
             return True
         return False
 
+    def _has_pose_source(self) -> bool:
+        """Whether depth frames must wait for a pose: a pose topic, or a /tf stream to follow."""
+        return self.pose_topic is not None or (self.tf is not None and self._tf_channel)
+
     def _wants_pose(self, ch: _Channel) -> bool:
         if self.pose_topic is not None:
             return ch.topic == self.pose_topic
+        if self.pose_frames is not None:
+            return False
         if ch.msgtype in _POSE_TYPES:
             self.pose_topic = ch.topic
             return True
@@ -186,6 +211,10 @@ class McapFollowSource:
             if name:
                 self._decoder.register(name, encoding, data)
             self._channels[cid] = _Channel(topic, name)
+            if name in _TF_TYPES and topic.lstrip("/") == "tf":
+                self._tf_channel = True
+            if self.pose_topic is None and self.pose_frames is None and name in _POSE_TYPES:
+                self.pose_topic, self.tf = topic, None  # a pose topic beats /tf
         elif record.opcode == _OP_MESSAGE:
             cid, _seq, log_ns, _pub = struct.unpack_from("<HIQQ", c, 0)
             ch = self._channels.get(cid)
@@ -193,8 +222,34 @@ class McapFollowSource:
                 self._message(ch, c[22:], int(log_ns))
         return True
 
+    def _tf_message(self, ch: _Channel, raw: bytes, log_ns: int) -> None:
+        assert self.tf is not None
+        try:
+            msg = self._decoder.decode(raw, ch.msgtype)
+        except ValueError as err:
+            self.stats.skip(f"{ch.topic}: message cannot be decoded", str(err))
+            return
+        static = ch.topic.endswith("tf_static")
+        for tr in msg.transforms:
+            t, r = tr.transform.translation, tr.transform.rotation
+            xyz = np.array([t.x, t.y, t.z], dtype=np.float64)
+            quat = np.array([r.x, r.y, r.z, r.w], dtype=np.float64)
+            norm = math.hypot(*quat.tolist())
+            if not (math.isfinite(float(xyz.sum())) and math.isfinite(norm)) or norm < 1e-6:
+                continue
+            stamp = int(tr.header.stamp.sec) * 1_000_000_000 + int(tr.header.stamp.nanosec) or log_ns
+            pose = self.tf.add(
+                str(tr.header.frame_id), str(tr.child_frame_id), stamp, xyz, quat / norm, static=static
+            )
+            if pose is not None:
+                self._sync.add_pose(pose)
+
     def _message(self, ch: _Channel, raw: bytes, log_ns: int) -> None:
         from isana.io.bags import decode_depth, intrinsics_from_camera_info, pose_from_message
+
+        if self.tf is not None and ch.msgtype in _TF_TYPES and ch.topic.lstrip("/") in ("tf", "tf_static"):
+            self._tf_message(ch, raw, log_ns)
+            return
 
         kind = (
             "info"

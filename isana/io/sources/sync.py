@@ -17,7 +17,7 @@ import numpy as np
 from isana.io.sources.base import SourceStats
 from isana.types import DepthFrame, Frame, Intrinsics, Pose
 
-__all__ = ["FrameSynchroniser"]
+__all__ = ["DEFAULT_CHAINS", "FrameSynchroniser", "TfChainTracker"]
 
 #: poses kept for interpolation behind the newest one
 _TRACK_NS = 5_000_000_000
@@ -130,3 +130,94 @@ class FrameSynchroniser:
             self.stats.count_frame(frame)
             yield frame
             i += 1
+
+
+#: chains tried, best first, when a live source was not told which frames to follow
+DEFAULT_CHAINS = (
+    ("map", "base_footprint"),
+    ("map", "base_link"),
+    ("odom", "base_footprint"),
+    ("odom", "base_link"),
+)
+#: how much /tf time to wait for a better (map-rooted) chain before settling on a worse one
+_SETTLE_NS = 1_000_000_000
+
+
+class TfChainTracker:
+    """Poses of a /tf chain parent → … → child from transforms as they arrive.
+
+    Each transform of the chain's moving link nearest the child (odom → base_link, at odometry
+    rate) gives a pose, composed with the latest transform of every other link (static ones from
+    /tf_static; a slow map → odom is held). Without ``frames`` the first of
+    :data:`DEFAULT_CHAINS` that the transforms join is used (a map-rooted chain is preferred for
+    the first second of /tf).
+    """
+
+    def __init__(self, frames: tuple[str, str] | None = None) -> None:
+        self.candidates = (frames,) if frames is not None else DEFAULT_CHAINS
+        self.links: list[tuple[str, str]] | None = None
+        self._parent_of: dict[str, str] = {}
+        self._static: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._latest: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._first_ns: int | None = None
+
+    @property
+    def label(self) -> str:
+        """The chain followed, as ``map→odom→base_link`` (or what is wanted until it is joined)."""
+        if self.links:
+            return "→".join([self.links[0][0], *(c for _, c in self.links)])
+        return " or ".join(f"{p}→…→{c}" for p, c in self.candidates)
+
+    def _chain(self, parent: str, child: str) -> list[tuple[str, str]] | None:
+        links, node, seen = [], child, {child}
+        while node != parent:
+            up = self._parent_of.get(node)
+            if up is None or up in seen:
+                return None
+            links.append((up, node))
+            seen.add(up)
+            node = up
+        return links[::-1]
+
+    def _resolve(self, stamp_ns: int) -> None:
+        """Settle on the best candidate the transforms join (a worse one only after a second of /tf)."""
+        settled = self._first_ns is not None and stamp_ns - self._first_ns >= _SETTLE_NS
+        for rank, (parent, child) in enumerate(self.candidates):
+            links = self._chain(parent, child)
+            if links and any(link not in self._static for link in links):
+                if rank == 0 or settled:
+                    self.links = links
+                return
+
+    def add(
+        self, parent: str, child: str, stamp_ns: int, xyz: np.ndarray, quat: np.ndarray, *, static: bool
+    ) -> Pose | None:
+        """Take one transform; the chain's pose at ``stamp_ns`` when this transform drives it."""
+        from isana.io.bags import _pose_from_arrays, _quat_multiply, _quat_rotate
+
+        link = (parent.lstrip("/"), child.lstrip("/"))
+        self._parent_of[link[1]] = link[0]
+        if static:
+            self._static[link] = (xyz, quat)
+            return None
+        self._latest[link] = (xyz, quat)
+        if self._first_ns is None:
+            self._first_ns = stamp_ns
+        if self.links is None:
+            self._resolve(stamp_ns)
+            if self.links is None:
+                return None
+        dynamic = [lk for lk in self.links if lk not in self._static]
+        if not dynamic or link != dynamic[-1]:
+            return None
+        pos = np.zeros(3)
+        rot = np.array([0.0, 0.0, 0.0, 1.0])
+        for lk in self.links:
+            value = self._static.get(lk) or self._latest.get(lk)
+            if value is None:
+                return None  # a link not seen yet (AMCL's map → odom before localisation)
+            pos = pos + _quat_rotate(rot, value[0])
+            rot = _quat_multiply(rot, value[1])
+        return _pose_from_arrays(
+            pos, rot / np.linalg.norm(rot), stamp_ns, self.links[0][0], self.links[-1][1]
+        )
