@@ -8,12 +8,10 @@ baseline the benchmark runs side by side and as the oracle the tests compare aga
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from isana.perception.deskew import camera_to_user_rotation
-from isana.perception.detector import Detection, DetectionSettings, ObstacleDetector
+from isana.perception.detector import DetectionSettings, ObstacleDetector
 from isana.perception.floor import NO_FLOOR, FloorFit, fit_floor
 from isana.types import Intrinsics
 
@@ -66,12 +64,3 @@ class ReferenceDetector(ObstacleDetector):
         counts = np.zeros((g.ny + 2, g.nz + 2, g.nx + 2), np.int64)
         np.add.at(counts, (iy, iz, ix), 1)
         return counts, floor, float(valid.mean()) if valid.size else 0.0
-
-    def detect(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
-               roll_rad: float = 0.0, pitch_rad: float = 0.0, stamp_ns: int = 0,
-               camera_height_m: float | None = None) -> Detection:
-        """As :meth:`ObstacleDetector.detect`."""
-        if not math.isfinite(depth_scale_m):
-            raise ValueError("depth scale must be finite")
-        return super().detect(depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad,
-                              pitch_rad=pitch_rad, stamp_ns=stamp_ns, camera_height_m=camera_height_m)
