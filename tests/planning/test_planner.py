@@ -37,7 +37,7 @@ def test_a_route_through_a_narrow_door_starts_and_ends_at_the_requested_points()
 
 def test_every_leg_is_a_straight_walk_that_crosses_no_wall():
     planner = RoutePlanner(one_floor(8))
-    route = planner.plan(Waypoint(0.5, 0.5, 1), Waypoint(5.5, 3.5, 1))
+    route = planner.plan(Waypoint(0.5, 0.5, 1), Waypoint(5.5, 0.5, 1))
     lvl = planner.grids(1).level
     bare = planner.clearance_grid(1, 0.0)
     assert len(route.waypoints) >= 3  # it has to pass the door
