@@ -56,7 +56,9 @@ class DetectionSettings:
             obstacle height seen (a box resting on the floor reports ``bottom_m`` 0).
     Grid and denoise:
         voxel_m: edge of the cubic voxels and of the map cells. The paper: the cost is set
-            by this granularity, not by the number of points.
+            by this granularity, not by the number of points. Layers start at the floor
+            clearance, so pick sizes that put a layer boundary at ``head_low_m`` (0.05 or
+            0.1 m with the default 0.1 m clearance); 0.2 m cells blur heights by 0.2 m.
         min_points_per_voxel: a voxel with fewer points is noise.
         min_obstacle_points, min_obstacle_voxels: a blob with fewer points or voxels is
             dropped (small-blob removal).

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from isana.perception.deskew import camera_to_user_rotation
-from isana.perception.detector import DetectionSettings, ObstacleDetector
+from isana.perception.detector import DetectionSettings, ObstacleDetector, check_depth_array
 from isana.perception.floor import NO_FLOOR, FloorFit, fit_floor
 from isana.types import Intrinsics
 
@@ -30,6 +30,7 @@ class ReferenceDetector(ObstacleDetector):
                      roll_rad: float = 0.0, pitch_rad: float = 0.0,
                      camera_height_m: float | None = None) -> tuple[np.ndarray, FloorFit, float]:
         """Same contract as the fast version, computed point by point."""
+        check_depth_array(depth, intrinsics)
         s = self.settings
         g = self.grid
         height_m = s.camera_height_m if camera_height_m is None else float(camera_height_m)
