@@ -51,6 +51,8 @@ __all__ = ["Engine", "EngineSettings", "EngineState"]
 
 #: a location announcement not started within this many seconds is no longer worth saying
 LOCATION_TTL_S = 4.0
+#: moving this far (metres) since the last place lookup triggers a new one at once
+PLACE_STEP_M = 0.25
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +72,8 @@ class EngineSettings:
     verbosity: int = 1
     #: depth seen within this distance of a mapped wall or furniture is that structure
     static_margin_m: float = 0.3
+    #: the place (room, hallway, passing doors) is looked up at least this often
+    place_period_s: float = 0.2
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,6 +128,7 @@ class Engine:
         self._static_masks: dict[int, Any] = {}
         self._grid_centres: Any = None
         self._route_blocked = False
+        self._last_place_pose: Pose | None = None
 
     @classmethod
     def pose_only(cls, settings: EngineSettings | None = None) -> Engine:
@@ -194,13 +199,26 @@ class Engine:
         pose = replace(pose, stamp_ns=frame.stamp_ns)
         events.append(Event("pose", frame.stamp_ns, {
             "x_m": pose.x_m, "y_m": pose.y_m, "yaw_rad": pose.yaw_rad, "level": pose.level}))
-        if self.places is not None:
+        if self.places is not None and self._place_due(pose):
             for ann in self.places.update(pose):
                 self._say(events, replace(ann, stamp_ns=frame.stamp_ns))
         if state.localization_lost:
             self._say(events, say(phrase("alerts.localization_back", self.language),
                                   Priority.WARNING, frame.stamp_ns, key="localization"))
         return replace(state, pose=pose, last_pose_ns=frame.stamp_ns, localization_lost=False)
+
+    def _place_due(self, pose: Pose) -> bool:
+        """Place lookup at most every ``place_period_s`` unless the user moved or changed floor.
+
+        Poses come at 30 Hz; the place (with its hysteresis of about a second) needs far fewer.
+        """
+        last = self._last_place_pose
+        due = (last is None or pose.level != last.level
+               or s_from_ns(pose.stamp_ns - last.stamp_ns) >= self.settings.place_period_s
+               or math.hypot(pose.x_m - last.x_m, pose.y_m - last.y_m) >= PLACE_STEP_M)
+        if due:
+            self._last_place_pose = pose
+        return due
 
     # -- perceive and track -------------------------------------------------------------
     def _perceive_and_track(self, state: EngineState, frame: Frame,
