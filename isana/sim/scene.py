@@ -209,7 +209,7 @@ def _obstacle(item: Any, where: str, index: int) -> ScriptedObstacle:
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(_KEYS))}"
         )
     kind = item.get("kind")
-    if kind not in KIND_DEFAULTS:
+    if not isinstance(kind, str) or kind not in KIND_DEFAULTS:
         raise InputFileError(f"{where}: kind {kind!r} is not one of {', '.join(KIND_DEFAULTS)}")
     width, length, bottom, top = KIND_DEFAULTS[kind]
     name = item.get("name", f"{kind} {index + 1}")

@@ -154,3 +154,9 @@ def test_any_json_is_a_scene_or_one_input_file_error(data: object) -> None:
         return
     for box in scene.obstacles_at(3 * NS):
         assert math.isfinite(box.x_m) and math.isfinite(box.y_m) and box.top_m > box.bottom_m
+
+
+def test_a_kind_that_is_not_a_string_is_an_input_file_error() -> None:
+    """Regression: a list as the kind raised TypeError (unhashable) instead of a clear error."""
+    with pytest.raises(InputFileError, match=r"kind \[\] is not one of person"):
+        scene_from_dict([{"kind": []}], source="s.json")
