@@ -209,6 +209,7 @@ class SettingsScreen(FactScreen):
         "Directions": ("clock", "leftright"),
         "Verbosity": ("terse", "normal", "chatty"),
         "Speech": ("espeak", "speechd", "pyttsx3", "text", "silent"),
+        "Voice": ("default", "slow", "fast"),
         "Recognizer": ("pocketsphinx", "vosk"),
     }
 
@@ -326,7 +327,14 @@ class MainScreen(FactScreen):
     BINDINGS: ClassVar[list[BindingType]] = [
         *[Binding(key, f"cane('{key}')", what, show=False) for key, what in CANE_KEYS],
         *[Binding(key, f"app.{action}", what, show=False) for key, action, what in APP_KEYS],
+        Binding("q", "quit_hint", "how to quit", show=False),
     ]
+
+    def action_quit_hint(self) -> None:
+        """`q` does not quit by accident on the main screen; it says how."""
+        app: IsanaApp = self.app  # type: ignore[assignment]
+        app.session.notice("To quit, press control Q.")
+        app.refresh_main()
 
     def build_lines(self) -> list[str]:
         app: IsanaApp = self.app  # type: ignore[assignment]
@@ -342,6 +350,17 @@ class MainScreen(FactScreen):
     def action_back(self) -> None:
         """Escape on the main screen is the cane's reset, not "back"."""
         self.action_cane("escape")
+
+    def on_key(self, event: Any) -> None:
+        """A key no binding takes is answered in words (silence would leave the user guessing)."""
+        bound = {key for key, _ in CANE_KEYS} | {key for key, _a, _w in APP_KEYS} | {
+            "ctrl+q", "up", "down", "home", "end", "tab", "shift+tab", "q"}
+        if event.key in bound or (event.key.startswith(("ctrl+", "alt+", "f")) and len(event.key) > 1):
+            return
+        if event.character and event.character.isprintable():
+            app: IsanaApp = self.app  # type: ignore[assignment]
+            app.session.notice(f"The key {event.character} does nothing here. Press h for help.")
+            app.refresh_main()
 
 
 class IsanaApp(App[int]):
@@ -376,6 +395,7 @@ class IsanaApp(App[int]):
         self._recognizer: Any = None
         self._place_text: str | None = None
         self._pending_notice: str | None = None
+        self.voice_profile = "default"
         self.session: TrainerSession | FieldSession
         self.animation_level = "none"
         self.main_screen = MainScreen()
@@ -469,8 +489,6 @@ class IsanaApp(App[int]):
     def press(self, key: str) -> None:
         """A cane or trainer key from the main screen."""
         try:
-            if key == "h":
-                self.action_help()
             handled = self.session.press(key)
         except IsanaError as err:
             self.say_error(str(err))
@@ -487,6 +505,7 @@ class IsanaApp(App[int]):
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen())
+        self.session.press("h")  # the spoken summary of the keys, for the transcript too
 
     def action_transcript(self) -> None:
         self.push_screen(TranscriptScreen())
@@ -619,6 +638,8 @@ class IsanaApp(App[int]):
             return self.speech_name.split()[0]
         if name == "Recognizer":
             return self.asr_name
+        if name == "Voice":
+            return self.voice_profile
         raise KeyError(name)
 
     def change_setting(self, name: str, value: str) -> None:
@@ -641,6 +662,13 @@ class IsanaApp(App[int]):
             self._switch_speech(value)
         elif name == "Recognizer":
             self.asr_name = value
+        elif name == "Voice":
+            from isana.hmi.tts import load_profile
+
+            self.voice_profile = value
+            apply = getattr(self.session.backend, "apply_profile", None)
+            if apply is not None:
+                apply(load_profile(value))
         self.session.notice(f"{name}: {value}.")
 
     def _switch_speech(self, name: str) -> None:

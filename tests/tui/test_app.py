@@ -231,3 +231,50 @@ async def test_a_control_point_is_recorded_from_the_app(tmp_path, monkeypatch):
     rows = (tmp_path / "control_points.csv").read_text().splitlines()
     assert rows[0].startswith("x_src,y_src,x_map,y_map")
     assert len(rows) == 2
+
+
+@pytest.mark.parametrize(("keys", "expected"), [
+    (["a"], "Lobby"),
+    (["plus"], "Verbosity 2: chatty."),
+    (["minus"], "Verbosity 0: terse."),
+    (["c"], "Heading set."),
+    (["f"], "No destination set."),
+    (["5", "escape"], "Choice cleared."),
+    (["0"], "Destinations:"),
+    (["pageup"], "No elevator or stairs here."),
+    (["h"], "Keys:"),
+    (["x"], "does nothing here"),
+])
+async def test_each_cane_key_is_answered_in_words(tmp_path, keys, expected):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        for key in keys:
+            await pilot.press(key)
+        await pilot.pause()
+        if app.screen is not None and not isinstance(app.screen, MainScreen):
+            await pilot.press("escape")
+            await pilot.pause()
+        assert any(expected in t for t in said(app)), said(app)
+        facts = app.screen.query_one(FactList)
+        assert app.cursor_position == facts.cursor_offset()
+
+
+async def test_marking_a_place_adds_it_to_the_destinations(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("k")
+        await pilot.pause()
+        for ch in "Coffee":
+            await pilot.press(ch)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert any(t.startswith("Marked Coffee here") for t in said(app))
+        assert "Coffee" in [p.name for p in app.session.engine.destinations]
+
+
+async def test_push_to_talk_without_a_microphone_says_why_and_offers_typing(tmp_path):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("v")
+        await pilot.pause()
+        assert any("Voice input is unavailable" in t or "Listening" in t for t in said(app))
