@@ -232,9 +232,9 @@ class SessionReview:
             "duration_s": self.duration_s,
             "trainee": self.trainee,
             "route": self.route_name,
-            "map": None if redact else self.header.get("map"),
-            "source": None if redact else self.header.get("source"),
-            "started_at": self.header.get("started_at"),
+            "map": None if redact else _header_text(self.header.get("map")),
+            "source": None if redact else _header_text(self.header.get("source")),
+            "started_at": _header_text(self.header.get("started_at")),
             "settings": {"error_s": self.error_s, "off_course_m": self.off_course_m},
         }
         if timeline:
@@ -294,6 +294,11 @@ def _num(value: Any, default: float = 0.0) -> float:
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _header_text(value: Any) -> str | None:
+    """A header field as text for the outputs (a damaged header may hold any JSON value)."""
+    return None if value is None else value if isinstance(value, str) else str(value)
 
 
 def _is_position(value: Any) -> bool:
@@ -905,7 +910,7 @@ class Comparison:
                 self.by: key,
                 "sessions": [
                     {"log": PurePath(s.log).name if redact else s.log,
-                     "started_at": s.header.get("started_at"),
+                     "started_at": _header_text(s.header.get("started_at")),
                      "trainee": s.trainee, "route": s.route_name, "walking_errors": s.walking_errors,
                      "travel_time_s": s.travel_time_s, "arrived": s.arrived}
                     for s in sessions],
