@@ -83,6 +83,8 @@ ODD = {
     "time infinite": '{"t": Infinity, "type": "arrived"}\n',
     "unknown record type": '{"t": 1, "type": "teleport"}\n',
     "header with odd fields": '{"t": 0, "type": "session", "schema": 1, "map": 5, "level": "x"}\n',
+    "header fields NaN and infinite (found by the fuzz)": (
+        '{"t": 0, "type": "session", "schema": 1, "map": Infinity, "source": NaN, "started_at": -1e999}\n'),
 }
 
 
