@@ -1,0 +1,236 @@
+"""PocketSphinx with a JSGF command grammar and its bundled US English model (the default).
+
+Decoder settings and why (measured with ``benchmarks/bench_asr.py``):
+
+- ``bestpath=False``: the lattice best path often ends short of the grammar's final state
+  ("how far is" for "how far is it"); the Viterbi path of the FSG search does not.
+- two passes per utterance: a first pass without search estimates the cepstral mean of the whole
+  utterance, the second decodes from it, so each utterance is decoded as if alone (the live
+  estimate otherwise drifts with what came before, and short commands suffer most).
+- quiet room tone is added before and after the samples, so speech clipped at the edges
+  (push-to-talk released early) still starts and ends in silence.
+- no politeness fillers in the decoding grammar (typed text still accepts "please"): optional
+  words let out-of-grammar speech hide in them ("repeat please please").
+- confidence = (acoustic score per second of the words, relative to the best senone of each
+  frame: near 1 when the words explain the audio as well as any sound would) × (share of the
+  loud frames the words cover rather than silence or noise fillers: out-of-grammar speech
+  forced onto a short command leaves much of itself to "silence"). Below ``min_confidence``
+  the utterance is rejected.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from isana.errors import BackendUnavailable
+from isana.hmi.asr.audio import DECODER_RATE_HZ, to_pcm16
+from isana.hmi.asr.base import Recognition, RecognizerBase
+from isana.hmi.asr.jsgf import grammar_words, render_jsgf
+from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
+from isana.intent import Grammar, load_grammar, parse_intent
+
+__all__ = ["DEFAULT_MIN_CONFIDENCE", "PocketSphinxRecognizer"]
+
+#: Utterances whose confidence is below this are rejected (tuned on the benchmark's set).
+DEFAULT_MIN_CONFIDENCE = 0.57
+
+#: Decoder configuration beyond the bundled model's defaults (see the module docstring).
+DECODER_SETTINGS: dict[str, object] = {
+    "bestpath": False,
+    "beam": 1e-60,
+    "wbeam": 1e-40,
+    "pbeam": 1e-60,
+}
+
+#: Cepstral mean per utterance: "utterance" (estimated from it in a first pass), "reset" (the
+#: model's initial estimate, adapted live), "live" (carried over from earlier utterances: stock).
+CMN_MODES = ("utterance", "reset", "live")
+
+_SEARCH = "isana_commands"
+#: Words of the phone loop that absorbs out-of-grammar speech (never part of a command).
+GARBAGE_PREFIX = "zz_"
+_CHUNK_SAMPLES = 2048
+_FRAMES_PER_S = 100
+
+
+class PocketSphinxRecognizer(RecognizerBase):
+    """Grammar-constrained recognition with PocketSphinx's bundled en-us model.
+
+    Words the dictionary lacks get the grammar file's pronunciations ("isana"), else espeak-ng's
+    letter-to-sound rules; a destination form with a word neither knows is left out and listed
+    in :attr:`unsayable_words`.
+    """
+
+    name = "pocketsphinx"
+
+    def __init__(
+        self,
+        destinations: Sequence[str],
+        grammar: Grammar | None = None,
+        *,
+        min_confidence: float = DEFAULT_MIN_CONFIDENCE,
+        fillers: bool = False,
+        settings: dict[str, object] | None = None,
+        cmn: str = "utterance",
+        pad_s: float = 0.3,
+        garbage_weight: float | None = None,
+    ) -> None:
+        try:
+            import pocketsphinx
+        except ImportError:
+            raise BackendUnavailable(
+                "pocketsphinx is not installed: pip install 'pocketsphinx>=5'; or use --backend vosk"
+            ) from None
+        self.grammar = grammar or load_grammar()
+        self.destinations = tuple(destinations)
+        self.min_confidence = float(min_confidence)
+        if cmn not in CMN_MODES:
+            raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
+        self.cmn = cmn
+        self.pad_s = float(pad_s)
+        config = pocketsphinx.Config(lm=None, logfn=os.devnull, **{**DECODER_SETTINGS, **(settings or {})})
+        try:
+            self._decoder = pocketsphinx.Decoder(config)
+        except (RuntimeError, ValueError) as err:
+            raise BackendUnavailable(
+                f"pocketsphinx could not load its bundled model ({err}); reinstall pocketsphinx"
+            ) from None
+        self.added_words: dict[str, str] = {}
+        self.unsayable_words = self._add_missing_words(grammar_words(self.grammar, self.destinations))
+        garbage: list[str] = []
+        if garbage_weight:
+            for phone in sorted(ARPABET):
+                word = f"{GARBAGE_PREFIX}{phone.lower()}"
+                self._decoder.add_word(word, phone)
+                garbage.append(word)
+        self.jsgf = render_jsgf(
+            self.grammar, self.destinations, known=self._knows, fillers=fillers,
+            garbage=garbage, garbage_weight=garbage_weight or 0.0,
+        )
+        try:
+            self._decoder.add_jsgf_string(_SEARCH, self.jsgf)
+        except (RuntimeError, ValueError) as err:
+            raise BackendUnavailable(f"pocketsphinx refused the command grammar ({err})") from None
+        self._decoder.activate_search(_SEARCH)
+        self._initial_cmn = self._decoder.get_cmn()
+        self._rng = np.random.default_rng(0)
+
+    def _knows(self, word: str) -> bool:
+        return self._decoder.lookup_word(word) is not None
+
+    def _add_missing_words(self, words: set[str]) -> tuple[str, ...]:
+        missing = sorted(w for w in words if not self._knows(w))
+        for word in missing:
+            for i, phones in enumerate(self.grammar.pronunciations.get(word, ())):
+                self._decoder.add_word(word if i == 0 else f"{word}({i + 1})", phones)
+                self.added_words.setdefault(word, phones)
+        still = [w for w in missing if not self._knows(w)]
+        for word, phones in espeak_pronunciations(still).items():
+            self._decoder.add_word(word, phones)
+            self.added_words[word] = phones
+        return tuple(w for w in missing if not self._knows(w))
+
+    def recognize_pcm(self, samples: np.ndarray, rate_hz: int) -> Recognition:
+        """Recognize one utterance; rejected (intent None, text "") below ``min_confidence``."""
+        pcm = to_pcm16(samples, rate_hz, DECODER_RATE_HZ)
+        duration_s = len(pcm) / DECODER_RATE_HZ
+        pcm = self._pad(pcm)
+        self._energy_db = _frame_energy_db(pcm)
+        heard, confidence = self._decode(pcm.tobytes())
+        intent = parse_intent(heard, self.destinations, self.grammar) if heard else None
+        if intent is None or confidence < self.min_confidence:
+            return Recognition("", None, confidence, heard=heard, duration_s=duration_s)
+        return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s)
+
+    def _pad(self, pcm: np.ndarray) -> np.ndarray:
+        """Quiet room tone before and after, at about the level of the recording's quietest part."""
+        n_pad = int(self.pad_s * DECODER_RATE_HZ)
+        if n_pad == 0:
+            return pcm
+        x = pcm.astype(np.float32)
+        if x.size >= 160:
+            frames = x[: x.size // 160 * 160].reshape(-1, 160)
+            floor = float(np.percentile(frames.std(axis=1), 10))
+        else:
+            floor = 0.0
+        level = min(max(floor, 3.0), 300.0)
+        pad = lambda: self._rng.normal(0.0, level, n_pad)  # noqa: E731
+        padded = np.concatenate([pad(), x, pad()])
+        return np.clip(np.round(padded), -32768, 32767).astype(np.int16)
+
+    def _decode(self, raw: bytes) -> tuple[str, float]:
+        d = self._decoder
+        if self.cmn == "utterance":
+            d.start_utt()
+            d.process_raw(raw, no_search=True, full_utt=True)
+            d.end_utt()
+            d.set_cmn(d.get_cmn())
+        elif self.cmn == "reset":
+            d.set_cmn(self._initial_cmn)
+        d.start_utt()
+        step = _CHUNK_SAMPLES * 2
+        for i in range(0, len(raw), step):
+            d.process_raw(raw[i : i + step])
+        d.end_utt()
+        hyp = d.hyp()
+        if hyp is None or not hyp.hypstr.strip():
+            return "", 0.0
+        if GARBAGE_PREFIX in hyp.hypstr:
+            return "", 0.0
+        n_frames = max(d.n_frames(), 1)
+        score = float(hyp.score)
+        path_per_s = math.exp(math.log(score) * _FRAMES_PER_S / n_frames) if score > 0 else 0.0
+        log_speech = 0.0
+        speech_frames = 0
+        worst = 1.0
+        energy = self._energy_db
+        loud = energy > (np.percentile(energy, 10) + 15.0) if energy.size else energy.astype(bool)
+        absorbed = 0
+        for seg in d.seg() or ():
+            word = seg.word
+            if seg.start_frame < 0:
+                continue
+            if word.startswith(("<", "(", "[", "+")):
+                a, b = seg.start_frame, min(seg.end_frame + 1, loud.size)
+                absorbed += int(loud[a:b].sum()) if a < b else 0
+                continue
+            frames = seg.end_frame - seg.start_frame + 1
+            if frames <= 0 or seg.ascore <= 0:
+                continue
+            log_speech += math.log(seg.ascore)
+            speech_frames += frames
+            worst = min(worst, math.exp(math.log(seg.ascore) * _FRAMES_PER_S / frames))
+        words_per_s = math.exp(log_speech * _FRAMES_PER_S / speech_frames) if speech_frames else 0.0
+        covered = 1.0 - absorbed / max(int(loud.sum()), 1)
+        #: (path score per second, word acoustic score per second, worst word, speech covered by words)
+        self.last_features = (path_per_s, words_per_s, worst, covered)
+        confidence = words_per_s * covered
+        return " ".join(hyp.hypstr.split()), min(max(confidence, 0.0), 1.0)
+
+    def close(self) -> None:
+        """Release the decoder."""
+        self._decoder = None  # type: ignore[assignment]
+
+
+def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:
+    """Log energy of each 10 ms decoder frame (25.6 ms windows, as the front end uses)."""
+    x = pcm.astype(np.float32)
+    hop, win = 160, 410
+    n = max((len(x) - win) // hop + 1, 0)
+    if n == 0:
+        return np.zeros(0, dtype=np.float32)
+    idx = np.arange(win)[None, :] + hop * np.arange(n)[:, None]
+    power = np.mean(x[idx] ** 2, axis=1)
+    return (10.0 * np.log10(power + 1.0)).astype(np.float32)
+
+
+def bundled_model_path() -> Path:
+    """The folder of PocketSphinx's bundled US English model."""
+    import pocketsphinx
+
+    return Path(pocketsphinx.get_model_path()) / "en-us"
