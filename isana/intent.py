@@ -21,9 +21,9 @@ from isana.errors import InputFileError
 
 __all__ = [
     "ACTIONS",
+    "Alternatives",
     "DEFAULT_GRAMMAR_PATH",
     "DESTINATION_SLOT",
-    "Alternatives",
     "Grammar",
     "Intent",
     "Optional",

@@ -18,11 +18,11 @@ from isana.errors import BackendUnavailable, UsageError
 from isana.hmi.asr.base import Recognition, Recognizer
 
 __all__ = [
-    "RECOGNIZERS",
-    "VOSK_MODEL_ENV",
     "BackendUnavailable",
+    "RECOGNIZERS",
     "Recognition",
     "Recognizer",
+    "VOSK_MODEL_ENV",
     "default_backend",
     "open_recognizer",
 ]
