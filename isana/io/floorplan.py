@@ -113,12 +113,18 @@ def read_floorplan(
     data = _read_bytes(p)
     digest = hashlib.sha256(data).hexdigest()
     issues: list[MapIssue] = []
-    doc = _open_document(p, data, recover, issues)
-    with map_errors(p):
-        unit_name, scale = _drawing_units(doc, units, issues, p)
-        reader = _EntityReader(doc, scale)
-        reader.read_layout(doc.modelspace())
+    with _captured_ezdxf_log() as log_lines:
+        doc = _open_document(p, data, recover, issues)
+        with map_errors(p):
+            unit_name, scale = _drawing_units(doc, units, issues, p)
+            reader = _EntityReader(doc, scale)
+            reader.read_layout(doc.modelspace())
     issues += reader.issues
+    if log_lines:
+        issues.append(
+            MapIssue("dxf_warnings", f"{p.name}: ezdxf reported {len(log_lines)} problems while reading")
+        )
+        issues += [MapIssue("dxf_warning", f"{p.name}: {_short(Exception(line))}") for line in log_lines[:20]]
     if not reader.shapes and not reader.texts:
         raise MapError(f"{p}: the drawing's modelspace holds no geometry; is this the right file?")
     return FloorPlan(
@@ -133,6 +139,31 @@ def read_floorplan(
         entity_counts=dict(sorted(reader.counts.items())),
         issues=tuple(issues),
     )
+
+
+@contextmanager
+def _captured_ezdxf_log() -> Iterator[list[str]]:
+    """Collect ezdxf's log messages (it warns while recovering) instead of letting them reach stderr:
+    the command line prints one line, and the map lists them as issues."""
+    import logging
+
+    lines: list[str] = []
+
+    class _Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            if record.levelno >= logging.WARNING:
+                lines.append(record.getMessage())
+
+    logger = logging.getLogger("ezdxf")
+    handler = _Collect()
+    old_propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield lines
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = old_propagate
 
 
 def _coerce_rules(layers: Any) -> tuple[tuple[str, str], ...]:

@@ -181,3 +181,22 @@ def test_usage_errors_exit_2(isana_cli, demo_copy: Path) -> None:  # type: ignor
     assert res.returncode == 2 and "--at" in res.stderr
     res = isana_cli("map", "build", str(demo_copy) + ".missing.dxf", "-o", "x.json")
     assert res.returncode == 2 and "no such" in res.stderr
+
+
+def test_mutated_dxf_files_build_or_fail_in_one_line(isana_cli, tmp_path: Path, repo_root: Path) -> None:  # type: ignore[no-untyped-def]
+    import numpy as np
+
+    rng = np.random.default_rng(5)
+    data = bytearray((repo_root / "maps" / "demo" / "level6.dxf").read_bytes())
+    for k in range(4):
+        mutated = bytearray(data)
+        for pos in rng.integers(0, len(data), size=40):
+            mutated[pos] = int(rng.integers(48, 58))  # digits: damaged numbers, group codes and handles
+        p = tmp_path / f"m{k}.dxf"
+        p.write_bytes(bytes(mutated))
+        res = isana_cli("map", "build", str(p), "-o", str(tmp_path / f"m{k}.json"), "--no-cache", timeout=120)
+        assert res.returncode in (0, 2), res.stderr
+        if res.returncode == 2:
+            assert res.stderr.count("\n") == 1 and res.stderr.startswith("isana: ")
+        else:
+            assert res.stderr == ""
