@@ -252,22 +252,33 @@ class SessionRunner:
     def run(self, frames: Iterator[Frame] | Iterable[Frame], *, max_s: float | None = None,
             stop_on_arrival: bool = True, linger_s: float = 0.0) -> RunResult:
         """Run until the frames end, arrival (plus ``linger_s``) or ``max_s`` of session time."""
+        from isana.errors import SensorLost
+
         because = "end of input"
         arrived_at: float | None = None
         n = 0
-        for frame in frames:
-            n += 1
-            self.step_frame(frame)
-            t = self.t_of(frame.stamp_ns)
-            if self.state.arrived and arrived_at is None:
-                arrived_at = t
-            if stop_on_arrival and arrived_at is not None and t >= arrived_at + linger_s:
-                because = "arrived"
-                break
-            if max_s is not None and t >= max_s:
-                because = "time limit"
-                break
+        lost: SensorLost | None = None
+        try:
+            for frame in frames:
+                n += 1
+                self.step_frame(frame)
+                t = self.t_of(frame.stamp_ns)
+                if self.state.arrived and arrived_at is None:
+                    arrived_at = t
+                if stop_on_arrival and arrived_at is not None and t >= arrived_at + linger_s:
+                    because = "arrived"
+                    break
+                if max_s is not None and t >= max_s:
+                    because = "time limit"
+                    break
+        except SensorLost as err:  # say it, log it, then let the caller report it
+            lost = err
+            because = "sensor lost"
+            self.state, events = self.engine.sensor_lost(self.state, self._last_frame_ns)
+            self.handle(events)
         end_s = self.speech.flush(self.t_of(self._last_frame_ns))
+        if lost is not None:
+            raise lost
         return RunResult(arrived=self.state.arrived, frames=n, duration_s=end_s,
                          utterances=self.speech.ended, stopped_because=because,
                          counts=dict(self.counts))

@@ -14,7 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from isana.errors import InputFileError, UsageError
+from isana.errors import InputFileError, SensorLost, UsageError
 from isana.io.log import SessionLogWriter
 from isana.mapping.model import SemanticMap
 from isana.pipeline import Engine, EngineSettings
@@ -271,7 +271,7 @@ def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
                        align_path: str | Path | None, to_place: str | None,
                        depth_topic: str | None, pose_topic: str | None,
                        pose_frames: str | None, speed: str | None, log_path: str | Path | None,
-                       echo: bool) -> RunResult:
+                       echo: bool, watchdog_s: float = 1.0) -> RunResult:
     """Replay a bag through the engine; bag time drives everything."""
     from isana.io.bags import open_bag_source
 
@@ -338,7 +338,19 @@ def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
             yield first
             yield from frames
 
-        result = runner.run(aligned(chain()), stop_on_arrival=False)
+        from isana.io.sources.watchdog import FrameWatchdog
+
+        watched = FrameWatchdog(aligned(chain()), timeout_s=watchdog_s, name=source.describe())
+        try:
+            result = runner.run(watched, stop_on_arrival=False)
+        except SensorLost:
+            if log is not None:
+                log.write("source_stats", runner.t_of(runner.state.stamp_ns),
+                          **source.stats.as_dict())
+                log.close()
+            raise
+        finally:
+            watched.close()
         progress.done()
         stats = source.stats.as_dict()
         if log is not None:

@@ -16,6 +16,7 @@ Only the wait *for the source* counts: a slow consumer never trips the watchdog.
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import threading
 import time
@@ -134,7 +135,10 @@ class FrameWatchdog:
         self._stop.set()
         close = getattr(self.source, "close", None)
         if callable(close):
-            close()
+            # a generator still stuck inside the silent source on the reader thread cannot be
+            # closed from here (ValueError); the daemon thread ends with it when it wakes
+            with contextlib.suppress(ValueError):
+                close()
 
     def __enter__(self) -> FrameWatchdog:
         return self
