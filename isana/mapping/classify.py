@@ -331,6 +331,10 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             out.rejected_texts.append((t, f"{rule}: not a room label"))
             out.count("rejected_text", f"text on {cat} layer {t.layer!r}")
             continue
+        if "label" in override_cats and cat != "label":
+            out.rejected_texts.append((t, "not on a --layers label layer"))
+            out.count("rejected_text", "not on a --layers label layer")
+            continue
         ok, why = is_label_text(t.text)
         if not ok:
             out.rejected_texts.append((t, why))

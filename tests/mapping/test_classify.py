@@ -120,3 +120,11 @@ def test_named_wall_layers_switch_geometry_off_for_unknown_layers() -> None:
     c = classify_plan(FloorPlan("x.dxf", shapes, ()))
     assert len(c.walls) == 1
     assert len(c.ignored) == 1
+
+
+def test_label_layers_given_with_layers_are_the_only_source_of_room_names() -> None:
+    texts = (PlanText("101", 1, 1, 0.3, "ROOMNO", "TEXT"), PlanText("Desk", 2, 2, 0.3, "NOTES", "TEXT"))
+    plan = FloorPlan("x.dxf", (_line((0, 0), (5, 0), "A-WALL"),), texts, layer_rules=(("label", "ROOMNO"),))
+    c = classify_plan(plan)
+    assert [t.text for t in c.labels] == ["101"]
+    assert c.rejected_texts[0][1] == "not on a --layers label layer"
