@@ -53,6 +53,8 @@ __all__ = ["Engine", "EngineSettings", "EngineState"]
 LOCATION_TTL_S = 4.0
 #: moving this far (metres) since the last place lookup triggers a new one at once
 PLACE_STEP_M = 0.25
+#: a spoken heading cue is not changed more often than this (seconds), except "straight ahead"
+CUE_REPEAT_S = 1.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,6 +76,8 @@ class EngineSettings:
     static_margin_m: float = 0.3
     #: the place (room, hallway, passing doors) is looked up at least this often
     place_period_s: float = 0.2
+    #: speak the cane's heading cue ("turn left, a little more") as well as showing it
+    speak_cue: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,6 +133,7 @@ class Engine:
         self._grid_centres: Any = None
         self._route_blocked = False
         self._last_place_pose: Pose | None = None
+        self._last_cue_text: str | None = None
 
     @classmethod
     def pose_only(cls, settings: EngineSettings | None = None) -> Engine:
@@ -386,6 +391,8 @@ class Engine:
         for ann in self._guide.update(state.pose):
             self._say(events, replace(ann, stamp_ns=state.stamp_ns))
         cue = self._haptic(self._guide.heading_error_rad(state.pose))
+        if self.settings.speak_cue:
+            self._speak_cue(state, cue, events)
         state = replace(state, haptic=cue)
         if self._guide.arrived:
             dest = state.destination.name if state.destination else None
@@ -393,6 +400,21 @@ class Engine:
             state = replace(state, mode="idle", arrived=True, haptic=None)
             self._guide = None
         return state
+
+    def _speak_cue(self, state: EngineState, cue: HapticCue, events: list[Event]) -> None:
+        """The motors in words ("turn left, a little more"), only when the cue changes."""
+        from isana.guidance.cane import cue_phrase
+
+        text = cue_phrase(cue)
+        if text == self._last_cue_text:
+            return
+        last = self._last_alert_ns.get("cue")
+        if last is not None and s_from_ns(state.stamp_ns - last) < CUE_REPEAT_S and cue.side != "none":
+            return
+        self._last_cue_text = text
+        self._last_alert_ns["cue"] = state.stamp_ns
+        self._say(events, say(text[:1].upper() + text[1:] + ".", Priority.GUIDANCE, state.stamp_ns,
+                              key="cue", ttl_s=1.0))
 
     def _haptic(self, error_rad: float) -> HapticCue:
         from isana.guidance.cane import HapticSettings, haptic_cue

@@ -210,6 +210,7 @@ class SettingsScreen(FactScreen):
         "Verbosity": ("terse", "normal", "chatty"),
         "Speech": ("espeak", "speechd", "pyttsx3", "text", "silent"),
         "Voice": ("default", "slow", "fast"),
+        "Cane cue spoken": ("off", "on"),
         "Recognizer": ("pocketsphinx", "vosk"),
     }
 
@@ -640,6 +641,8 @@ class IsanaApp(App[int]):
             return self.asr_name
         if name == "Voice":
             return self.voice_profile
+        if name == "Cane cue spoken":
+            return "on" if engine.settings.speak_cue else "off"
         raise KeyError(name)
 
     def change_setting(self, name: str, value: str) -> None:
@@ -662,6 +665,8 @@ class IsanaApp(App[int]):
             self._switch_speech(value)
         elif name == "Recognizer":
             self.asr_name = value
+        elif name == "Cane cue spoken":
+            engine.settings = replace(engine.settings, speak_cue=value == "on")
         elif name == "Voice":
             from isana.hmi.tts import load_profile
 
