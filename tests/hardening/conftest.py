@@ -57,3 +57,9 @@ def sim_session(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
 def demo_map_copy(tmp_path: Path, demo_map: Path) -> Path:
     """A private copy of the demo map for commands that edit it."""
     return Path(shutil.copy(demo_map, tmp_path / "building.json"))
+
+
+@pytest.fixture(autouse=True)
+def _private_map_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Maps built here go to a throw-away cache, never the user's ``~/.cache/isana``."""
+    monkeypatch.setenv("ISANA_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "map-cache"))

@@ -55,6 +55,7 @@ DAMAGED = {
     "position as text": _pose(1.5, '"here"'),
     "position 1e308 (wrong units)": _pose(1.5, "1e308", "-1e308"),
     "position missing": '{"t": 1.5, "type": "pose", "level": 1}\n',
+    "position a 400-digit integer (found by the fuzz)": _pose(1.5, "1" * 400),
     "a line of junk": "\x00\x01garbage{{{\n",
     "a record without t": '{"type": "pose", "x_m": 9, "y_m": 9}\n',
 }
@@ -82,6 +83,9 @@ ODD = {
     "time going backwards": _pose(5, 1) + _pose(1, 2),
     "time infinite": '{"t": Infinity, "type": "arrived"}\n',
     "unknown record type": '{"t": 1, "type": "teleport"}\n',
+    "numbers too large for a float (found by the fuzz)": (
+        '{"t": 1, "type": "route", "waypoints": [{"x_m": 1, "y_m": 2, "level": ' + "9" * 400 + '}], '
+        '"length_m": ' + "9" * 400 + ', "reason": "start"}\n'),
     "header with odd fields": '{"t": 0, "type": "session", "schema": 1, "map": 5, "level": "x"}\n',
     "header fields NaN and infinite (found by the fuzz)": (
         '{"t": 0, "type": "session", "schema": 1, "map": Infinity, "source": NaN, "started_at": -1e999}\n'),
