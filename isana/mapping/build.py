@@ -423,6 +423,25 @@ def build_level(
                     r.centroid_y_m,
                 )
             )
+    if not cls.labels:
+        issues.append(
+            MapIssue(
+                "no_labels",
+                f"{name}: no room names found ({len(cls.rejected_texts)} texts were notes, areas or "
+                "object names); every region is an unknown area or a hallway; "
+                "name the label layer with --layers label=NAME",
+                level,
+            )
+        )
+    if not openings:
+        issues.append(
+            MapIssue(
+                "no_doors",
+                f"{name}: no doors found (no door-sized swing, door block or marker); "
+                "regions meet only where walls are open; name the door layer with --layers door=NAME",
+                level,
+            )
+        )
     symbols = _connector_symbols(cls, frame)
     source = {
         "level": level,

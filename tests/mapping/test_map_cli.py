@@ -172,6 +172,7 @@ def test_a_drawing_without_walls_or_labels(isana_cli, tmp_path: Path) -> None:  
     assert res.returncode == 0, res.stderr
     lvl = json.loads(res.stdout)["levels"][0]
     assert lvl["rooms"] == [] and lvl["unknown_areas"] == 1
+    assert [i["code"] for i in lvl["issues"]] == ["no_labels", "no_doors"]
 
 
 def test_usage_errors_exit_2(isana_cli, demo_copy: Path) -> None:  # type: ignore[no-untyped-def]
