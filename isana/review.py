@@ -306,6 +306,12 @@ def _header_text(value: Any) -> str | None:
     return None if value is None else value if isinstance(value, str) else str(value)
 
 
+def _list_of(record: Mapping[str, Any], key: str) -> list[Any]:
+    """``record[key]`` when it is a list, else nothing (a damaged record holds any JSON value)."""
+    value = record.get(key)
+    return value if isinstance(value, list) else []
+
+
 def _is_position(value: Any) -> bool:
     """A finite map coordinate within :data:`MAX_COORD_M` (a pose outside it is unreadable)."""
     return _is_number(value) and abs(float(value)) <= MAX_COORD_M
@@ -313,12 +319,12 @@ def _is_position(value: Any) -> bool:
 
 def _waypoints_of(record: Mapping[str, Any]) -> tuple[tuple[float, float, int | None], ...]:
     out = []
-    for wp in record.get("waypoints") or ():
+    for wp in _list_of(record, "waypoints"):
         if isinstance(wp, Mapping) and "x_m" in wp and "y_m" in wp:
             level = wp.get("level")
             out.append((_num(wp["x_m"]), _num(wp["y_m"]), int(level) if _is_number(level) else None))
         elif isinstance(wp, (list, tuple)) and len(wp) >= 2:
-            out.append((_num(wp[0]), _num(wp[1]), int(wp[2]) if len(wp) > 2 else None))
+            out.append((_num(wp[0]), _num(wp[1]), int(wp[2]) if len(wp) > 2 and _is_number(wp[2]) else None))
     return tuple(out)
 
 
@@ -330,10 +336,12 @@ def _obstacle_positions(record: Mapping[str, Any], pose: tuple[float, float, flo
     (right / forward of the walker), whose distance is measured directly.
     """
     out: list[tuple[Any, float, float | None, float | None]] = []
-    for i, tr in enumerate(record.get("tracks") or ()):
+    for i, tr in enumerate(_list_of(record, "tracks")):
         if not isinstance(tr, Mapping) or not tr.get("confirmed", True):
             continue
         tid = tr.get("id", i)
+        if not isinstance(tid, (int, str)):  # a damaged id (a list, a dict) cannot be counted
+            tid = i
         if "y_m" in tr and "x_m" in tr:
             x, y = _num(tr["x_m"]), _num(tr["y_m"])
             if pose is None:
@@ -356,7 +364,7 @@ def _describe(record: Mapping[str, Any]) -> tuple[str, str, dict[str, Any]] | No
         return None
     if rtype == "route":
         reason = str(record.get("reason", "start"))
-        n = len(record.get("waypoints") or ())
+        n = len(_list_of(record, "waypoints"))
         length = _num(record.get("length_m"))
         dest = record.get("destination")
         to = f" to {dest}" if dest else ""
@@ -364,7 +372,7 @@ def _describe(record: Mapping[str, Any]) -> tuple[str, str, dict[str, Any]] | No
         text = f"{words.get(reason, 'Route (' + reason + ')')}{to}: {length:.1f} m, {n} waypoints"
         detail: dict[str, Any] = {"reason": reason, "length_m": length}
         if dest:
-            detail["destination"] = dest
+            detail["destination"] = _header_text(dest)  # as text: a damaged log may hold anything
         return ("route", text, detail)
     if rtype == "announce":
         priority = str(record.get("priority", "info"))
@@ -382,7 +390,7 @@ def _describe(record: Mapping[str, Any]) -> tuple[str, str, dict[str, Any]] | No
         text = f"Command ({source}): {action}" + (f" {dest}" if dest else "")
         detail = {"source": source, "action": action}
         if dest:
-            detail["destination"] = dest
+            detail["destination"] = _header_text(dest)  # as text: a damaged log may hold anything
         return ("command", text, detail)
     if rtype == "arrived":
         dest = record.get("destination") or record.get("place")
