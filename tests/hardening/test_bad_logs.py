@@ -83,6 +83,13 @@ ODD = {
     "time going backwards": _pose(5, 1) + _pose(1, 2),
     "time infinite": '{"t": Infinity, "type": "arrived"}\n',
     "unknown record type": '{"t": 1, "type": "teleport"}\n',
+    "tracks is true (found by the fuzz)": '{"t": 1, "type": "tracks", "tracks": true}\n',
+    "track id a list (found by the fuzz)": ('{"t": 1, "type": "tracks", "tracks": [{"id": [1], "x_m": 1, '
+                                            '"y_m": 1, "confirmed": true}]}\n'),
+    "waypoints is a number (found by the fuzz)": '{"t": 1, "type": "route", "waypoints": 7}\n',
+    "waypoint as a list with a text level": '{"t": 1, "type": "route", "waypoints": [[1, 2, "six"]]}\n',
+    "destination holding Infinity (found by the fuzz)": ('{"t": 1, "type": "route", "waypoints": [], '
+                                                         '"destination": [[Infinity]]}\n'),
     "numbers too large for a float (found by the fuzz)": (
         '{"t": 1, "type": "route", "waypoints": [{"x_m": 1, "y_m": 2, "level": ' + "9" * 400 + '}], '
         '"length_m": ' + "9" * 400 + ', "reason": "start"}\n'),
