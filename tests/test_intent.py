@@ -184,7 +184,8 @@ def test_a_grammar_missing_an_action_is_refused_with_the_file_named(tmp_path):
 
 
 def test_a_grammar_with_a_malformed_phrase_is_refused(tmp_path):
-    text = load_grammar().path.read_text(encoding="utf-8").replace('"stop [navigation', '"stop (navigation', 1)
+    source = load_grammar().path.read_text(encoding="utf-8")
+    text = source.replace('"stop [navigation', '"stop (navigation', 1)
     bad = tmp_path / "commands.toml"
     bad.write_text(text, encoding="utf-8")
     with pytest.raises(InputFileError, match=r"actions\.stop: phrase .* unmatched"):

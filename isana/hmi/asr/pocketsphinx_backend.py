@@ -1,21 +1,26 @@
 """PocketSphinx with a JSGF command grammar and its bundled US English model (the default).
 
-Decoder settings and why (measured with ``benchmarks/bench_asr.py``):
+Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VOICE.md):
 
 - ``bestpath=False``: the lattice best path often ends short of the grammar's final state
   ("how far is" for "how far is it"); the Viterbi path of the FSG search does not.
-- two passes per utterance: a first pass without search estimates the cepstral mean of the whole
-  utterance, the second decodes from it, so each utterance is decoded as if alone (the live
-  estimate otherwise drifts with what came before, and short commands suffer most).
-- quiet room tone is added before and after the samples, so speech clipped at the edges
-  (push-to-talk released early) still starts and ends in silence.
+- batch cepstral mean normalization (``cmn=batch``, the whole utterance in one call): each
+  utterance is normalized by its own mean, so it decodes the same whatever came before, and the
+  first utterance of a process is not decoded against the model's generic prior (the stock live
+  estimate makes a cold first command fail and carries one recording's channel into the next).
+- the JSGF is factored (prefix tree, ``<destination>`` referenced once), which keeps the search
+  graph small: the flat list of a map's forms decoded many times slower than real time.
 - no politeness fillers in the decoding grammar (typed text still accepts "please"): optional
   words let out-of-grammar speech hide in them ("repeat please please").
-- confidence = (acoustic score per second of the words, relative to the best senone of each
-  frame: near 1 when the words explain the audio as well as any sound would) × (share of the
-  loud frames the words cover rather than silence or noise fillers: out-of-grammar speech
-  forced onto a short command leaves much of itself to "silence"). Below ``min_confidence``
-  the utterance is rejected.
+- quiet room tone is added before and after the samples, so speech clipped at the edges
+  (push-to-talk released early) still starts and ends in silence.
+- confidence, in [0, 1] = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)), where
+  *worst word* is the lowest per-second acoustic score of a word relative to the best senone of
+  each frame (near 1 when the word explains the audio as well as any sound would), *covered* the
+  share of loud frames the words take rather than silence or noise fillers (out-of-grammar
+  speech forced onto a short command leaves much of itself to "silence"), *path* the whole
+  path's per-second score, and the SNR term (peak minus floor frame energy) stops noise from
+  flattening every score into acceptance. Below ``min_confidence`` the answer is a rejection.
 """
 
 from __future__ import annotations
@@ -37,7 +42,13 @@ from isana.intent import Grammar, load_grammar, parse_intent
 __all__ = ["DEFAULT_MIN_CONFIDENCE", "PocketSphinxRecognizer"]
 
 #: Utterances whose confidence is below this are rejected (tuned on the benchmark's set).
-DEFAULT_MIN_CONFIDENCE = 0.57
+DEFAULT_MIN_CONFIDENCE = 0.26
+
+#: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
+CONFIDENCE_COVER_POWER = 1.0
+CONFIDENCE_PATH_POWER = 2.0
+CONFIDENCE_SNR_SLOPE = 0.02
+CONFIDENCE_SNR_REF_DB = 40.0
 
 #: Decoder configuration beyond the bundled model's defaults (see the module docstring).
 DECODER_SETTINGS: dict[str, object] = {
@@ -49,13 +60,16 @@ DECODER_SETTINGS: dict[str, object] = {
 
 #: Cepstral mean per utterance: "utterance" (estimated from it in a first pass), "reset" (the
 #: model's initial estimate, adapted live), "live" (carried over from earlier utterances: stock).
-CMN_MODES = ("utterance", "reset", "live")
+CMN_MODES = ("utterance", "batch", "reset", "live")
 
 _SEARCH = "isana_commands"
 #: Words of the phone loop that absorbs out-of-grammar speech (never part of a command).
 GARBAGE_PREFIX = "zz_"
 _CHUNK_SAMPLES = 2048
+_CMN_FRAMES = 800
+_CMN_MAX_REPEATS = 6
 _FRAMES_PER_S = 100
+_MIN_WORD_FRAMES = 15
 
 
 class PocketSphinxRecognizer(RecognizerBase):
@@ -76,7 +90,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         min_confidence: float = DEFAULT_MIN_CONFIDENCE,
         fillers: bool = False,
         settings: dict[str, object] | None = None,
-        cmn: str = "utterance",
+        cmn: str = "batch",
         pad_s: float = 0.3,
         garbage_weight: float | None = None,
     ) -> None:
@@ -93,7 +107,10 @@ class PocketSphinxRecognizer(RecognizerBase):
             raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
         self.cmn = cmn
         self.pad_s = float(pad_s)
-        config = pocketsphinx.Config(lm=None, logfn=os.devnull, **{**DECODER_SETTINGS, **(settings or {})})
+        extra = {"cmn": "batch"} if cmn == "batch" else {}
+        config = pocketsphinx.Config(
+            lm=None, logfn=os.devnull, **{**DECODER_SETTINGS, **extra, **(settings or {})}
+        )
         try:
             self._decoder = pocketsphinx.Decoder(config)
         except (RuntimeError, ValueError) as err:
@@ -118,7 +135,6 @@ class PocketSphinxRecognizer(RecognizerBase):
             raise BackendUnavailable(f"pocketsphinx refused the command grammar ({err})") from None
         self._decoder.activate_search(_SEARCH)
         self._initial_cmn = self._decoder.get_cmn()
-        self._rng = np.random.default_rng(0)
 
     def _knows(self, word: str) -> bool:
         return self._decoder.lookup_word(word) is not None
@@ -159,23 +175,34 @@ class PocketSphinxRecognizer(RecognizerBase):
         else:
             floor = 0.0
         level = min(max(floor, 3.0), 300.0)
-        pad = lambda: self._rng.normal(0.0, level, n_pad)  # noqa: E731
-        padded = np.concatenate([pad(), x, pad()])
+        rng = np.random.default_rng(0)  # the same tone every time: decoding stays reproducible
+        padded = np.concatenate([rng.normal(0.0, level, n_pad), x, rng.normal(0.0, level, n_pad)])
         return np.clip(np.round(padded), -32768, 32767).astype(np.int16)
 
     def _decode(self, raw: bytes) -> tuple[str, float]:
         d = self._decoder
         if self.cmn == "utterance":
+            # Estimate from this utterance alone: start from the model's prior and feed the audio
+            # often enough (about 8 s) that the running estimate forgets the prior.
+            d.set_cmn(self._initial_cmn)
+            repeats = max(1, min(_CMN_MAX_REPEATS, math.ceil(_CMN_FRAMES * 320 / max(len(raw), 1))))
             d.start_utt()
-            d.process_raw(raw, no_search=True, full_utt=True)
+            d.process_raw(raw * repeats, no_search=True, full_utt=True)
             d.end_utt()
             d.set_cmn(d.get_cmn())
+        elif self.cmn == "batch":
+            # The front end keeps state between utterances even in batch mode: start afresh so
+            # the result depends on this utterance alone.
+            d.reinit_feat()
         elif self.cmn == "reset":
             d.set_cmn(self._initial_cmn)
         d.start_utt()
-        step = _CHUNK_SAMPLES * 2
-        for i in range(0, len(raw), step):
-            d.process_raw(raw[i : i + step])
+        if self.cmn == "batch":
+            d.process_raw(raw, full_utt=True)
+        else:
+            step = _CHUNK_SAMPLES * 2
+            for i in range(0, len(raw), step):
+                d.process_raw(raw[i : i + step])
         d.end_utt()
         hyp = d.hyp()
         if hyp is None or not hyp.hypstr.strip():
@@ -189,7 +216,13 @@ class PocketSphinxRecognizer(RecognizerBase):
         speech_frames = 0
         worst = 1.0
         energy = self._energy_db
-        loud = energy > (np.percentile(energy, 10) + 15.0) if energy.size else energy.astype(bool)
+        if energy.size:
+            # Loud = well above the room tone and within 40 dB of the peaks (digital silence
+            # between synthetic words would otherwise put the floor at zero).
+            floor_db, peak_db = np.percentile(energy, [10, 99])
+            loud = energy > max(floor_db + 15.0, peak_db - 40.0)
+        else:
+            loud = energy.astype(bool)
         absorbed = 0
         for seg in d.seg() or ():
             word = seg.word
@@ -204,12 +237,21 @@ class PocketSphinxRecognizer(RecognizerBase):
                 continue
             log_speech += math.log(seg.ascore)
             speech_frames += frames
-            worst = min(worst, math.exp(math.log(seg.ascore) * _FRAMES_PER_S / frames))
+            # per second, but a word counts as at least _MIN_WORD_FRAMES long, so short words
+            # ("it", "to") are not punished for having few frames to average over
+            worst = min(worst, math.exp(math.log(seg.ascore) * _FRAMES_PER_S / max(frames, _MIN_WORD_FRAMES)))
         words_per_s = math.exp(log_speech * _FRAMES_PER_S / speech_frames) if speech_frames else 0.0
         covered = 1.0 - absorbed / max(int(loud.sum()), 1)
         #: (path score per second, word acoustic score per second, worst word, speech covered by words)
-        self.last_features = (path_per_s, words_per_s, worst, covered)
-        confidence = words_per_s * covered
+        snr_db = float(np.subtract(*np.percentile(energy, [99, 10]))) if energy.size else 0.0
+        #: diagnostics: (path score/s, word score/s, worst word, speech covered, SNR dB)
+        self.last_features = (path_per_s, words_per_s, worst, covered, snr_db)
+        confidence = (
+            worst
+            * covered**CONFIDENCE_COVER_POWER
+            * path_per_s**CONFIDENCE_PATH_POWER
+            * math.exp(CONFIDENCE_SNR_SLOPE * (snr_db - CONFIDENCE_SNR_REF_DB))
+        )
         return " ".join(hyp.hypstr.split()), min(max(confidence, 0.0), 1.0)
 
     def close(self) -> None:

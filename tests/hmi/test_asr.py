@@ -1,0 +1,318 @@
+"""Speech recognition: audio input, grammar rendering, PocketSphinx on real espeak-ng speech,
+the Vosk path up to model loading, and push-to-talk without a sound card."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import wave
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from isana.errors import BackendUnavailable, InputFileError, UsageError
+from isana.hmi import asr
+from isana.hmi.asr.audio import read_wav, to_pcm16
+from isana.hmi.asr.jsgf import render_jsgf, vosk_phrases
+from isana.hmi.asr.microphone import PushToTalk, sounddevice_stream
+from isana.hmi.asr.pronounce import arpabet_from_ipa, espeak_pronunciations
+from isana.hmi.asr.vosk_backend import check_model_folder, recognition_from_vosk_result
+from isana.intent import Intent, load_grammar, parse_intent
+
+DESTS = ["101", "102", "601", "612", "Lobby", "Elevator", "Stairs", "Restroom"]
+VOICE = "en-us+klatt"
+
+needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
+
+
+def speak(text: str, rate_wpm: int = 160, voice: str = VOICE) -> tuple[np.ndarray, int]:
+    """espeak-ng speech with half a second of quiet room tone before and after."""
+    raw = subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate_wpm), "--stdout", text],
+                         capture_output=True, check=True).stdout
+    import io
+
+    with wave.open(io.BytesIO(raw)) as w:
+        rate = w.getframerate()
+        frames = w.readframes(w.getnframes())
+    x = np.frombuffer(frames[: len(frames) // 2 * 2], dtype=np.int16).astype(np.float32)
+    rng = np.random.default_rng(1)
+    pad = rng.normal(0, 20, rate // 2).astype(np.float32)
+    return np.concatenate([pad, x, pad]).astype(np.int16), rate
+
+
+def write_wav(path: Path, samples: np.ndarray, rate: int, channels: int = 1) -> Path:
+    data = np.repeat(samples[:, None], channels, axis=1) if channels > 1 else samples
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(channels)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(np.ascontiguousarray(data, dtype=np.int16).tobytes())
+    return path
+
+
+@pytest.fixture(scope="module")
+def sphinx():
+    pytest.importorskip("pocketsphinx")
+    rec = asr.open_recognizer("pocketsphinx", DESTS)
+    yield rec
+    rec.close()
+
+
+# ------------------------------------------------------------------ package surface
+
+
+def test_public_names_are_sorted_and_exported():
+    assert asr.__all__ == sorted(asr.__all__)
+    for name in asr.__all__:
+        assert hasattr(asr, name)
+    assert set(asr.RECOGNIZERS) == {"pocketsphinx", "vosk"}
+
+
+def test_default_backend_is_pocketsphinx_unless_a_vosk_model_is_configured(monkeypatch):
+    monkeypatch.delenv("ISANA_VOSK_MODEL", raising=False)
+    assert asr.default_backend() == "pocketsphinx"
+    assert asr.default_backend("/models/vosk") == "vosk"
+    monkeypatch.setenv("ISANA_VOSK_MODEL", "/models/vosk")
+    assert asr.default_backend() == "vosk"
+
+
+def test_unknown_backend_name_is_a_usage_error():
+    with pytest.raises(UsageError, match="unknown speech recognizer 'whisper'; choose one of"):
+        asr.open_recognizer("whisper", DESTS)
+
+
+def test_vosk_without_a_model_says_how_to_get_one(monkeypatch):
+    monkeypatch.delenv("ISANA_VOSK_MODEL", raising=False)
+    with pytest.raises(BackendUnavailable, match=r"needs a model folder .*vosk-model-small-en-us-0\.15"):
+        asr.open_recognizer("vosk", DESTS)
+
+
+def test_vosk_model_folder_is_checked_before_loading(tmp_path):
+    with pytest.raises(BackendUnavailable, match="no such Vosk model folder"):
+        check_model_folder(tmp_path / "absent")
+    (tmp_path / "model.zip").write_bytes(b"PK")
+    with pytest.raises(BackendUnavailable, match=r"is a file, not a Vosk model folder \(unpack"):
+        check_model_folder(tmp_path / "model.zip")
+    with pytest.raises(BackendUnavailable, match=r"not a Vosk model folder \(no am/final.mdl\)"):
+        check_model_folder(tmp_path)
+    (tmp_path / "am").mkdir()
+    (tmp_path / "am" / "final.mdl").write_bytes(b"x")
+    with pytest.raises(BackendUnavailable, match="cannot take a command grammar"):
+        check_model_folder(tmp_path)
+    (tmp_path / "graph").mkdir()
+    for name in ("HCLr.fst", "Gr.fst"):
+        (tmp_path / "graph" / name).write_bytes(b"x")
+    assert check_model_folder(tmp_path) == tmp_path
+
+
+def test_vosk_result_becomes_a_recognition_and_unknown_speech_is_rejected():
+    words = ["isana", "take", "me", "to", "six", "oh", "one"]
+    result = {"text": " ".join(words), "result": [{"word": w, "conf": 0.9} for w in words]}
+    ok = recognition_from_vosk_result(result, DESTS)
+    assert ok.intent == Intent("navigate", "601")
+    assert ok.confidence == pytest.approx(0.9)
+    unk = recognition_from_vosk_result({"text": "[unk] stop", "result": []}, DESTS)
+    assert unk.intent is None and unk.text == "" and unk.heard == "[unk] stop"
+    low = recognition_from_vosk_result({"text": "stop", "result": [{"word": "stop", "conf": 0.2}]}, DESTS)
+    assert low.rejected
+
+
+def test_vosk_phrase_list_holds_only_commands_plus_unk():
+    phrases = vosk_phrases(load_grammar(), DESTS)
+    assert phrases[-1] == "[unk]"
+    assert "isana take me to six oh one" in phrases
+    assert "where am i" in phrases
+    for phrase in phrases[:-1]:
+        assert parse_intent(phrase, DESTS) is not None, phrase
+
+
+# ------------------------------------------------------------------ audio input
+
+
+@pytest.mark.parametrize("rate", [8000, 16000, 22050, 44100, 48000])
+def test_wav_of_any_common_rate_reads_and_resamples_to_16_khz(tmp_path, rate):
+    t = np.arange(rate) / rate
+    tone = (0.3 * 32767 * np.sin(2 * np.pi * 440 * t)).astype(np.int16)
+    path = write_wav(tmp_path / f"tone{rate}.wav", tone, rate, channels=2)
+    samples, got_rate = read_wav(path)
+    assert got_rate == rate and samples.dtype == np.float32 and samples.ndim == 1
+    pcm = to_pcm16(samples, got_rate)
+    assert pcm.dtype == np.int16
+    assert abs(len(pcm) - 16000) <= 1
+    spectrum = np.abs(np.fft.rfft(pcm.astype(np.float32)))
+    assert abs(np.argmax(spectrum) * 16000 / len(pcm) - 440) < 3
+
+
+def test_float_and_8_bit_wavs_are_read(tmp_path):
+    from scipy.io import wavfile
+
+    x = (0.5 * np.sin(np.linspace(0, 100, 8000))).astype(np.float32)
+    wavfile.write(tmp_path / "f.wav", 8000, x)
+    wavfile.write(tmp_path / "u8.wav", 8000, (x * 127 + 128).astype(np.uint8))
+    f, _ = read_wav(tmp_path / "f.wav")
+    u, _ = read_wav(tmp_path / "u8.wav")
+    assert np.allclose(f, x, atol=1e-6)
+    assert np.allclose(u, x, atol=0.02)
+
+
+def test_a_file_that_is_not_a_wav_is_refused_with_its_name(tmp_path):
+    bad = tmp_path / "note.wav"
+    bad.write_text("not audio", encoding="utf-8")
+    with pytest.raises(InputFileError, match=r"note\.wav: not a readable WAV file"):
+        read_wav(bad)
+    with pytest.raises(InputFileError, match="no such audio file"):
+        read_wav(tmp_path / "absent.wav")
+
+
+# ------------------------------------------------------------------ grammar and pronunciations
+
+
+def test_jsgf_is_accepted_by_pocketsphinx_and_every_word_is_pronounceable(sphinx):
+    assert "public <command>" in sphinx.jsgf
+    assert sphinx.unsayable_words == ()
+    assert "isana" in sphinx.added_words
+
+
+def test_jsgf_references_the_destination_list_once():
+    jsgf = render_jsgf(load_grammar(), DESTS)
+    assert jsgf.count("<destination>") == 2  # its definition and one use in <navigate>
+    assert "six (zero" in jsgf  # factored: "six" said once for all its forms
+
+
+def test_ipa_maps_to_the_models_phones():
+    assert arpabet_from_ipa("ɪsˈɑːnə") == "IH S AA N AH"
+    assert arpabet_from_ipa("kˈæplən") == "K AE P L AH N"
+    assert arpabet_from_ipa("☃") is None
+
+
+@needs_espeak
+def test_unusual_map_names_get_pronunciations_from_espeak():
+    pytest.importorskip("pocketsphinx")
+    prons = espeak_pronunciations(["zorvelik", "tavrosi"])
+    assert prons["tavrosi"] == "T AE V R OW S IY"
+    rec = asr.open_recognizer("pocketsphinx", ["Zorvelik Lounge", "601"])
+    assert rec.added_words["zorvelik"] == prons["zorvelik"]
+    assert "zorvelik lounge" in rec.jsgf
+
+
+# ------------------------------------------------------------------ PocketSphinx on real speech
+
+
+@needs_espeak
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("isana take me to six oh one", Intent("navigate", "601")),
+        ("go to the elevator", Intent("navigate", "Elevator")),
+        ("where am i", Intent("where_am_i")),
+        ("what is around me", Intent("whats_around")),
+        ("how far is it", Intent("how_far")),
+        ("louder", Intent("louder")),
+    ],
+)
+def test_pocketsphinx_recognizes_spoken_commands(sphinx, text, expected):
+    samples, rate = speak(text)
+    rec = sphinx.recognize_pcm(samples, rate)
+    assert rec.intent == expected, rec
+    assert 0.0 < rec.confidence <= 1.0
+
+
+@needs_espeak
+def test_pocketsphinx_rejects_most_out_of_grammar_speech(sphinx):
+    sentences = ["what is the weather like today", "i would like a cup of coffee",
+                 "the quick brown fox jumps over the lazy dog", "send an email to my boss",
+                 "tell me a joke"]
+    rejected = [sphinx.recognize_pcm(*speak(s)).intent is None for s in sentences]
+    assert sum(rejected) >= 3, rejected
+
+
+@needs_espeak
+def test_pocketsphinx_decodes_each_utterance_as_if_alone(sphinx):
+    samples, rate = speak("where am i")
+    first = sphinx.recognize_pcm(samples, rate)
+    sphinx.recognize_pcm(*speak("the quick brown fox jumps over the lazy dog"))
+    again = sphinx.recognize_pcm(samples, rate)
+    assert again.heard == first.heard
+    assert again.confidence == pytest.approx(first.confidence, abs=1e-3)
+
+
+@needs_espeak
+@pytest.mark.parametrize("rate", [8000, 44100])
+def test_wav_files_at_other_rates_are_recognized(sphinx, tmp_path, rate):
+    from scipy.signal import resample_poly
+
+    samples, native = speak("navigate to the lobby")
+    import math
+
+    g = math.gcd(rate, native)
+    resampled = resample_poly(samples.astype(np.float32), rate // g, native // g)
+    path = write_wav(tmp_path / "cmd.wav", np.clip(resampled, -32768, 32767).astype(np.int16), rate)
+    assert sphinx.recognize_file(path).intent == Intent("navigate", "Lobby")
+
+
+def test_silence_is_rejected(sphinx):
+    rng = np.random.default_rng(0)
+    rec = sphinx.recognize_pcm(rng.normal(0, 30, 16000).astype(np.int16), 16000)
+    assert rec.intent is None and rec.text == ""
+
+
+# ------------------------------------------------------------------ push-to-talk
+
+
+class FakeStream:
+    """Plays samples into the callback in blocks when started, like a microphone would."""
+
+    def __init__(self, samples: np.ndarray, callback) -> None:
+        self.samples = samples
+        self.callback = callback
+        self.started = self.stopped = self.closed = False
+
+    def start(self) -> None:
+        self.started = True
+        for i in range(0, len(self.samples), 1024):
+            block = self.samples[i : i + 1024].reshape(-1, 1)
+            self.callback(block, len(block), None, None)
+
+    def stop(self) -> None:
+        self.stopped = True
+
+    def close(self) -> None:
+        self.closed = True
+
+
+@needs_espeak
+def test_push_to_talk_records_between_start_and_stop_and_recognizes(sphinx):
+    samples, rate = speak("isana where am i")
+    streams: list[FakeStream] = []
+
+    def factory(rate_hz, callback):
+        assert rate_hz == rate
+        streams.append(FakeStream(samples, callback))
+        return streams[-1]
+
+    ptt = PushToTalk(sphinx, rate_hz=rate, stream_factory=factory)
+    assert not ptt.listening
+    ptt.start()
+    assert ptt.listening
+    with pytest.raises(UsageError, match="already recording"):
+        ptt.start()
+    rec = ptt.stop()
+    assert rec.intent == Intent("where_am_i")
+    assert streams[0].stopped and streams[0].closed and not ptt.listening
+    with pytest.raises(UsageError, match="not recording"):
+        ptt.stop()
+
+
+def test_push_to_talk_too_short_a_press_is_not_understood(sphinx):
+    ptt = PushToTalk(sphinx, stream_factory=lambda r, cb: FakeStream(np.zeros(100, np.int16), cb))
+    ptt.start()
+    assert ptt.stop().intent is None
+
+
+def test_microphone_without_sounddevice_says_which_extra_to_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "sounddevice", None)
+    with pytest.raises(BackendUnavailable, match=r"pip install 'isana\[mic\]'"):
+        sounddevice_stream()
