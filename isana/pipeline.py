@@ -134,6 +134,8 @@ class Engine:
         self._route_blocked = False
         self._last_place_pose: Pose | None = None
         self._last_cue_text: str | None = None
+        #: (level, cell i, cell j) -> (x_m, y_m, radius_m, last seen stamp_ns)
+        self._obstacle_memory: dict[tuple[int, int, int], tuple[float, float, float, int]] = {}
 
     @classmethod
     def pose_only(cls, settings: EngineSettings | None = None) -> Engine:
@@ -255,6 +257,7 @@ class Engine:
                         depth_frames=state.depth_frames + 1,
                         free_directions_deg=tuple(float(d) for d in detection.free_directions_deg))
         self._obstacle_alerts(state, events)
+        self._remember_obstacles(state)
         return state
 
     def _known_structure(self, pose: Pose) -> Any:
@@ -331,7 +334,13 @@ class Engine:
             return state
         if decision in ("replan", "reroute"):
             blocked = list(policy.last.blocking) if policy.last is not None else []
-            route = self._route_to(state, reason=decision, extra_blocked=blocked, events=events)
+            remembered = self._remembered_obstacles(state)
+            route = None
+            if remembered:  # first around what blocks now *and* what stood in the way before
+                route = self._route_to(state, reason=decision, extra_blocked=blocked + remembered,
+                                       events=events, quiet=True)
+            if route is None:
+                route = self._route_to(state, reason=decision, extra_blocked=blocked, events=events)
             if route is None:
                 return state
             key = "navi.replanned" if decision == "replan" else "navi.rerouted"
@@ -348,9 +357,39 @@ class Engine:
             self._policy = ReplanPolicy(self.planner.settings)
         return self._policy
 
+    def _remember_obstacles(self, state: EngineState) -> None:
+        """Keep standing obstacles in the navigation graph after they leave the camera's view.
+
+        The paper puts detected obstacles into the global grid for path planning (section 5.3);
+        without memory a re-plan around one blocked corridor forgets the chair in the other and
+        the route swings back and forth. Moving tracks are not remembered: they will be elsewhere.
+        """
+        if state.pose is None:
+            return
+        nav = self.settings.navigator
+        for t in state.tracks:
+            if not t.confirmed or math.hypot(t.vx_mps, t.vy_mps) > nav.static_speed_mps:
+                continue
+            r = math.hypot(t.width_m, t.length_m) / 2
+            key = (state.pose.level, round(t.x_m / 0.5), round(t.y_m / 0.5))
+            self._obstacle_memory[key] = (t.x_m, t.y_m, r, state.stamp_ns)
+        horizon_ns = round(nav.obstacle_memory_s * 1e9)
+        for key in [k for k, v in self._obstacle_memory.items() if state.stamp_ns - v[3] > horizon_ns]:
+            del self._obstacle_memory[key]
+        while len(self._obstacle_memory) > nav.obstacle_memory_cap:
+            oldest = min(self._obstacle_memory, key=lambda k: self._obstacle_memory[k][3])
+            del self._obstacle_memory[oldest]
+
+    def _remembered_obstacles(self, state: EngineState) -> list[tuple[float, float, float]]:
+        """Standing obstacles seen recently on the user's level, as (x, y, radius) discs."""
+        if state.pose is None:
+            return []
+        return [(x, y, r) for (level, _i, _j), (x, y, r, _t) in sorted(self._obstacle_memory.items())
+                if level == state.pose.level]
+
     def _route_to(self, state: EngineState, *, reason: str,
                   extra_blocked: Sequence[tuple[float, float, float]] = (),
-                  events: list[Event]) -> Route | None:
+                  events: list[Event], quiet: bool = False) -> Route | None:
         from isana.errors import PlanningError
 
         assert state.pose is not None and state.destination is not None
@@ -361,8 +400,9 @@ class Engine:
                 Waypoint(dest.x_m, dest.y_m, dest.level),
                 reason=reason, destination=dest.name, extra_blocked=extra_blocked)
         except PlanningError as err:
-            self._say(events, say(phrase("navi.no_route", self.language, name=dest.name,
-                                         reason=str(err)), Priority.WARNING, state.stamp_ns))
+            if not quiet:
+                self._say(events, say(phrase("navi.no_route", self.language, name=dest.name,
+                                             reason=str(err)), Priority.WARNING, state.stamp_ns))
             return None
         events.append(Event("route", state.stamp_ns, {
             "waypoints": [{"x_m": w.x_m, "y_m": w.y_m, "level": w.level} for w in route.waypoints],

@@ -15,8 +15,9 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from isana.errors import IsanaError
 from isana.pipeline import Engine, EngineState
-from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, s_from_ns
+from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, Route, s_from_ns
 
 #: how close (metres) the walker must be to a connector to ride it
 CONNECTOR_REACH_M = 1.5
@@ -129,6 +130,7 @@ class SessionRunner:
         #: the SemanticMap whose connectors carry the walker between levels
         self.building = connectors
         self._walk_route: Any = None
+        self._walk_points: list[tuple[float, float, int]] = []
         self._walk_index = 0
         self.pending = sorted(commands, key=lambda c: c.t_s)
         self.state: EngineState = engine.initial_state(stamp_ns=start_ns)
@@ -202,10 +204,12 @@ class SessionRunner:
             self._follow(dt_s)
 
     def _follow(self, dt_s: float) -> None:
-        """Walk the route's polyline vertex by vertex (the segments are collision-free).
+        """Walk the route along the planner's grid path (clear of walls by the safety radius).
 
-        The guide counts a waypoint as reached a metre early, which would cut corners
-        through walls; the walker therefore keeps its own index along the route.
+        The guide counts a waypoint as reached a metre early (right for speech); a walker that
+        steered from there straight to the next waypoint would clip door jambs. The runner
+        therefore follows the dense grid path between the route's vertices, point by point, and
+        rides connectors when the guide says so.
         """
         guide = self.engine.guide
         route = self.state.route
@@ -213,28 +217,54 @@ class SessionRunner:
             return
         if route is not self._walk_route:
             self._walk_route = route
-            self._walk_index = 1 if len(route.waypoints) > 1 else 0
+            self._walk_points = self._dense_points(route)
+            self._walk_index = 0
         riding_to = getattr(guide, "riding_to", None)
         if riding_to is not None and riding_to != self.walker.level:
             self.ride_connector(riding_to)
             return
-        wps = route.waypoints
-        while self._walk_index < len(wps):
-            target = wps[self._walk_index]
-            if target.level != self.walker.level:
-                if self._walk_index > 0 and wps[self._walk_index - 1].level == self.walker.level \
-                        and riding_to is None:
-                    # at the connector: wait for the guide to send the rider up or down
-                    self.ride_connector(target.level)
+        pts = self._walk_points
+        while self._walk_index < len(pts):
+            x, y, level = pts[self._walk_index]
+            if level != self.walker.level:
+                before = self._walk_index
+                prev_level = pts[before - 1][2] if before > 0 else None
+                if prev_level == self.walker.level and riding_to is None:
+                    self.ride_connector(level)  # standing at the connector
                     return
                 self._walk_index += 1
                 continue
-            if math.hypot(target.x_m - self.walker.x_m, target.y_m - self.walker.y_m) \
-                    <= VERTEX_REACH_M and self._walk_index < len(wps) - 1:
+            last = self._walk_index == len(pts) - 1
+            if not last and math.hypot(x - self.walker.x_m, y - self.walker.y_m) <= VERTEX_REACH_M:
                 self._walk_index += 1
                 continue
-            self.walker.follow(target.x_m, target.y_m, dt_s)
+            self.walker.follow(x, y, dt_s)
             return
+
+    def _dense_points(self, route: Route) -> list[tuple[float, float, int]]:
+        """The route as points every ~0.2 m along the planner's grid path (vertices if no planner)."""
+        wps = route.waypoints
+        planner = getattr(self.engine, "planner", None)
+        out: list[tuple[float, float, int]] = []
+        for i, b in enumerate(wps):
+            if i == 0:
+                continue
+            a = wps[i - 1]
+            if planner is None or a.level != b.level:
+                out.append((b.x_m, b.y_m, b.level))
+                continue
+            try:
+                grids = planner.grids(a.level)
+                cells, _cost = grids.search.path(planner.snap(a.level, a.x_m, a.y_m),
+                                                 planner.snap(a.level, b.x_m, b.y_m))
+            except IsanaError:
+                cells = None
+            if cells is not None and len(cells) > 0:
+                for row, col in cells[2::2]:
+                    x, y = grids.level.centre_of(int(row), int(col))
+                    out.append((x, y, a.level))
+            out.append((b.x_m, b.y_m, b.level))
+        return out
 
     def ride_connector(self, level: int) -> bool:
         """Take the elevator or stairs the walker stands at to ``level``; False when none is near."""

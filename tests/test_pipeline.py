@@ -58,3 +58,33 @@ def test_an_unknown_place_suggests_close_names(isana_cli, tmp_path):
                      "--log", str(tmp_path / "x.jsonl"))
     assert proc.returncode == 2
     assert "Lobby" in proc.stderr
+
+
+def _guided_walk(to: str, tmp_path):
+    from isana.commands._session import run_sim_session
+
+    return run_sim_session(map_path=None, from_place="Lobby", to_place=to, scene_path=None,
+                           keys_path=None, log_path=tmp_path / f"{to}.jsonl", speed=None,
+                           echo=False, max_s=240.0)
+
+
+@pytest.mark.parametrize("to", ["102", "610", "619", "Water fountain"])
+def test_the_guided_walker_arrives_past_the_demo_scene(tmp_path, to):
+    result = _guided_walk(to, tmp_path)
+    assert result.arrived, (to, result.stopped_because, result.duration_s)
+
+
+@pytest.mark.slow
+def test_the_guided_walker_arrives_everywhere_in_the_demo_building(tmp_path, repo_root):
+    from isana.io.mapfile import load_map
+    from isana.mapping.places import destinations
+
+    smap = load_map(repo_root / "maps" / "demo" / "building.json")
+    missed = []
+    for place in destinations(smap):
+        if place.name == "Lobby":
+            continue
+        result = _guided_walk(place.name, tmp_path)
+        if not result.arrived:
+            missed.append((place.name, result.stopped_because))
+    assert missed == []

@@ -47,6 +47,12 @@ class NavigatorSettings:
     warning_range_m: float = 2.5
     #: a warning about the same obstacle side is not repeated within this time
     alert_repeat_s: float = 4.0
+    #: standing obstacles stay in the navigation graph this long after they were last seen
+    obstacle_memory_s: float = 60.0
+    #: a track slower than this counts as standing (m/s)
+    static_speed_mps: float = 0.3
+    #: at most this many remembered obstacles (the oldest are forgotten first)
+    obstacle_memory_cap: int = 200
 
 
 @functools.cache
