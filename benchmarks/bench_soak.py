@@ -78,6 +78,8 @@ class SoakResult:
     frames_with_tracks: int = 0
     confirmed_track_ids: int = 0
     log_lines: int = 0
+    #: (from, to, arrived, seconds) of every finished leg
+    leg_log: list[tuple[str, str, bool, float]] = field(default_factory=list)
 
     @property
     def after_warmup(self) -> list[Sample]:
@@ -214,6 +216,7 @@ def soak(sim_s: float = 3600.0, *, people: bool = True, seed: int = 13, sample_e
             if leg_pending:
                 continue
             if runner.state.arrived or t - leg_started_s > LEG_LIMIT_S:
+                result.leg_log.append((here, goal, runner.state.arrived, t - leg_started_s))
                 if runner.state.arrived:
                     result.arrived_legs += 1
                     here = goal
