@@ -114,15 +114,13 @@ class Engine:
         self.settings = settings or EngineSettings()
         self.language = self.settings.navigator.language
         self.places: Any = None
-        self.planner: Any = None
+        self._planner: Any = None
         self.destinations: list[PlaceRef] = []
         if smap is not None:
             from isana.localization.place import PlaceSettings, PlaceTracker
             from isana.mapping.places import destinations
-            from isana.planning.planner import PlannerSettings, RoutePlanner
 
             self.places = PlaceTracker(smap, self.settings.place or PlaceSettings())
-            self.planner = RoutePlanner(smap, self.settings.planner or PlannerSettings())
             self.destinations = destinations(smap)
         self._detector: Any = None
         self._tracker: Any = None
@@ -143,6 +141,28 @@ class Engine:
         return cls(None, settings)
 
     # -- stage objects created on first use (perception pulls in OpenCV) ------------------
+    def replace_map(self, smap: SemanticMap) -> None:
+        """Use an edited map (new POIs, connectors): places and destinations are rebuilt."""
+        from isana.localization.place import PlaceSettings, PlaceTracker
+        from isana.mapping.places import destinations
+
+        same_levels = self.smap is not None and self.smap.level_numbers == smap.level_numbers
+        connectors_same = self.smap is not None and self.smap.connectors == smap.connectors
+        self.smap = smap
+        self.places = PlaceTracker(smap, self.settings.place or PlaceSettings())
+        self.destinations = destinations(smap)
+        if not (same_levels and connectors_same):
+            self._planner = None
+
+    @property
+    def planner(self) -> Any:
+        """The route planner (created on the first route: its kernels take a while to load)."""
+        if self._planner is None and self.smap is not None:
+            from isana.planning.planner import PlannerSettings, RoutePlanner
+
+            self._planner = RoutePlanner(self.smap, self.settings.planner or PlannerSettings())
+        return self._planner
+
     @property
     def detector(self) -> Any:
         """The obstacle detector (created on the first depth frame)."""

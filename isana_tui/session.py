@@ -216,7 +216,6 @@ class _Session:
         """Add a point of interest named ``name`` where the user stands, saved to the map."""
         from isana.io.mapfile import save_map
         from isana.mapping.editor import add_poi
-        from isana.mapping.places import destinations
 
         with self._lock:
             pose = self.state.pose
@@ -230,8 +229,7 @@ class _Session:
                 where = str(self.map_path)
             else:
                 where = "this session (the demo building is not changed on disk)"
-            self.engine.smap = self.smap
-            self.engine.destinations = destinations(self.smap)
+            self.engine.replace_map(self.smap)
             self.notice(f"Marked {name} here. Saved to {where}.")
             return where
 

@@ -126,7 +126,7 @@ class _LevelIndex:
 
 
 def _build_index(lvl: LevelMap) -> _LevelIndex:
-    from scipy import ndimage
+    import cv2  # exact Euclidean distances (DIST_MASK_PRECISE), already loaded by perception
 
     ids = np.asarray(lvl.region_ids)
     boundary = np.zeros(ids.shape, dtype=bool)
@@ -136,13 +136,16 @@ def _build_index(lvl: LevelMap) -> _LevelIndex:
     boundary[:-1, :] |= ids[:-1, :] != ids[1:, :]
     boundary[:, 1:] |= ids[:, 1:] != ids[:, :-1]
     boundary[:, :-1] |= ids[:, :-1] != ids[:, 1:]
-    depth = ndimage.distance_transform_edt(~boundary) * lvl.resolution_m + 0.5 * lvl.resolution_m
+    inside = (~boundary).astype(np.uint8)
+    depth = cv2.distanceTransform(inside, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
+    depth = depth * lvl.resolution_m + 0.5 * lvl.resolution_m
     max_depth: dict[int, float] = {}
     if lvl.regions:
-        labels = ids + 1
-        index = np.arange(1, len(lvl.regions) + 1)
-        maxima = ndimage.maximum(depth, labels=labels, index=index)
-        max_depth = {i: float(m) for i, m in enumerate(np.atleast_1d(maxima))}
+        n = len(lvl.regions)
+        maxima = np.zeros(n, dtype=np.float64)
+        inside_regions = (ids >= 0) & (ids < n)
+        np.maximum.at(maxima, ids[inside_regions], depth[inside_regions])
+        max_depth = {i: float(m) for i, m in enumerate(maxima)}
     return _LevelIndex(lvl, depth, max_depth)
 
 

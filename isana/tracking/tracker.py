@@ -29,7 +29,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from isana.errors import UsageError
 from isana.tracking import kalman
@@ -263,6 +262,8 @@ class Tracker:
         rr = np.array(sorted(row_set))
         cc = np.array(sorted(col_set))
         cost = np.where(ok, d2 + np.log(S[:, 0] * S[:, 1])[:, None], _FORBIDDEN)[rr][:, cc]
+        from scipy.optimize import linear_sum_assignment  # ~0.14 s to import: only when needed
+
         sr, sc = linear_sum_assignment(cost)
         good = cost[sr, sc] < _FORBIDDEN
         return rr[sr[good]], cc[sc[good]]
