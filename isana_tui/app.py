@@ -55,11 +55,19 @@ APP_KEYS: tuple[tuple[str, str, str], ...] = (
     ("colon", "command", "type a command, as you would say it"),
     ("k", "mark", "mark this place with a name"), ("v", "listen", "push to talk"),
     ("n", "control_point", "record a control point here (for aligning a building)"),
+    ("b", "building", "trainer: open another building (a built map) and choose where to start"),
     ("p", "pause", "field console: pause or resume the replay"),
     ("full_stop", "step", "field console: one frame forward"),
     ("right_square_bracket", "faster", "field console: replay faster"),
     ("left_square_bracket", "slower", "field console: replay slower"),
 )
+
+
+class _Unclosed:
+    """Stands in for a voice handed on to another session, so closing the old one keeps it."""
+
+    def close(self) -> None:
+        """Nothing: the voice lives on in the new session."""
 
 
 class PromptScreen(ModalScreen[str | None]):
@@ -574,6 +582,41 @@ class IsanaApp(App[int]):
         if (field := self._field()) is not None:
             field.set_speed(field.speed / 2)
             self.refresh_main()
+
+    def action_building(self) -> None:
+        """Open another built map in the trainer, then choose the start place."""
+        if isinstance(self.session, FieldSession):
+            self.session.notice("The field console replays one recording; restart it with --map.")
+            self.refresh_main()
+            return
+
+        def chosen_start(map_path: str, start: str | None) -> None:
+            from dataclasses import replace as dc_replace
+
+            options = dc_replace(self.options, map_path=map_path, from_place=start, to_place=None)
+            try:
+                backend = self.session.backend
+                session = TrainerSession(options, backend=backend, on_line=self._on_line,
+                                         **({"clock": self.clock} if self.clock is not None else {}))
+            except (IsanaError, OSError) as err:
+                self.say_error(f"Could not open {map_path}: {err}")
+                return
+            old = self.session
+            old.backend = _Unclosed()  # the voice moves to the new session
+            old.close()
+            self.session, self.options = session, options
+            self._refresh_place()
+            self.session.notice(f"Opened {os.path.basename(map_path)}.")
+            self.refresh_main()
+
+        def chosen_map(text: str | None) -> None:
+            if not text:
+                return
+            self.push_screen(PromptScreen("Start place (a room or point of interest; Enter for "
+                                          "the default)"), lambda start: chosen_start(text, start))
+
+        self.push_screen(PromptScreen("Path of a built map, e.g. maps/demo/building.json "
+                                      "(Escape cancels)"), chosen_map)
 
     def action_control_point(self) -> None:
         from isana.io.log import default_log_dir

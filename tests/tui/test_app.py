@@ -278,3 +278,23 @@ async def test_push_to_talk_without_a_microphone_says_why_and_offers_typing(tmp_
         await pilot.press("v")
         await pilot.pause()
         assert any("Voice input is unavailable" in t or "Listening" in t for t in said(app))
+
+
+async def test_another_building_can_be_opened_from_the_app(tmp_path, repo_root):
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("b")
+        await pilot.pause()
+        path = str(repo_root / "maps" / "demo" / "building.json")
+        await pilot.click("#prompt-input")
+        app.screen.query_one("#prompt-input").value = path
+        await pilot.press("enter")
+        await pilot.pause()
+        app.screen.query_one("#prompt-input").value = "601"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert app.session.start.name == "601"
+        assert any(t.startswith("Opened building.json") for t in said(app))
+        await pilot.press("w")
+        await pilot.pause()
+        assert any("601" in t and t.startswith("You are") for t in said(app))
