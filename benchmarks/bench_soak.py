@@ -247,6 +247,13 @@ def report(name: str, r: SoakResult) -> None:
               f"(limit 5 %); peak {max(s.rss_kb for s in r.samples) / 1024:.1f} MB")
         print(f"  per-frame wall time: median {statistics.median(s.wall_per_frame_ms for s in after):.2f} "
               f"ms; late/early ratio {r.late_early_ratio:.2f}")
+    missed = [leg for leg in r.leg_log if not leg[2]]
+    print(f"  legs finished: {len(r.leg_log)}, arrived {len(r.leg_log) - len(missed)}"
+          + (f"; not within {LEG_LIMIT_S:.0f} s: " + ", ".join(f"{a}->{b}" for a, b, _, _ in missed)
+             if missed else ""))
+    if r.leg_log:
+        times = [leg[3] for leg in r.leg_log if leg[2]]
+        print(f"  leg time: median {statistics.median(times):.0f} s, max {max(times):.0f} s" if times else "")
     print(f"  live tracks: max {r.max_live_tracks} over every frame, median "
           f"{statistics.median(tracks) if tracks else 0:.0f} at samples; tracks alive in "
           f"{100 * r.frames_with_tracks / max(1, r.frames):.1f} % of frames; "
