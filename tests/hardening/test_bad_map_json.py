@@ -79,6 +79,7 @@ READERS = {
     "sim": lambda m, d: ("sim", "--map", m, "--from", "Lobby", "--to", "601", "--headless",
                          "--log", d / "log.jsonl"),
     "asr --map": lambda m, d: ("asr", d / "x.wav", "--map", m, "--json"),
+    "tui --plain": lambda m, d: ("tui", "--map", m, "--plain", "--no-speech"),
 }
 
 
