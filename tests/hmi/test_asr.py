@@ -316,3 +316,8 @@ def test_microphone_without_sounddevice_says_which_extra_to_install(monkeypatch)
     monkeypatch.setitem(sys.modules, "sounddevice", None)
     with pytest.raises(BackendUnavailable, match=r"pip install 'isana\[mic\]'"):
         sounddevice_stream()
+
+
+def test_pocketsphinx_recognizer_fulfils_the_recognizer_protocol(sphinx):
+    assert isinstance(sphinx, asr.Recognizer)
+    assert sphinx.name == "pocketsphinx"

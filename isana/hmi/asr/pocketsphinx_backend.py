@@ -42,7 +42,7 @@ from isana.intent import Grammar, load_grammar, parse_intent
 __all__ = ["DEFAULT_MIN_CONFIDENCE", "PocketSphinxRecognizer"]
 
 #: Utterances whose confidence is below this are rejected (tuned on the benchmark's set).
-DEFAULT_MIN_CONFIDENCE = 0.26
+DEFAULT_MIN_CONFIDENCE = 0.27
 
 #: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
 CONFIDENCE_COVER_POWER = 1.0
