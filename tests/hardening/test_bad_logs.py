@@ -99,8 +99,12 @@ ODD = {
 }
 
 
-@pytest.mark.parametrize("output", [*OUTPUTS, "csv", "plot"])
-@pytest.mark.parametrize("case", ODD, ids=list(ODD))
+#: plots are slow: three representative cases get one
+_PLOTTED = ("route waypoints as text", "time infinite", "header with odd fields")
+_ODD_RUNS = [(c, o) for c in ODD for o in (*OUTPUTS, "csv")] + [(c, "plot") for c in _PLOTTED]
+
+
+@pytest.mark.parametrize(("case", "output"), _ODD_RUNS, ids=[f"{c}-{o}" for c, o in _ODD_RUNS])
 def test_odd_records_never_crash_any_review_output(case: str, output: str, tmp_path: Path) -> None:
     body = ODD[case]
     content = body if body.startswith('{"t": 0, "type": "session"') else HEADER + body
@@ -108,8 +112,6 @@ def test_odd_records_never_crash_any_review_output(case: str, output: str, tmp_p
     if output == "csv":
         args: tuple[str, ...] = ("--csv", str(tmp_path / "out.csv"))
     elif output == "plot":
-        if case not in ("route waypoints as text", "time infinite", "header with odd fields"):
-            pytest.skip("plots are slow; three representative cases")
         args = ("--plot", str(tmp_path / "out.png"))
     else:
         args = OUTPUTS[output]
