@@ -62,8 +62,6 @@ def run(args: argparse.Namespace) -> int:
         smap = load_map(existing_file(args.map, "map file"))
         names.extend(place.name for place in destinations(smap))
     names.extend(args.destination)
-    if not names:
-        print(f"isana asr: {_NO_MAP_HINT}", file=sys.stderr)
     if args.min_confidence is not None and not 0.0 <= args.min_confidence <= 1.0:
         raise UsageError(f"--min-confidence {args.min_confidence}: expected a number from 0 to 1")
     options = {} if args.min_confidence is None else {"min_confidence": args.min_confidence}
@@ -86,4 +84,6 @@ def run(args: argparse.Namespace) -> int:
                 print(f"{wav}: {what}" + (f" ({rec.text!r})" if rec.text else ""), flush=True)
     finally:
         recognizer.close()
+    if not names:  # a note after the results, so that a refusal stays one line
+        print(f"isana asr: {_NO_MAP_HINT}", file=sys.stderr)
     return 0
