@@ -54,3 +54,16 @@ def test_an_unusual_but_valid_recording_is_converted_and_rejected_as_silence(
 
 def test_a_missing_recording_is_named(tmp_path: Path, demo_map: Path) -> None:
     assert_bad_input(run_cli("asr", tmp_path / "gone.wav", "--map", demo_map, "--json"), "gone.wav")
+
+
+def test_a_bad_recording_without_a_map_is_still_one_line(tmp_path: Path) -> None:
+    p = tmp_path / "command.wav"
+    p.write_bytes(JUNK)
+    assert_bad_input(run_cli("asr", p, "--json"), p.name, match="not a readable WAV")
+
+
+def test_without_a_map_the_note_on_destinations_follows_the_results(tmp_path: Path, good_wav: Path) -> None:
+    result = run_cli("asr", good_wav, "--json")
+    assert result.code == 0
+    assert result.stderr_lines == ["isana asr: without --map only the fixed commands are recognized "
+                                   "(navigate needs a map's destinations)"]
