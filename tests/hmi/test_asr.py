@@ -321,3 +321,18 @@ def test_microphone_without_sounddevice_says_which_extra_to_install(monkeypatch)
 def test_pocketsphinx_recognizer_fulfils_the_recognizer_protocol(sphinx):
     assert isinstance(sphinx, asr.Recognizer)
     assert sphinx.name == "pocketsphinx"
+
+
+def test_every_demo_building_destination_is_sayable(repo_root):
+    pytest.importorskip("pocketsphinx")
+    map_path = repo_root / "maps" / "demo" / "building.json"
+    if not map_path.is_file():
+        pytest.skip("the demo building map is not in this checkout")
+    from isana.io.mapfile import load_map
+    from isana.mapping.places import destinations
+
+    names = [p.name for p in destinations(load_map(map_path))]
+    rec = asr.open_recognizer("pocketsphinx", names)
+    assert rec.unsayable_words == ()
+    for name in dict.fromkeys(names):
+        assert parse_intent(f"take me to {name}", names) == Intent("navigate", name)

@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -269,10 +268,3 @@ def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:
     idx = np.arange(win)[None, :] + hop * np.arange(n)[:, None]
     power = np.mean(x[idx] ** 2, axis=1)
     return (10.0 * np.log10(power + 1.0)).astype(np.float32)
-
-
-def bundled_model_path() -> Path:
-    """The folder of PocketSphinx's bundled US English model."""
-    import pocketsphinx
-
-    return Path(pocketsphinx.get_model_path()) / "en-us"
