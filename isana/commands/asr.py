@@ -15,7 +15,7 @@ from isana.errors import UsageError
 
 NAME = "asr"
 
-#: Destinations used when no map is given: the demo building's kinds of places.
+#: The note printed (after the results) when neither --map nor --destination gave destinations.
 _NO_MAP_HINT = "without --map only the fixed commands are recognized (navigate needs a map's destinations)"
 
 
