@@ -22,6 +22,7 @@ from isana.errors import BackendUnavailable, IsanaError
 from isana_tui.facts import main_facts
 from isana_tui.session import (
     FieldSession,
+    LiveSession,
     SessionOptions,
     TrainerSession,
     TranscriptLine,
@@ -413,7 +414,10 @@ class IsanaApp(App[int]):
     def on_mount(self) -> None:
         backend = self._open_backend()
         kwargs = {"clock": self.clock} if self.clock is not None else {}
-        if self.field_source is not None:
+        if self.field_source is not None and self.field_source.startswith("live"):
+            self.session = LiveSession(self.options, self.field_source, backend=backend,
+                                       on_line=self._on_line, **kwargs)
+        elif self.field_source is not None:
             self.session = FieldSession(self.options, self.field_source, backend=backend,
                                         on_line=self._on_line, speed=self.speed, **kwargs)
         else:
@@ -653,16 +657,29 @@ class IsanaApp(App[int]):
             self.session.notice("Listening. Press v again when you have spoken.")
         else:
             self.listening = False
-            try:
-                result = self._recognizer.stop()
-            except IsanaError as err:
-                self.say_error(f"Voice input failed: {err}")
-                return
-            if result.intent is None or not result.text:
-                self.session.notice("I did not understand.")
-            else:
-                self.session.notice(f"Heard: {result.text}.")
-                self.session.say_phrase(result.text, source="voice")
+            self.session.notice("Recognising.")
+            recognizer = self._recognizer
+            # decoding takes a moment: off the UI thread, the result comes back through
+            # call_from_thread (Textual calls from other threads must go that way)
+            self.run_worker(lambda: self._recognise(recognizer), thread=True, exclusive=True,
+                            group="voice")
+        self.refresh_main()
+
+    def _recognise(self, recognizer: Any) -> None:
+        try:
+            result = recognizer.stop()
+        except IsanaError as err:
+            self.call_from_thread(self.say_error, f"Voice input failed: {err}")
+            return
+        self.call_from_thread(self._heard, result)
+
+    def _heard(self, result: Any) -> None:
+        """A recognised utterance, back on the UI thread: shown, spoken and executed."""
+        if result.intent is None or not result.text:
+            self.session.notice("I did not understand.")
+        else:
+            self.session.notice(f"Heard: {result.text}.")
+            self.session.say_phrase(result.text, source="voice")
         self.refresh_main()
 
     # -- settings -----------------------------------------------------------------------
@@ -743,15 +760,13 @@ def run_app(args: argparse.Namespace) -> int:
                              log_path=args.log, no_log=getattr(args, "no_log", False))
     field_source = None
     if args.source not in ("sim", None):
-        if args.source == "live":
-            from isana.errors import UsageError
-
-            raise UsageError("--source live: connect a camera with the realsense extra "
-                             "(pip install 'isana[realsense]') and record it to a bag with "
-                             "'isana import', or replay a bag: --source BAG")
         from pathlib import Path
 
-        if not Path(args.source).exists():
+        if args.source.startswith("live"):
+            from isana.io.sources.live import parse_live_spec
+
+            parse_live_spec(args.source)  # a malformed spec is refused before the app opens
+        elif not Path(args.source).exists():
             from isana.errors import UsageError
 
             raise UsageError(f"{args.source}: no such bag; --source takes sim, live or a bag path")

@@ -8,6 +8,7 @@ commands at the current time. Everything said goes through the speech queue and 
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from collections.abc import Callable
@@ -24,8 +25,8 @@ from isana.pipeline import Engine, EngineSettings, EngineState
 from isana.runner import WALK_ACTIONS, SessionRunner, SpeechSink
 from isana.types import NS_PER_S, Announcement, Command, Priority
 
-__all__ = ["DEFAULT_START", "FieldSession", "SessionOptions", "TrainerSession", "TranscriptLine",
-           "TranscriptVoice"]
+__all__ = ["DEFAULT_START", "FieldSession", "LiveSession", "SessionOptions", "TrainerSession",
+           "TranscriptLine", "TranscriptVoice"]
 
 DEFAULT_START = "Lobby"
 #: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
@@ -463,6 +464,153 @@ class FieldSession(_Session):
         with self._lock:
             self.speed = min(16.0, max(0.25, factor))
             self.notice(f"Speed {self.speed:g} times.")
+
+
+class LiveSession(FieldSession):
+    """The field console on a live source (camera, growing MCAP, bridge): frames as they come.
+
+    A daemon thread reads the source into a small queue so the app never blocks on the
+    camera; no frame for ``lost_after_s`` seconds says "Camera lost" once (and "Camera back"
+    when frames return). Pause, step and speed do not apply to a live stream.
+    """
+
+    mode_name = "live"
+
+    def __init__(self, options: SessionOptions, spec: str, *, backend: Any,
+                 on_line: Callable[[TranscriptLine], None] | None = None,
+                 clock: Callable[[], float] = time.monotonic, lost_after_s: float = 1.0,
+                 first_frame_s: float = 10.0) -> None:
+        import queue
+
+        from isana.io.sources.live import open_live_source
+
+        smap: SemanticMap | None = None
+        map_path: Path | None = None
+        if options.map_path is not None:
+            smap, map_path = load_map_or_demo(options.map_path)
+        self.source = open_live_source(spec)  # BackendUnavailable says what to install
+        self.alignment = _saved_alignment(smap)
+        self._queue: queue.Queue[Any] = queue.Queue(maxsize=30)
+        self._stop_reading = threading.Event()
+        self._reader = threading.Thread(target=self._read, name="isana-live-reader", daemon=True)
+        self._reader.start()
+        try:
+            first = self._queue.get(timeout=first_frame_s)
+        except queue.Empty:
+            self._stop_reading.set()
+            self.source.close()
+            raise IsanaError(f"{spec}: no frame within {first_frame_s:g} s; check that the camera "
+                             "or stream is running") from None
+        if isinstance(first, BaseException):
+            raise first
+        header = {"map": str(map_path) if map_path else None, "source": spec, "mode": "live",
+                  "source_description": self.source.describe()}
+        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
+                    header=header, start_ns=first.stamp_ns)
+        self.speed = 1.0
+        self.paused = False
+        self.finished = False
+        self._raw_pose = None
+        self._pending = first
+        self._frames = iter(())
+        self.lost_after_s = lost_after_s
+        self._last_frame_clock = clock()
+        self._lost = False
+        with self._lock:
+            self._frame()
+
+    def _read(self) -> None:
+        import queue
+
+        try:
+            for frame in self.source:
+                while not self._stop_reading.is_set():
+                    try:
+                        self._queue.put(frame, timeout=0.2)
+                        break
+                    except queue.Full:  # the app is behind: drop the oldest, keep the newest
+                        with contextlib.suppress(queue.Empty):
+                            self._queue.get_nowait()
+                if self._stop_reading.is_set():
+                    return
+        except (IsanaError, OSError, ValueError, RuntimeError) as err:
+            self._queue.put(err)  # handed to the app's thread and said aloud, never lost
+
+    def _next(self) -> Any:
+        import queue
+
+        if self._pending is not None:
+            frame, self._pending = self._pending, None
+            return frame
+        try:
+            item = self._queue.get_nowait()
+        except queue.Empty:
+            return None
+        if isinstance(item, BaseException):
+            self.finished = True
+            self.notice(f"The live source stopped: {item}")
+            return None
+        return item
+
+    def advance(self) -> bool:
+        """Take every frame that arrived; say "Camera lost" after a second without one."""
+        with self._lock:
+            before = self._signature()
+            got = False
+            while self._frame_if_any():
+                got = True
+            now = self.clock()
+            if got:
+                self._last_frame_clock = now
+                if self._lost:
+                    self._lost = False
+                    self.notice("Camera back.")
+            elif not self._lost and now - self._last_frame_clock > self.lost_after_s:
+                self._lost = True
+                self.runner.state, events = self.engine.sensor_lost(self.state, self.state.stamp_ns)
+                self.runner.handle(events)
+            self.speech.advance(self._sim_t())
+            self._after_speech()
+            return self._signature() != before
+
+    def _frame_if_any(self) -> bool:
+        frame_before = self.state.frames
+        self._frame()
+        return self.state.frames != frame_before
+
+    def _frame(self) -> bool:
+        from isana.types import Frame
+
+        frame = self._next()
+        if frame is None:
+            return False
+        if frame.pose is not None:
+            self._raw_pose = frame.pose
+            if self.alignment is not None:
+                frame = Frame(frame.stamp_ns, frame.depth, self.alignment.apply_pose(frame.pose),
+                              frame.battery_fraction)
+        self.runner.step_frame(frame)
+        self._after_speech()
+        return True
+
+    def pause(self) -> bool:
+        """A live stream cannot be paused."""
+        self.notice("A live stream cannot be paused.")
+        return False
+
+    def step(self) -> None:
+        """A live stream cannot be stepped."""
+        self.notice("A live stream cannot be stepped.")
+
+    def set_speed(self, factor: float) -> None:
+        """A live stream plays in real time."""
+        self.notice("A live stream plays in real time.")
+
+    def close(self) -> None:
+        """Stop reading and close the source."""
+        self._stop_reading.set()
+        _Session.close(self)
+        self.source.close()
 
 
 def _saved_alignment(smap: SemanticMap | None) -> Any:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from isana_tui.app import (
@@ -298,3 +300,90 @@ async def test_another_building_can_be_opened_from_the_app(tmp_path, repo_root):
         await pilot.press("w")
         await pilot.pause()
         assert any("601" in t and t.startswith("You are") for t in said(app))
+
+
+async def test_a_live_source_that_goes_quiet_is_said_as_camera_lost(tmp_path, monkeypatch):
+    """A live stream (stood in for by frames from a generator) that stops is said aloud."""
+    from isana.io.sources import live
+    from isana.types import Frame, Pose
+
+    class QuietCamera:
+        def __init__(self, arg):
+            self.closed = False
+
+        def __iter__(self):
+            for i in range(3):
+                yield Frame(i * 33_000_000, pose=Pose(17.5, 3.0, 0.0, 1, i * 33_000_000))
+            while not self.closed:
+                time.sleep(0.05)
+
+        def describe(self):
+            return "a test camera"
+
+        def close(self):
+            self.closed = True
+
+    monkeypatch.setitem(live.LIVE_SOURCES, "realsense", QuietCamera)
+    clock = FakeClock()
+    options = SessionOptions(map_path="maps/demo/building.json", no_log=True)
+    app = IsanaApp(options, speech=None, no_speech=True, clock=clock, field_source="live")
+    async with app.run_test() as pilot:
+        await pilot.pause(0.3)
+        await pilot.press("w")
+        await pilot.pause()
+        assert any(t.startswith("You are in the Lobby") for t in said(app))
+        clock.t += 2.0
+        await pilot.pause(0.4)
+        assert any(t.startswith("Camera lost") for t in said(app))
+
+
+async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path, monkeypatch):
+    """Real espeak-ng speech through the real PocketSphinx recognizer, fed as a fake microphone."""
+    import shutil
+    import subprocess
+    import wave
+
+    import numpy as np
+
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng is not installed")
+    wav = tmp_path / "where.wav"
+    subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", "where am I"], check=True,
+                   capture_output=True)
+    with wave.open(str(wav)) as fh:
+        rate = fh.getframerate()
+        speech = np.frombuffer(fh.readframes(fh.getnframes()), dtype=np.int16)
+    quiet = np.zeros(rate // 2, dtype=np.int16)
+    audio = np.concatenate([quiet, speech, quiet])
+
+    import isana.hmi.asr.microphone as mic
+
+    class FakeStream:
+        def __init__(self, rate_hz, callback):
+            self.rate_hz, self.callback = rate_hz, callback
+
+        def start(self):
+            from isana.hmi.asr.audio import to_pcm16
+
+            pcm = to_pcm16(audio.astype(np.float32) / 32768.0, rate, self.rate_hz)
+            self.callback(pcm.reshape(-1, 1), len(pcm), None, None)
+
+        def stop(self):
+            pass
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(mic, "sounddevice_stream", lambda device=None: FakeStream)
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("v")
+        await pilot.pause()
+        assert any("Listening" in t for t in said(app)), said(app)
+        await pilot.press("v")
+        for _ in range(50):
+            await pilot.pause(0.1)
+            if any(t.startswith("You are in the Lobby,") for t in said(app)):
+                break
+        assert any(t.startswith("Heard: where am i") for t in said(app)), said(app)
+        assert any(t.startswith("You are in the Lobby,") for t in said(app))
