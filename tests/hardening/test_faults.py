@@ -70,6 +70,30 @@ def test_a_session_killed_with_sigkill_leaves_a_log_that_review_accepts(tmp_path
     assert review["skipped_lines"] == 0
 
 
+def test_ctrl_c_mid_session_exits_130_in_one_line_and_leaves_a_whole_log(tmp_path: Path) -> None:
+    log = tmp_path / "interrupted.jsonl"
+    env = {k: v for k, v in os.environ.items() if k != "ISANA_DEBUG"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "isana", "sim", "--from", "Lobby", "--to", "601", "--speed", "1",
+         "--headless", "--log", str(log)],
+        cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (log.exists() and log.read_bytes().count(b'"type":"pose"') >= 30):
+            assert proc.poll() is None and time.monotonic() < deadline, "the walk did not get going"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130
+    assert [line for line in err.splitlines() if line.strip()] == ["isana: interrupted"]
+    text = log.read_text(encoding="utf-8")
+    assert text.endswith("\n")  # closed cleanly: no half-written line
+    assert read_log(log).skipped_lines == 0 and not read_log(log).truncated
+
+
 @pytest.mark.parametrize("cut_back", [2, 7, 30])
 def test_a_log_cut_anywhere_in_its_last_line_is_reviewed_as_truncated(
         cut_back: int, sim_session: tuple[Path, Path], tmp_path: Path) -> None:
