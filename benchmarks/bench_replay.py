@@ -34,6 +34,50 @@ def record(name: str, src: str, dst: str) -> Path:
     return bag
 
 
+TOUR = ("620", "609", "613", "616", "601", "605", "Water fountain", "604", "Elevator")
+
+
+def record_tour(name: str, start: str, stops: tuple[str, ...]) -> Path:
+    """A guided walk of several minutes: the walker visits each stop in turn, recorded."""
+    bag = OUT / f"{name}.bag"
+    if bag.exists():
+        return bag
+    OUT.mkdir(parents=True, exist_ok=True)
+    from isana.commands._session import load_map_or_demo, open_log, open_speech
+    from isana.io.bags import BagRecorder
+    from isana.io.sources.scene_file import load_scene
+    from isana.io.sources.simulator import SimulatorSource
+    from isana.mapping.places import resolve_place
+    from isana.pipeline import Engine
+    from isana.runner import SessionRunner, TimedCommand
+    from isana.sim.settings import SimSettings
+    from isana.sim.walker import Walker
+    from isana.types import Command
+
+    smap, _ = load_map_or_demo(None)
+    here = resolve_place(smap, start)
+    walker = Walker(smap.level(here.level), here.x_m, here.y_m)
+    source = SimulatorSource(smap, load_scene(REPO / "maps/demo/scene.json"), walker, SimSettings())
+    speech, _backend = open_speech("silent")
+    log = open_log(OUT / f"{name}.sim.jsonl", {"map": "demo", "source": "tour"})
+    runner = SessionRunner(Engine(smap), speech=speech, log=log, walker=walker, follow_route=True,
+                           connectors=smap)
+    with BagRecorder(bag) as rec:
+        for stop in stops:
+            runner.pending.append(TimedCommand(runner.t_of(runner.state.stamp_ns),
+                                               Command("navigate", source="script", destination=stop)))
+            deadline = runner.t_of(runner.state.stamp_ns) + 240.0
+            arrived_before = runner.counts.get("arrived", 0)
+            while runner.counts.get("arrived", 0) == arrived_before:
+                frame = source.next_frame()
+                rec.write(frame)
+                runner.step_frame(frame)
+                if runner.t_of(frame.stamp_ns) > deadline:
+                    raise SystemExit(f"tour: the walker did not reach {stop}")
+    log.close()
+    return bag
+
+
 def bag_duration_s(log: Path) -> float:
     from isana.io.log import read_log
 
@@ -41,21 +85,31 @@ def bag_duration_s(log: Path) -> float:
     return poses[-1]["t"] - poses[0]["t"]
 
 
-def in_process(bag: Path) -> tuple[float, float, str]:
+def _replay(bag: Path) -> int:
     from isana.commands._session import run_replay_session
 
-    prof = cProfile.Profile()
-    t0 = time.perf_counter()
-    prof.enable()
     result = run_replay_session(bag_path=bag, map_path=REPO / "maps/demo/building.json",
                                 align_path=None, to_place=None, depth_topic=None, pose_topic=None,
                                 pose_frames=None, speed="max", log_path=OUT / "replay.jsonl",
                                 echo=False)
+    return result.frames
+
+
+def in_process(bag: Path) -> tuple[float, float, str]:
+    """Median wall time of three replays (no profiler), then one profiled run for the breakdown."""
+    walls = []
+    frames = 0
+    for _ in range(3):
+        t0 = time.perf_counter()
+        frames = _replay(bag)
+        walls.append(time.perf_counter() - t0)
+    prof = cProfile.Profile()
+    prof.enable()
+    _replay(bag)
     prof.disable()
-    wall = time.perf_counter() - t0
     s = io.StringIO()
-    pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(25)
-    return wall, float(result.frames), s.getvalue()
+    pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(25)
+    return statistics.median(walls), float(frames), s.getvalue()
 
 
 def whole_process(bag: Path) -> float:
@@ -67,19 +121,19 @@ def whole_process(bag: Path) -> float:
 
 
 def main() -> None:
-    long_bag = record("walk_long", "Lobby", "620")
+    long_bag = record_tour("walk_long", "Lobby", TOUR)
     short_bag = record("walk_short", "601", "605")
     long_s = bag_duration_s(OUT / "walk_long.sim.jsonl")
     short_s = bag_duration_s(OUT / "walk_short.sim.jsonl")
     wall, frames, profile = in_process(long_bag)
     print(f"long walk: {long_s:.1f} s of bag time, {frames:.0f} frames")
-    print(f"in-process replay: {wall:.2f} s wall, {frames / wall:.0f} frames/s, "
+    print(f"in-process replay, median of 3: {wall:.2f} s wall, {frames / wall:.0f} frames/s, "
           f"{long_s / wall:.1f}x real time (target >= 25x)")
     times = [whole_process(short_bag) for _ in range(3)]
     med = statistics.median(times)
     print(f"short walk: {short_s:.1f} s of bag time; whole process median of 3: {med:.2f} s, "
           f"{short_s / med:.1f}x real time (target >= 15x)")
-    print("where the time goes (cumulative, top 25):")
+    print("where the time goes (own time, top 25, one profiled run):")
     print(profile)
 
 

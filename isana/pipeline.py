@@ -55,6 +55,8 @@ LOCATION_TTL_S = 4.0
 PLACE_STEP_M = 0.25
 #: a spoken heading cue is not changed more often than this (seconds), except "straight ahead"
 CUE_REPEAT_S = 1.5
+#: a track and an obstacle this close (metres, map frame) are the same thing
+MATCH_M = 0.6
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,7 +355,7 @@ class Engine:
         if decision == "alert":
             return state
         if decision in ("replan", "reroute"):
-            blocked = list(policy.last.blocking) if policy.last is not None else []
+            blocked = self._blocking_discs(state, policy.last.blocking if policy.last else ())
             remembered = self._remembered_obstacles(state)
             route = None
             if remembered:  # first around what blocks now *and* what stood in the way before
@@ -382,23 +384,44 @@ class Engine:
 
         The paper puts detected obstacles into the global grid for path planning (section 5.3);
         without memory a re-plan around one blocked corridor forgets the chair in the other and
-        the route swings back and forth. Moving tracks are not remembered: they will be elsewhere.
+        the route swings back and forth. Only obstacles that a confirmed, standing track explains
+        are remembered (a person walking will be elsewhere); each is kept as the small discs that
+        cover its footprint, so a thin sign on a wall does not close the corridor beside it.
         """
         if state.pose is None:
             return
         nav = self.settings.navigator
-        for t in state.tracks:
-            if not t.confirmed or math.hypot(t.vx_mps, t.vy_mps) > nav.static_speed_mps:
+        standing = [t for t in state.tracks
+                    if t.confirmed and math.hypot(t.vx_mps, t.vy_mps) <= nav.static_speed_mps]
+        for obs in state.obstacles:
+            if obs.map_x_m is None or obs.map_y_m is None:
                 continue
-            r = math.hypot(t.width_m, t.length_m) / 2
-            key = (state.pose.level, round(t.x_m / 0.5), round(t.y_m / 0.5))
-            self._obstacle_memory[key] = (t.x_m, t.y_m, r, state.stamp_ns)
+            if not any(math.hypot(t.x_m - obs.map_x_m, t.y_m - obs.map_y_m) <= MATCH_M for t in standing):
+                continue
+            for x, y, r in covering_discs(obs, state.pose):
+                key = (state.pose.level, round(x / 0.25), round(y / 0.25))
+                self._obstacle_memory[key] = (x, y, r, state.stamp_ns)
         horizon_ns = round(nav.obstacle_memory_s * 1e9)
         for key in [k for k, v in self._obstacle_memory.items() if state.stamp_ns - v[3] > horizon_ns]:
             del self._obstacle_memory[key]
         while len(self._obstacle_memory) > nav.obstacle_memory_cap:
             oldest = min(self._obstacle_memory, key=lambda k: self._obstacle_memory[k][3])
             del self._obstacle_memory[oldest]
+
+    def _blocking_discs(self, state: EngineState,
+                        blocking: Sequence[tuple[float, float, float]]) -> list[tuple[float, float, float]]:
+        """What blocks, as discs for the planner: an obstacle in view by the discs covering its
+        footprint (not one disc around its diagonal), anything else (a predicted position) as is."""
+        out: list[tuple[float, float, float]] = []
+        for bx, by, br in blocking:
+            seen = [o for o in state.obstacles if o.map_x_m is not None and o.map_y_m is not None
+                    and math.hypot(o.map_x_m - bx, o.map_y_m - by) <= br + MATCH_M]
+            if seen and state.pose is not None:
+                for obs in seen:
+                    out.extend(covering_discs(obs, state.pose))
+            else:
+                out.append((bx, by, br))
+        return out
 
     def _remembered_obstacles(self, state: EngineState) -> list[tuple[float, float, float]]:
         """Standing obstacles seen recently on the user's level, as (x, y, radius) discs."""
@@ -694,6 +717,24 @@ class Engine:
     def guide(self) -> Any:
         """The route guide in force (None in Idle)."""
         return self._guide
+
+
+def covering_discs(obs: Obstacle, pose: Pose, min_radius_m: float = 0.15) -> list[tuple[float, float, float]]:
+    """Discs (map frame) along the long axis of an obstacle's user-frame footprint that cover it."""
+    from isana.geometry import user_to_map
+
+    long_m, short_m = max(obs.width_m, obs.length_m), min(obs.width_m, obs.length_m)
+    radius = max(min_radius_m, short_m / 2)
+    n = max(1, math.ceil(long_m / (2 * radius)))
+    along_x = obs.width_m >= obs.length_m
+    discs = []
+    for i in range(n):
+        offset = -long_m / 2 + (i + 0.5) * long_m / n
+        x_u, z_u = (obs.x_m + offset, obs.z_m) if along_x else (obs.x_m, obs.z_m + offset)
+        mx, my = user_to_map(pose, x_u, z_u)
+        # the disc must reach the corners of its slice of the box
+        discs.append((mx, my, math.hypot(radius, long_m / (2 * n))))
+    return discs
 
 
 def _dilated_blocked(level: Any, margin_m: float) -> Any:

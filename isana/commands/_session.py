@@ -340,9 +340,14 @@ def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
 
         from isana.io.sources.watchdog import FrameWatchdog
 
-        watched = FrameWatchdog(aligned(chain()), timeout_s=watchdog_s, name=source.describe())
+        # Paced replays stand in for a live camera: a source that goes quiet is "sensor lost"
+        # within a second. At --speed max the frames come from a file as fast as it reads;
+        # the watchdog's hand-over between threads would cost a tenth of the replay time.
+        stream = aligned(chain())
+        watched = FrameWatchdog(stream, timeout_s=watchdog_s, name=source.describe()) \
+            if factor is not None else None
         try:
-            result = runner.run(watched, stop_on_arrival=False)
+            result = runner.run(watched if watched is not None else stream, stop_on_arrival=False)
         except SensorLost:
             if log is not None:
                 log.write("source_stats", runner.t_of(runner.state.stamp_ns),
@@ -350,7 +355,8 @@ def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
                 log.close()
             raise
         finally:
-            watched.close()
+            if watched is not None:
+                watched.close()
         progress.done()
         stats = source.stats.as_dict()
         if log is not None:

@@ -60,6 +60,18 @@ def _plane(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float, float, f
     return float(a), float(b), float(c)
 
 
+def _dense_cells(x: np.ndarray, z: np.ndarray, cell_m: float) -> np.ndarray:
+    """Dense cell numbers (0..n-1 over the points' bounding box) of (x, z) points in square cells.
+
+    Same grouping as hashing the cell coordinates through ``np.unique``, without its sort.
+    """
+    ix = np.floor(x / cell_m).astype(np.int64)
+    iz = np.floor(z / cell_m).astype(np.int64)
+    ix -= ix.min()
+    iz -= iz.min()
+    return ix * (int(iz.max()) + 1) + iz
+
+
 def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max_tilt_deg: float,
               max_offset_m: float, min_points: int = 150, inlier_m: float = 0.03,
               trials: int = 64) -> FloorFit:
@@ -83,9 +95,7 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
     # The foot of a wall, a cabinet or a chair leg lies in the band too; its (x, z) cell also
     # holds points just above the band. Keep only cells with nothing standing in them.
     if sel.any():
-        cell = np.floor(x / _COLUMN_M).astype(np.int64) * 8191 + np.floor(z / _COLUMN_M).astype(np.int64)
-        _, cell = np.unique(cell, return_inverse=True)
-        cell = cell.ravel()
+        cell = _dense_cells(x, z, _COLUMN_M)
         standing = (y >= band_m) & (y < band_m + 0.5)
         tall = np.bincount(cell[standing], minlength=int(cell.max()) + 1) > 0
         sel &= ~tall[cell]
@@ -109,12 +119,12 @@ def fit_floor(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, band_m: float, max
     residual = np.abs(pts[:, 1][None, :] - (a[:, None] * pts[:, 0] + b[:, None] * pts[:, 2] + c[:, None]))
     # Score a plane by the floor area its inliers cover (0.25 m cells), not by their number: the
     # foot of a wall packs many points into a line of cells, a floor spreads them out.
-    cell = (np.floor(pts[:, 0] / 0.25).astype(np.int64) * 4099 + np.floor(pts[:, 2] / 0.25).astype(np.int64))
-    cell = np.unique(cell, return_inverse=True)[1].ravel()
+    cell = _dense_cells(pts[:, 0], pts[:, 2], 0.25)
     n_cells = int(cell.max()) + 1
     trial, point = np.nonzero(residual < inlier_m)
-    covered = np.unique(trial * n_cells + cell[point]) // n_cells
-    area = np.bincount(covered, minlength=len(a))
+    hit = np.zeros((len(a), n_cells), dtype=bool)  # (plane, cell) covered by an inlier
+    hit[trial, cell[point]] = True
+    area = hit.sum(axis=1)
     count = (residual < inlier_m).sum(axis=1)
     best = int(np.lexsort((count, area))[-1])  # most cells, then most points
     plane: tuple[float, float, float] | None = (float(a[best]), float(b[best]), float(c[best]))
