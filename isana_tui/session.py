@@ -406,9 +406,7 @@ class FieldSession(_Session):
 
         frame = self._next()
         if frame is None:
-            if not self.finished:
-                self.finished = True
-                self.notice("End of the recording.")
+            self._no_frame()
             return False
         if frame.pose is not None:
             self._raw_pose = frame.pose
@@ -418,6 +416,12 @@ class FieldSession(_Session):
         self.runner.step_frame(frame)
         self._after_speech()
         return True
+
+    def _no_frame(self) -> None:
+        """The recording is over: say so once."""
+        if not self.finished:
+            self.finished = True
+            self.notice("End of the recording.")
 
     def raw_pose(self) -> Any:
         """The odometry pose as recorded (control points pair it with a map point)."""
@@ -578,20 +582,8 @@ class LiveSession(FieldSession):
         self._frame()
         return self.state.frames != frame_before
 
-    def _frame(self) -> bool:
-        from isana.types import Frame
-
-        frame = self._next()
-        if frame is None:
-            return False
-        if frame.pose is not None:
-            self._raw_pose = frame.pose
-            if self.alignment is not None:
-                frame = Frame(frame.stamp_ns, frame.depth, self.alignment.apply_pose(frame.pose),
-                              frame.battery_fraction)
-        self.runner.step_frame(frame)
-        self._after_speech()
-        return True
+    def _no_frame(self) -> None:
+        """Nothing new from the stream yet: silence is judged by :meth:`advance`."""
 
     def pause(self) -> bool:
         """A live stream cannot be paused."""

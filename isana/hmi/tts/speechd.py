@@ -15,6 +15,7 @@ import os
 import queue
 import shutil
 import socket
+import subprocess
 import threading
 import time
 from pathlib import Path
@@ -125,8 +126,8 @@ class SpeechdSpeech:
                             "--socket-path", str(self.socket_path)])
         try:
             proc.wait(timeout=_SPAWN_TIMEOUT_S)  # --spawn forks the daemon and returns
-        except Exception:
-            proc.kill()
+        except (subprocess.TimeoutExpired, KeyboardInterrupt):
+            proc.kill()  # never leave a half-started daemon behind
             raise
 
     def _read_loop(self) -> None:
