@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from isana.errors import IsanaError
+from isana.errors import IsanaError, LogWriteError
 from isana.pipeline import Engine, EngineState
 from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, Route, s_from_ns
 
@@ -129,6 +129,8 @@ class SessionRunner:
         self.follow_route = follow_route
         #: the SemanticMap whose connectors carry the walker between levels
         self.building = connectors
+        #: the first failed write of the session log (the log is dropped after it)
+        self.log_error: LogWriteError | None = None
         self._walk_route: Any = None
         self._walk_points: list[tuple[float, float, int]] = []
         self._walk_index = 0
@@ -154,18 +156,26 @@ class SessionRunner:
                 self.speech.offer(ev.data["announcement"], t)
             elif ev.kind == "repeat":
                 self.speech.repeat(t)
-            elif self.log is not None:
-                self.log.write(ev.kind, t, **ev.data)
+            else:
+                self._log(ev.kind, t, ev.data)
 
-    def _on_utterance(self, rec: Any) -> None:
+    def _log(self, kind: str, t: float, fields: dict[str, Any]) -> None:
+        """Write a record; a failed write (disk full) drops the log and is kept in
+        ``log_error`` so guidance goes on and the caller can tell the user."""
         if self.log is None:
             return
+        try:
+            self.log.write(kind, t, **fields)
+        except LogWriteError as err:
+            self.log_error = err
+            self.log = None
+
+    def _on_utterance(self, rec: Any) -> None:
         pose = self.state.pose
-        self.log.write(
-            "announce", rec.end_t if rec.end_t is not None else rec.queued_t,
-            text=rec.text, priority=_label(rec.priority), end=rec.end, key=rec.key,
-            queued_t=rec.queued_t, start_t=rec.start_t, end_t=rec.end_t,
-            x_m=pose.x_m if pose else None, y_m=pose.y_m if pose else None)
+        self._log("announce", rec.end_t if rec.end_t is not None else rec.queued_t, {
+            "text": rec.text, "priority": _label(rec.priority), "end": rec.end, "key": rec.key,
+            "queued_t": rec.queued_t, "start_t": rec.start_t, "end_t": rec.end_t,
+            "x_m": pose.x_m if pose else None, "y_m": pose.y_m if pose else None})
 
     # -- commands -----------------------------------------------------------------------
     def due_commands(self, stamp_ns: int) -> list[Command]:
@@ -292,6 +302,8 @@ class SessionRunner:
             for frame in frames:
                 n += 1
                 self.step_frame(frame)
+                if self.log_error is not None:  # a headless run without its record is pointless
+                    raise self.log_error
                 t = self.t_of(frame.stamp_ns)
                 if self.state.arrived and arrived_at is None:
                     arrived_at = t

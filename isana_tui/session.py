@@ -123,6 +123,7 @@ class _Session:
                                     follow_route=False, connectors=smap, start_ns=start_ns)
         self._t0 = clock()
         self._last_speaking: Announcement | None = None
+        self._log_lost_said = False
 
     # -- time ---------------------------------------------------------------------------
     def now_s(self) -> float:
@@ -144,6 +145,11 @@ class _Session:
                 len(self.transcript), s.arrived)
 
     def _after_speech(self) -> None:
+        err = self.runner.log_error
+        if err is not None and not self._log_lost_said:
+            self._log_lost_said = True  # once; guidance goes on without the record
+            self.notice(f"The session log stopped: {err}. Guidance goes on, but this session is "
+                        "no longer recorded.", Priority.WARNING)
         speaking = self.queue.speaking
         if speaking is not None and speaking is not self._last_speaking:
             self._seen_starts.append((speaking.text, speaking.priority.label))

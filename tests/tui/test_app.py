@@ -387,3 +387,26 @@ async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path
                 break
         assert any(t.startswith("Heard: where am i") for t in said(app)), said(app)
         assert any(t.startswith("You are in the Lobby,") for t in said(app))
+
+
+def test_a_full_disk_mid_session_is_said_once_and_guidance_goes_on(tmp_path):
+    import os
+
+    from isana_tui.session import TrainerSession, TranscriptVoice
+
+    if not os.path.exists("/dev/full"):
+        pytest.skip("/dev/full is not available")
+    clock = FakeClock()
+    session = TrainerSession(SessionOptions(log_path=str(tmp_path / "s.jsonl")),
+                             backend=TranscriptVoice(), clock=clock)
+    session.log._fh.close()
+    session.log._fh = open("/dev/full", "w", buffering=1)  # the disk fills up now  # noqa: SIM115
+    session.press("w")
+    for _ in range(10):
+        clock.t += 0.2
+        session.advance()
+    texts = [line.text for line in session.transcript]
+    assert sum(t.startswith("The session log stopped") for t in texts) == 1
+    assert any(t.startswith("You are in the Lobby,") for t in texts)
+    session.press("a")
+    session.close()
