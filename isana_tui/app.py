@@ -20,6 +20,7 @@ from textual.widgets import Input, Static
 
 from isana.errors import BackendUnavailable, IsanaError
 from isana_tui.facts import main_facts
+from isana_tui.preferences import KNOWN as KNOWN_SETTINGS
 from isana_tui.session import (
     FieldSession,
     LiveSession,
@@ -213,15 +214,7 @@ class SettingsScreen(FactScreen):
         Binding("left", "change(-1)", "previous value"), Binding("right", "change(1)", "next value"),
         Binding("enter", "change(1)", "next value"),
     ]
-    OPTIONS: ClassVar[dict[str, tuple[str, ...]]] = {
-        "Units": ("steps", "feet"),
-        "Directions": ("clock", "leftright"),
-        "Verbosity": ("terse", "normal", "chatty"),
-        "Speech": ("espeak", "speechd", "pyttsx3", "text", "silent"),
-        "Voice": ("default", "slow", "fast"),
-        "Cane cue spoken": ("off", "on"),
-        "Recognizer": ("pocketsphinx", "vosk"),
-    }
+    OPTIONS: ClassVar[dict[str, tuple[str, ...]]] = KNOWN_SETTINGS
 
     def build_lines(self) -> list[str]:
         app: IsanaApp = self.app  # type: ignore[assignment]
@@ -425,11 +418,22 @@ class IsanaApp(App[int]):
                                           **kwargs)
         if self._pending_notice:
             self.session.notice(self._pending_notice)
+        self._apply_preferences()
         self._refresh_place()
         self.push_screen(self.main_screen)
         if self.review_logs is not None:
             self.action_review()
         self.set_interval(TICK_S, self._tick)
+
+    def _apply_preferences(self) -> None:
+        """The settings saved last time (speech backend choice is the command line's)."""
+        from isana_tui.preferences import load_preferences
+
+        for name, value in load_preferences().items():
+            if name == "Speech":
+                continue  # --speech / --no-speech decide the voice at start
+            if value != self.setting_value(name):
+                self.change_setting(name, value, announce=False, save=False)
 
     def _open_backend(self) -> Any:
         from isana.hmi.tts import open_with_fallback
@@ -705,8 +709,9 @@ class IsanaApp(App[int]):
             return "on" if engine.settings.speak_cue else "off"
         raise KeyError(name)
 
-    def change_setting(self, name: str, value: str) -> None:
-        """Change a setting and say so."""
+    def change_setting(self, name: str, value: str, *, announce: bool = True,
+                       save: bool = True) -> None:
+        """Change a setting, say so, and keep it for the next session."""
         from dataclasses import replace
 
         from isana.guidance.route_guide import GuideSettings
@@ -734,7 +739,14 @@ class IsanaApp(App[int]):
             apply = getattr(self.session.backend, "apply_profile", None)
             if apply is not None:
                 apply(load_profile(value))
-        self.session.notice(f"{name}: {value}.")
+        if announce:
+            self.session.notice(f"{name}: {value}.")
+        if save:
+            from isana_tui.preferences import KNOWN, save_preferences
+
+            why = save_preferences({n: self.setting_value(n) for n in KNOWN})
+            if why:
+                self.session.notice(f"The setting is used now but could not be saved: {why}")
 
     def _switch_speech(self, name: str) -> None:
         from isana.hmi.tts import open_with_fallback

@@ -13,6 +13,14 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = Path(os.environ.get("ISANA_SHARED_DATA", REPO.parent / "shared" / "data"))
 
 
+@pytest.fixture(autouse=True)
+def _hermetic_user_folders(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Tests never write the user's settings or map cache (subprocesses inherit these too)."""
+    base = tmp_path_factory.getbasetemp()
+    monkeypatch.setenv("ISANA_CONFIG_DIR", str(base / "config"))
+    monkeypatch.setenv("ISANA_CACHE_DIR", str(base / "cache"))
+
+
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     """The repository root."""

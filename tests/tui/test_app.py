@@ -410,3 +410,29 @@ def test_a_full_disk_mid_session_is_said_once_and_guidance_goes_on(tmp_path):
     assert any(t.startswith("You are in the Lobby,") for t in texts)
     session.press("a")
     session.close()
+
+
+async def test_settings_are_kept_for_the_next_session(tmp_path, monkeypatch):
+    monkeypatch.setenv("ISANA_CONFIG_DIR", str(tmp_path / "cfg"))
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("o")
+        await pilot.press("right")  # units: feet
+        await pilot.pause()
+    saved = (tmp_path / "cfg" / "settings.json")
+    assert oct(saved.stat().st_mode & 0o777) == "0o600"
+    app2, _ = make_app(tmp_path)
+    async with app2.run_test() as pilot:
+        await pilot.pause()
+        assert app2.setting_value("Units") == "feet"
+
+
+async def test_a_broken_settings_file_means_the_defaults(tmp_path, monkeypatch):
+    cfg = tmp_path / "cfg"
+    cfg.mkdir()
+    (cfg / "settings.json").write_text("{not json")
+    monkeypatch.setenv("ISANA_CONFIG_DIR", str(cfg))
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        assert app.setting_value("Units") == "steps"
