@@ -120,3 +120,15 @@ def test_plain_mode_writes_a_session_log_with_its_header(tmp_path):
     first = log.read_text().splitlines()[0]
     assert '"type":"session"' in first
     assert oct(log.stat().st_mode & 0o777) == "0o600"
+
+
+def test_plain_review_prints_the_table_and_timeline_without_escape_codes(tmp_path):
+    log = tmp_path / "walk.jsonl"
+    demo = subprocess.run([sys.executable, "-m", "isana", "demo", "--headless", "--log", str(log)],
+                          capture_output=True, text=True, timeout=300, check=False)
+    assert demo.returncode == 0, demo.stderr
+    proc = run_plain(tmp_path, "", "--plain", "--review", str(log))
+    assert proc.returncode == 0, proc.stderr
+    assert not ESCAPE.search(proc.stdout)
+    assert proc.stdout.splitlines()[1].startswith("walk ")
+    assert "Timeline of walk:" in proc.stdout
