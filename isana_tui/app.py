@@ -399,6 +399,7 @@ class IsanaApp(App[int]):
         self._place_text: str | None = None
         self._pending_notice: str | None = None
         self.voice_profile = "default"
+        self._tone: Any = None
         self.session: TrainerSession | FieldSession
         self.animation_level = "none"
         self.main_screen = MainScreen()
@@ -452,6 +453,8 @@ class IsanaApp(App[int]):
         self.transcript.append(TranscriptLine(0.0, f"Speech failed: {why}. Transcript only.", "warning"))
 
     def on_unmount(self) -> None:
+        if self._tone is not None:
+            self._tone.close()
         session = getattr(self, "session", None)
         if session is not None:
             session.close()
@@ -466,6 +469,8 @@ class IsanaApp(App[int]):
         if changed:
             self._refresh_place()
             self.refresh_main()
+        if self._tone is not None:
+            self._tone.play(self.session.state.haptic)
 
     def _refresh_place(self) -> None:
         pose = self.session.state.pose
@@ -707,6 +712,8 @@ class IsanaApp(App[int]):
             return self.voice_profile
         if name == "Cane cue spoken":
             return "on" if engine.settings.speak_cue else "off"
+        if name == "Cane tone":
+            return "on" if self._tone is not None else "off"
         raise KeyError(name)
 
     def change_setting(self, name: str, value: str, *, announce: bool = True,
@@ -732,6 +739,9 @@ class IsanaApp(App[int]):
             self.asr_name = value
         elif name == "Cane cue spoken":
             engine.settings = replace(engine.settings, speak_cue=value == "on")
+        elif name == "Cane tone":
+            if not self._set_tone(value == "on"):
+                return
         elif name == "Voice":
             from isana.hmi.tts import load_profile
 
@@ -747,6 +757,22 @@ class IsanaApp(App[int]):
             why = save_preferences({n: self.setting_value(n) for n in KNOWN})
             if why:
                 self.session.notice(f"The setting is used now but could not be saved: {why}")
+
+    def _set_tone(self, on: bool) -> bool:
+        """Turn the stereo cane tone on or off; False (and why, spoken) when it cannot be."""
+        if not on:
+            if self._tone is not None:
+                self._tone.close()
+                self._tone = None
+            return True
+        from isana.hmi.cue_tone import open_cue_tone
+
+        try:
+            self._tone = open_cue_tone()
+        except BackendUnavailable as err:
+            self.say_error(f"The cane tone is unavailable: {err}")
+            return False
+        return True
 
     def _switch_speech(self, name: str) -> None:
         from isana.hmi.tts import open_with_fallback

@@ -23,6 +23,7 @@ KNOWN: dict[str, tuple[str, ...]] = {
     "Voice": ("default", "slow", "fast"),
     "Recognizer": ("pocketsphinx", "vosk"),
     "Cane cue spoken": ("off", "on"),
+    "Cane tone": ("off", "on"),
 }
 
 
