@@ -17,7 +17,7 @@ from typing import Any
 
 from isana.errors import IsanaError, LogWriteError
 from isana.pipeline import Engine, EngineState
-from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Pose, Route, s_from_ns
+from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Route, s_from_ns
 
 #: how close (metres) the walker must be to a connector to ride it
 CONNECTOR_REACH_M = 1.5
@@ -334,8 +334,3 @@ def _restamp(cmd: Command, stamp_ns: int) -> Command:
     from dataclasses import replace
 
     return replace(cmd, stamp_ns=stamp_ns)
-
-
-def pose_distance_m(a: Pose, b: Pose) -> float:
-    """Planar distance between two poses."""
-    return math.hypot(a.x_m - b.x_m, a.y_m - b.y_m)

@@ -23,7 +23,7 @@ from isana.mapping.model import SemanticMap
 from isana.mapping.places import PlaceRef, resolve_place
 from isana.pipeline import Engine, EngineSettings, EngineState
 from isana.runner import WALK_ACTIONS, SessionRunner, SpeechSink
-from isana.types import NS_PER_S, Announcement, Command, Priority
+from isana.types import Announcement, Command, Priority
 
 __all__ = ["DEFAULT_START", "FieldSession", "LiveSession", "SessionOptions", "TrainerSession",
            "TranscriptLine", "TranscriptVoice"]
@@ -627,15 +627,3 @@ def _default_start(smap: SemanticMap) -> str:
     if not names:
         raise IsanaError("the map has no named places to start from; give --from x,y")
     return names[0]
-
-
-def session_log_path(options: SessionOptions) -> Path | None:
-    """Where the session log goes (None with --no-log)."""
-    if options.no_log:
-        return None
-    return Path(options.log_path) if options.log_path else None
-
-
-def stamp_of(t_s: float) -> int:
-    """Seconds to nanoseconds."""
-    return round(t_s * NS_PER_S)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 import sys
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -108,11 +108,3 @@ def parse_int_list(text: str, what: str = "value") -> list[int]:
         return [int(part) for part in text.split(",") if part.strip()]
     except ValueError:
         raise UsageError(f"{what} {text!r}: expected comma-separated whole numbers") from None
-
-
-def iter_nonempty(lines: Iterable[str]) -> Iterator[str]:
-    """Lines with content, stripped."""
-    for line in lines:
-        s = line.strip()
-        if s:
-            yield s

@@ -5,12 +5,10 @@ Imported lazily by those commands (it pulls in numpy and the engine).
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import replace
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -215,16 +213,6 @@ def run_sim_session(*, map_path: str | Path | None, from_place: str, to_place: s
         if log is not None:
             log.close()  # also when the run stopped on an error: what was logged stays readable
     return result
-
-
-def with_stamp(cmds: Sequence[Command], stamp_ns: int) -> list[Command]:
-    """Commands restamped to ``stamp_ns``."""
-    return [replace(c, stamp_ns=stamp_ns) for c in cmds]
-
-
-def write_json_line(obj: Any) -> None:
-    """One JSON line on stdout."""
-    sys.stdout.write(json.dumps(obj) + "\n")
 
 
 def _alignment_from_meta(smap: SemanticMap) -> Any:
