@@ -298,7 +298,7 @@ def run_replay_session(*, bag_path: str | Path, map_path: str | Path | None,
         engine = Engine(smap, settings) if smap is not None else Engine.pose_only(settings)
         runner = SessionRunner(engine, speech=speech_sink, log=log, start_ns=start_ns)
         pace = _pace(factor)
-        progress = _Progress(None)
+        progress = _Progress(getattr(source, "expected_frames", None))
         navigate_sent = to_place is None
 
         def aligned(stream: Iterator[Frame]) -> Iterator[Frame]:
