@@ -39,11 +39,42 @@ def test_an_unchanged_cue_is_not_played_again_and_on_heading_is_silent(tmp_path)
     tone.close()
 
 
-def test_the_tone_plays_on_the_machines_audio_output_or_says_why_not():
+def test_the_tone_reaches_a_real_null_sink_on_the_left_channel(null_sink):
+    """paplay plays the buzz; parec on the sink's monitor hears it on the left channel only."""
+    import subprocess
+    import threading
+    import time
+
+    rec = subprocess.Popen(["parec", "-d", f"{null_sink}.monitor", "--raw", "--format=s16le",
+                            "--rate=22050", "--channels=2", "--latency-msec=20"],
+                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    chunks: list[bytes] = []
+
+    def read() -> None:
+        assert rec.stdout is not None
+        while chunk := rec.stdout.read(4096):
+            chunks.append(chunk)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
     try:
-        tone = open_cue_tone()
-    except BackendUnavailable as err:
-        assert "no audio output" in str(err) or "not installed" in str(err)
-        pytest.skip(f"no audio output here: {err}")
-    assert tone.play(HapticCue("left", 0.8, 1.0))
-    tone.close()
+        time.sleep(0.8)  # parec needs a moment before it hears anything
+        try:
+            tone = open_cue_tone()
+        except BackendUnavailable as err:
+            pytest.skip(f"no audio output here: {err}")
+        assert tone.play(HapticCue("left", 0.9, 1.2))
+        tone._proc.wait(timeout=10)  # the buzz has been played
+        time.sleep(0.5)
+        tone.close()
+    finally:
+        rec.kill()
+        rec.wait()
+        reader.join(timeout=2)
+        assert rec.stdout is not None
+        rec.stdout.close()
+    data = b"".join(chunks)
+    samples = np.frombuffer(data[: len(data) // 4 * 4], dtype=np.int16).reshape(-1, 2)
+    assert len(samples) > 0, "parec heard nothing at all"
+    assert np.abs(samples[:, 0]).max() > 1000, "nothing reached the sink's left channel"
+    assert np.abs(samples[:, 1]).max() < np.abs(samples[:, 0]).max() / 10
