@@ -458,7 +458,7 @@ class Engine:
         from isana.guidance.route_guide import GuideSettings, RouteGuide
 
         self._guide = RouteGuide(route, self.settings.guide or GuideSettings(), smap=self.smap,
-                                 destination=self._spoken(state.destination)
+                                 destination=self.spoken_name(state.destination)
                                  if state.destination else None)
         if self._policy is not None and route.reason == "start":
             self._policy.reset()
@@ -631,12 +631,12 @@ class Engine:
             self._say(events, say(phrase("idle.no_candidate", lang, number=digit, count=len(page)),
                                   Priority.INFO, now, key="select"))
             return state
-        self._say(events, say(phrase("idle.candidate", lang, number=digit, name=self._spoken(place)),
+        self._say(events, say(phrase("idle.candidate", lang, number=digit, name=self.spoken_name(place)),
                               Priority.INFO, now, key="select"))
         return replace(state, selection=digit)
 
     def _announce_page(self, state: EngineState, events: list[Event]) -> None:
-        items = ", ".join(f"{n} {self._spoken(p)}" for n, p in self.destination_page(state.page))
+        items = ", ".join(f"{n} {self.spoken_name(p)}" for n, p in self.destination_page(state.page))
         text = phrase("idle.destination_list", self.language, items=items)
         if self.pages > 1:
             text += " " + phrase("idle.more_destinations", self.language, page=state.page + 1,
@@ -666,7 +666,7 @@ class Engine:
         route = self._route_to(state, reason="start", events=events)
         if route is None:
             return replace(state, destination=None)
-        self._say(events, say(phrase("navi.start", lang, name=self._spoken(place)), Priority.GUIDANCE,
+        self._say(events, say(phrase("navi.start", lang, name=self.spoken_name(place)), Priority.GUIDANCE,
                               now, key="mode"))
         state = replace(state, mode="navi", route=route)
         return self._start_guide(state, route, events, describe=True)
@@ -677,14 +677,17 @@ class Engine:
         if state.pose is not None and self.places is not None:
             parts.append(self.places.around(state.pose, 5.0))
         if state.obstacles:
-            obs = min(state.obstacles, key=lambda o: o.range_m)
-            what = phrase("alerts.head_level" if obs.head_level else "alerts.obstacle", self.language)
-            parts.append(phrase("alerts.obstacle_warning", self.language, what=what,
-                                clock=bearing_to_clock(obs.bearing_rad),
-                                distance=self._distance_words(obs.range_m)))
+            nearest = min(state.obstacles, key=lambda o: o.range_m)
+            parts.append(self.obstacle_text(nearest, nearest.range_m))
         else:
             parts.append(phrase("alerts.nothing_around", self.language))
         return " ".join(p for p in parts if p)
+
+    def obstacle_text(self, obs: Obstacle, distance_m: float) -> str:
+        """One obstacle in words: "Head-level obstacle at 12 o'clock, 4 steps."."""
+        what = phrase("alerts.head_level" if obs.head_level else "alerts.obstacle", self.language)
+        return phrase("alerts.obstacle_warning", self.language, what=what,
+                      clock=bearing_to_clock(obs.bearing_rad), distance=self._distance_words(distance_m))
 
     def _distance_words(self, distance_m: float) -> str:
         from isana.guidance.phrases import load_phrasebook
@@ -694,7 +697,8 @@ class Engine:
         return load_phrasebook(guide.language).distance(distance_m, guide.units, guide.step_m)
 
     @staticmethod
-    def _spoken(place: PlaceRef) -> str:
+    def spoken_name(place: PlaceRef) -> str:
+        """How a place is said: "room 601" for a numbered room, else its own name."""
         return f"room {place.name}" if place.kind == "room" and place.name[:1].isdigit() else place.name
 
     @staticmethod

@@ -19,13 +19,9 @@ def distance_words(engine: Engine, distance_m: float) -> str:
 
 
 def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[str]:
-    """The nearest obstacles ahead as "Obstacle at 12 o'clock, 4 steps" lines."""
-    lines = []
-    for obs in sorted(state.obstacles, key=lambda o: o.range_m)[:limit]:
-        what = "Head-level obstacle" if obs.head_level else "Obstacle"
-        lines.append(f"{what} at {bearing_to_clock(obs.bearing_rad)} o'clock, "
-                     f"{distance_words(engine, max(0.0, obs.z_m - obs.length_m / 2))}")
-    return lines
+    """The nearest obstacles ahead as "Obstacle at 12 o'clock, 4 steps" lines (near edge)."""
+    return [engine.obstacle_text(obs, max(0.0, obs.z_m - obs.length_m / 2)).rstrip(".")
+            for obs in sorted(state.obstacles, key=lambda o: o.range_m)[:limit]]
 
 
 def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, listening: bool,
@@ -34,7 +30,7 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
     mode = "Navi-aid" if state.mode == "navi" else "Idle"
     facts = [title]
     if state.mode == "navi" and state.destination is not None:
-        facts.append(f"Mode: {mode}, going to {engine._spoken(state.destination)}")
+        facts.append(f"Mode: {mode}, going to {engine.spoken_name(state.destination)}")
     else:
         facts.append(f"Mode: {mode}")
     if place_text:
@@ -67,7 +63,7 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
                      + (" (0 for next page)" if pages > 1 else "") + ":")
         for number, place in engine.destination_page(state.page):
             chosen = " (chosen, Enter to go)" if state.selection == number else ""
-            facts.append(f"{number}. {engine._spoken(place)}, level {place.level}{chosen}")
+            facts.append(f"{number}. {engine.spoken_name(place)}, level {place.level}{chosen}")
         obstacles = obstacle_facts(engine, state, limit=1)
         facts.extend(obstacles)
     verbosity = VERBOSITY_NAMES[min(max(engine.settings.verbosity, 0), 2)]

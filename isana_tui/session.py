@@ -375,10 +375,7 @@ class FieldSession(_Session):
                  clock: Callable[[], float] = time.monotonic, speed: float = 1.0) -> None:
         from isana.io.bags import open_bag_source
 
-        smap: SemanticMap | None = None
-        map_path: Path | None = None
-        if options.map_path is not None:
-            smap, map_path = load_map_or_demo(options.map_path)
+        smap, map_path = _optional_map(options)
         self.source = open_bag_source(source_path)
         self.alignment = _saved_alignment(smap)
         self._frames = iter(self.source)
@@ -494,10 +491,7 @@ class LiveSession(FieldSession):
 
         from isana.io.sources.live import open_live_source
 
-        smap: SemanticMap | None = None
-        map_path: Path | None = None
-        if options.map_path is not None:
-            smap, map_path = load_map_or_demo(options.map_path)
+        smap, map_path = _optional_map(options)
         self.source = open_live_source(spec)  # BackendUnavailable says what to install
         self.alignment = _saved_alignment(smap)
         self._queue: queue.Queue[Any] = queue.Queue(maxsize=30)
@@ -609,6 +603,13 @@ class LiveSession(FieldSession):
         self._stop_reading.set()
         _Session.close(self)
         self.source.close()
+
+
+def _optional_map(options: SessionOptions) -> tuple[SemanticMap | None, Path | None]:
+    """The map the field console was given (it also runs without one: poses and obstacles)."""
+    if options.map_path is None:
+        return None, None
+    return load_map_or_demo(options.map_path)
 
 
 def _saved_alignment(smap: SemanticMap | None) -> Any:

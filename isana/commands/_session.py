@@ -223,10 +223,9 @@ def _alignment_from_meta(smap: SemanticMap) -> Any:
     if not isinstance(data, dict):
         return None
     try:
-        return Alignment(float(data["theta_rad"]), float(data["tx_m"]), float(data["ty_m"]),
-                         float(data.get("scale", 1.0)))
-    except (KeyError, TypeError, ValueError):
-        raise UsageError("the map's saved alignment is malformed; redo it with "
+        return Alignment.from_dict(data)
+    except (TypeError, ValueError) as err:  # AlignmentError is a ValueError
+        raise UsageError(f"the map's saved alignment is malformed ({err}); redo it with "
                          "'isana align CONTROL.csv --save MAP.json'") from None
 
 

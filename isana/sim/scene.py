@@ -114,19 +114,7 @@ class ScriptedObstacle:
         legs = self._legs() if self.moving else []
         if not legs:
             x, y = self.path[0]
-            yaw = self.yaw_rad if self.yaw_rad is not None else 0.0
-            return SceneBox(
-                self.kind,
-                self.name,
-                x,
-                y,
-                yaw,
-                self.width_m,
-                self.length_m,
-                self.bottom_m,
-                self.top_m,
-                self.level,
-            )
+            return self._box(x, y, self.yaw_rad if self.yaw_rad is not None else 0.0)
         total = sum(d for _, _, d in legs)
         s = max(0.0, t_s - self.start_s) * self.speed_mps
         backwards = False
@@ -151,18 +139,12 @@ class ScriptedObstacle:
         yaw = math.atan2(b[1] - a[1], b[0] - a[0]) + (math.pi if backwards else 0.0)
         if self.yaw_rad is not None:
             yaw = self.yaw_rad
-        return SceneBox(
-            self.kind,
-            self.name,
-            x,
-            y,
-            yaw,
-            self.width_m,
-            self.length_m,
-            self.bottom_m,
-            self.top_m,
-            self.level,
-        )
+        return self._box(x, y, yaw)
+
+    def _box(self, x_m: float, y_m: float, yaw_rad: float) -> SceneBox:
+        """This obstacle's box placed at a point and heading."""
+        return SceneBox(self.kind, self.name, x_m, y_m, yaw_rad, self.width_m, self.length_m,
+                        self.bottom_m, self.top_m, self.level)
 
 
 @dataclass(frozen=True, slots=True)
