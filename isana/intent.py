@@ -18,6 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from isana.errors import InputFileError
+from isana.resources import VOICES_DIR
 
 __all__ = [
     "ACTIONS",
@@ -56,7 +57,7 @@ ACTIONS: tuple[str, ...] = (
 )
 
 #: The grammar source shipped with the repository.
-DEFAULT_GRAMMAR_PATH = Path(__file__).resolve().parents[1] / "voices" / "en" / "commands.toml"
+DEFAULT_GRAMMAR_PATH = VOICES_DIR / "en" / "commands.toml"
 
 #: The slot name of a destination inside a phrase.
 DESTINATION_SLOT = "destination"

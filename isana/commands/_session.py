@@ -16,6 +16,7 @@ from isana.errors import InputFileError, SensorLost, UsageError
 from isana.io.log import SessionLogWriter
 from isana.mapping.model import SemanticMap
 from isana.pipeline import Engine, EngineSettings
+from isana.resources import DEMO_DIR
 from isana.runner import RunResult, SessionRunner, SpeechSink, TimedCommand
 from isana.types import Command, Frame
 
@@ -32,9 +33,8 @@ __all__ = [
 
 #: a keyed walk runs this long after its last key unless it arrives first
 KEYS_LINGER_S = 20.0
-REPO = Path(__file__).resolve().parents[2]
-DEMO_MAP = REPO / "maps" / "demo" / "building.json"
-DEMO_SCENE = REPO / "maps" / "demo" / "scene.json"
+DEMO_MAP = DEMO_DIR / "building.json"
+DEMO_SCENE = DEMO_DIR / "scene.json"
 
 
 def load_map_or_demo(path: str | Path | None) -> tuple[SemanticMap, Path]:

@@ -11,9 +11,9 @@ from __future__ import annotations
 import functools
 import tomllib
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
+from isana.resources import VOICES_DIR
 from isana.types import Announcement, Priority
 
 __all__ = [
@@ -29,7 +29,7 @@ Mode = Literal["idle", "navi"]
 #: keypad digits 1..9 select; 0 turns the page
 DESTINATIONS_PER_PAGE = 9
 
-_VOICES = Path(__file__).resolve().parents[2] / "voices"
+_VOICES = VOICES_DIR
 
 
 @dataclass(frozen=True, slots=True)

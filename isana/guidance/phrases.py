@@ -11,10 +11,10 @@ import functools
 import math
 import tomllib
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 from isana.errors import UsageError
+from isana.resources import VOICES_DIR
 
 __all__ = [
     "FEET_PER_M",
@@ -25,7 +25,7 @@ __all__ = [
 ]
 
 FEET_PER_M = 1.0 / 0.3048
-_VOICES = Path(__file__).resolve().parents[2] / "voices"
+_VOICES = VOICES_DIR
 
 
 @dataclass(frozen=True, slots=True, eq=False)

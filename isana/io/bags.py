@@ -25,6 +25,7 @@ from collections import Counter, defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
+from importlib.resources import files
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -89,7 +90,7 @@ MAX_POSE_HOLD_NS = 100_000_000
 #: A slow /tf link (map -> odom) is held this long past its last transform.
 MAX_TF_HOLD_NS = 2_000_000_000
 
-_ISANA_DIR = Path(__file__).resolve().parents[1]
+_ISANA_DIR = Path(str(files("isana")))
 _BAG_HINT = "expected a ROS1 .bag, a ROS 2 bag folder (metadata.yaml) or an .mcap file"
 
 

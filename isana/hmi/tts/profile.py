@@ -8,11 +8,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from isana.errors import InputFileError, UsageError
+from isana.resources import VOICES_DIR
 
 __all__ = ["PROFILE_DIR", "VoiceProfile", "available_profiles", "load_profile"]
 
-#: the repository's profile folder (``voices/profiles`` beside the ``isana`` package).
-PROFILE_DIR = Path(__file__).resolve().parents[3] / "voices" / "profiles"
+#: the shipped profile folder (``isana/resources/voices/profiles``).
+PROFILE_DIR = VOICES_DIR / "profiles"
 
 
 @dataclass(frozen=True, slots=True)
