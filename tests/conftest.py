@@ -8,6 +8,15 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+# Property tests are reproducible: derandomized (the same examples every run, in CI and here), no
+# example database; a failure one of them finds becomes an explicit ``@example`` regression.
+# ``ISANA_HYPOTHESIS=explore`` searches with fresh random examples when hunting for new bugs.
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("explore", derandomize=False, database=None, print_blob=True)
+settings.load_profile(os.environ.get("ISANA_HYPOTHESIS", "ci"))
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = Path(os.environ.get("ISANA_SHARED_DATA", REPO.parent / "shared" / "data"))
