@@ -218,6 +218,13 @@ class Announcement:
     key: str | None = None
     ttl_s: float | None = None
     stamp_ns: int = 0
+    requested: bool = False
+    """An answer to the user's own question or the confirmation of the user's own action: never
+    filtered by verbosity, never cut by unsolicited talk (docs/SPEECH.md, timing policy)."""
+    kind: str = ""
+    """``"action"`` (the next thing to do), ``"overview"``, or ``""``: orders talk of one priority."""
+    supersedes: tuple[str, ...] = ()
+    """Keys of queued messages this one makes stale (they end ``replaced`` when it is offered)."""
 
 
 @dataclass(frozen=True, slots=True)
