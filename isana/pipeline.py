@@ -19,15 +19,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
-from isana.geometry import bearing_to_clock, heading_error_rad
-from isana.guidance.navigator import (
-    DESTINATIONS_PER_PAGE,
-    Mode,
-    NavigatorSettings,
-    phrase,
-    phrase_list,
-    say,
-)
+from isana.geometry import heading_error_rad
+from isana.guidance.navigator import DESTINATIONS_PER_PAGE, Mode, NavigatorSettings
+from isana.guidance.wording import Wording, phrase, phrase_list, say
 from isana.types import (
     Announcement,
     Command,
@@ -330,9 +324,9 @@ class Engine:
             if last is not None and s_from_ns(now - last) < nav.alert_repeat_s:
                 return
             self._last_alert_ns[kind] = now
-            distance = self._distance_words(near_edge_m)
-            text = phrase(f"alerts.{kind}", self.language, what=what, distance=distance,
-                          clock=bearing_to_clock(obs.bearing_rad))
+            words = self.wording
+            text = words.phrase(f"alerts.{kind}", what=what, distance=words.distance(near_edge_m),
+                                where=words.where(obs.bearing_rad))
             events.append(Event("alert", now, {"kind": "head_level" if obs.head_level else kind,
                                                "range_m": near_edge_m}))
             self._say(events, say(text, priority, now, key="obstacle", ttl_s=2.0))
@@ -683,18 +677,22 @@ class Engine:
             parts.append(phrase("alerts.nothing_around", self.language))
         return " ".join(p for p in parts if p)
 
+    @property
+    def wording(self) -> Wording:
+        """Distances and directions in the user's current settings (units, clock or left/right)."""
+        guide = self.settings.guide
+        if guide is None:
+            return Wording(language=self.language)
+        return Wording.of(guide)
+
     def obstacle_text(self, obs: Obstacle, distance_m: float) -> str:
-        """One obstacle in words: "Head-level obstacle at 12 o'clock, 4 steps."."""
-        what = phrase("alerts.head_level" if obs.head_level else "alerts.obstacle", self.language)
-        return phrase("alerts.obstacle_warning", self.language, what=what,
-                      clock=bearing_to_clock(obs.bearing_rad), distance=self._distance_words(distance_m))
+        """One obstacle in words: "Head-level obstacle at 1 o'clock, 4 steps." / "... on your right"."""
+        return self.wording.obstacle(obs, distance_m)
 
-    def _distance_words(self, distance_m: float) -> str:
-        from isana.guidance.phrases import load_phrasebook
-        from isana.guidance.route_guide import GuideSettings
+    def distance_words(self, distance_m: float) -> str:
+        """A distance in the user's units (steps, feet or metres)."""
+        return self.wording.distance(distance_m)
 
-        guide = self.settings.guide or GuideSettings()
-        return load_phrasebook(guide.language).distance(distance_m, guide.units, guide.step_m)
 
     @staticmethod
     def spoken_name(place: PlaceRef) -> str:

@@ -15,7 +15,7 @@ VERBOSITY_NAMES = ("terse", "normal", "chatty")
 
 def distance_words(engine: Engine, distance_m: float) -> str:
     """A distance in the user's units (steps or feet)."""
-    return engine._distance_words(distance_m)
+    return engine.distance_words(distance_m)
 
 
 def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[str]:

@@ -8,19 +8,17 @@ This module decides *what to say and which mode to be in*; the pipeline supplies
 
 from __future__ import annotations
 
-import functools
-import tomllib
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
-from isana.resources import VOICES_DIR
-from isana.types import Announcement, Priority
+from isana.guidance.wording import phrase, phrase_list, say
 
 __all__ = [
     "DESTINATIONS_PER_PAGE",
     "Mode",
     "NavigatorSettings",
     "phrase",
+    "phrase_list",
     "say",
 ]
 
@@ -28,8 +26,6 @@ Mode = Literal["idle", "navi"]
 
 #: keypad digits 1..9 select; 0 turns the page
 DESTINATIONS_PER_PAGE = 9
-
-_VOICES = VOICES_DIR
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,32 +49,3 @@ class NavigatorSettings:
     static_speed_mps: float = 0.3
     #: at most this many remembered obstacles (the oldest are forgotten first)
     obstacle_memory_cap: int = 200
-
-
-@functools.cache
-def _phrases(language: str) -> dict[str, Any]:
-    path = _VOICES / language / "system.toml"
-    with path.open("rb") as fh:
-        return tomllib.load(fh)
-
-
-def phrase(key: str, language: str = "en", **values: object) -> str:
-    """The template ``section.name`` of ``voices/<language>/system.toml`` filled with values."""
-    section, _, name = key.partition(".")
-    template = _phrases(language)[section][name]
-    if not isinstance(template, str):
-        raise TypeError(f"phrase {key!r} is not a sentence")
-    return template.format(**values)
-
-
-def phrase_list(key: str, language: str = "en") -> list[str]:
-    """A list-valued entry of the wording file (e.g. verbosity names)."""
-    section, _, name = key.partition(".")
-    value = _phrases(language)[section][name]
-    return [str(v) for v in value]
-
-
-def say(text: str, priority: Priority, stamp_ns: int, key: str | None = None,
-        ttl_s: float | None = None) -> Announcement:
-    """An announcement (a one-line constructor keeps the call sites readable)."""
-    return Announcement(text=text, priority=priority, key=key, ttl_s=ttl_s, stamp_ns=stamp_ns)
