@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
 import sys
 from pathlib import Path
@@ -116,11 +115,11 @@ def save_alignment(map_path: Path, record: dict[str, Any], source: str,
     saved["source"] = source
     obj["alignment"] = to_jsonable(saved, digits=12)
     indent = _indent_of(text)
-    tmp = map_path.with_name(map_path.name + ".tmp")
-    try:
-        with tmp.open("w", encoding="utf-8") as fh:
+    from isana.io.safe_files import atomic_write
+
+    try:  # a tempfile-named temp in the map's folder (never a predictable MAP.json.tmp) + os.replace
+        with atomic_write(map_path, private=False, error=MapError) as fh:
             json.dump(obj, fh, indent=indent, separators=None if indent else (",", ":"))
             fh.write("\n")
-        os.replace(tmp, map_path)
     except OSError as err:
         raise MapError(f"{map_path}: cannot write the map file ({err.strerror})") from None

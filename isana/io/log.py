@@ -13,7 +13,6 @@ import datetime as _dt
 import errno
 import json
 import os
-import stat
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,9 +64,11 @@ class SessionLogWriter:
         try:
             if self.path.parent and not self.path.parent.exists():
                 self.path.parent.mkdir(parents=True, exist_ok=True)
-            fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-            if stat.S_ISREG(os.fstat(fd).st_mode):
-                os.fchmod(fd, 0o600)  # an existing file keeps its old mode otherwise
+            from isana.io.safe_files import open_private
+
+            fd = open_private(self.path, error=LogWriteError)  # no symlink, 0600, regular file
+        except LogWriteError:
+            raise
         except OSError as err:
             raise LogWriteError(f"{self.path}: cannot create the session log ({err.strerror}); "
                                 f"choose another folder with --log or {LOG_DIR_ENV}") from None

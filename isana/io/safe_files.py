@@ -73,7 +73,8 @@ def chmod_private(path: str | Path) -> None:
 
 def open_private(path: str | Path, *, append: bool = False, error: _ErrorType = UsageError) -> int:
     """A write descriptor on ``path``, 0600, truncated unless ``append``; refuses symlinks,
-    devices and FIFOs (checked on the opened descriptor, so nothing can be swapped in between)."""
+    FIFOs and sockets (checked on the opened descriptor, so nothing can be swapped in between).
+    A character device named directly (``/dev/null``) is written as it is."""
     p = Path(path)
     flags = os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
     try:
@@ -87,9 +88,11 @@ def open_private(path: str | Path, *, append: bool = False, error: _ErrorType = 
         raise
     try:
         st = os.fstat(fd)
+        os.set_blocking(fd, True)
+        if stat.S_ISCHR(st.st_mode):
+            return fd  # /dev/null, /dev/full, a terminal: named by the user, nothing to truncate
         if not stat.S_ISREG(st.st_mode):
             raise error(f"{p}: is not a regular file; choose another path")
-        os.set_blocking(fd, True)
         if not append:
             os.ftruncate(fd, 0)
         if stat.S_IMODE(st.st_mode) != PRIVATE_FILE_MODE:
