@@ -25,7 +25,7 @@ from isana.review import (
     parse_csv,
     review_log,
 )
-from isana.review_plot import plot_reviews
+from isana.review.plot import plot_reviews
 
 ROUTE_1 = [{"x_m": 0.0, "y_m": 0.0, "level": 1}, {"x_m": 30.0, "y_m": 0.0, "level": 1}]
 ROUTE_2 = [{"x_m": 18.0, "y_m": 0.0, "level": 1}, {"x_m": 18.0, "y_m": 5.0, "level": 1},
@@ -361,7 +361,7 @@ def test_a_flood_of_one_alert_is_one_timeline_entry_per_burst_and_counted_exactl
 
 
 def test_a_trip_through_the_elevator_is_plotted_one_panel_per_level(tmp_path):
-    from isana.review_plot import levels_walked, panels
+    from isana.review.plot import levels_walked, panels
 
     route = [{"x_m": 0.0, "y_m": 0.0, "level": 1}, {"x_m": 10.0, "y_m": 0.0, "level": 1},
              {"x_m": 10.0, "y_m": 0.0, "level": 6}, {"x_m": 10.0, "y_m": 8.0, "level": 6}]

@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{args.csv}: cannot write the CSV ({err.strerror})") from None
         print(f"isana: wrote {args.csv}", file=sys.stderr)
     if args.plot:
-        from isana.review_plot import plot_reviews
+        from isana.review.plot import plot_reviews
 
         maps = _load_maps(reviews, args.map)
         try:

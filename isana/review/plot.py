@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from isana.review import SessionReview
+from isana.review.model import SessionReview
 
 if TYPE_CHECKING:
     from isana.mapping.model import LevelMap, SemanticMap
