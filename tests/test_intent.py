@@ -31,11 +31,43 @@ def test_public_names_are_sorted_and_exported():
         assert hasattr(intent_module, name)
 
 
-def test_grammar_has_exactly_the_contract_actions():
+def test_grammar_has_the_contract_actions_then_the_connector_rides():
     grammar = load_grammar()
     assert tuple(grammar.actions) == ACTIONS
     assert ACTIONS == ("navigate", "where_am_i", "whats_around", "how_far", "repeat", "stop", "cancel",
-                       "confirm", "reset", "louder", "quieter", "help")
+                       "confirm", "reset", "louder", "quieter", "help", "ride_up", "ride_down")
+
+
+@pytest.mark.parametrize(("text", "action"), [
+    ("yes", "confirm"), ("no", "cancel"), ("isana no", "cancel"), ("no that's wrong", "cancel"),
+    ("go upstairs", "ride_up"), ("take the stairs up", "ride_up"), ("ride the elevator up", "ride_up"),
+    ("go downstairs", "ride_down"), ("ride the elevator down", "ride_down"),
+    ("walk down the stairs", "ride_down"), ("take me down one floor", "ride_down"),
+])
+def test_answers_and_connector_phrases(text: str, action: str) -> None:
+    assert parse_intent(text, ["601", "Stairs", "Elevator"]) == Intent(action)
+
+
+def test_typed_intents_become_commands_that_need_no_confirmation() -> None:
+    from isana.intent.command import intent_command
+
+    cmd = intent_command(Intent("navigate", "601"), source="text", stamp_ns=5, text="go to 601")
+    assert (cmd.action, cmd.destination, cmd.source, cmd.stamp_ns, cmd.text) == (
+        "navigate", "601", "text", 5, "go to 601")
+    assert getattr(cmd, "confirm_first", False) is False
+
+
+def test_confusable_destinations_are_the_ones_a_phone_or_two_apart() -> None:
+    from isana.intent.confusion import destination_confusability, edit_distance
+
+    assert edit_distance("kitten", "sitting") == 3
+    assert edit_distance((), ("a",)) == 1
+    c = destination_confusability(["601", "609", "Lobby", "Cafeteria"])
+    assert c.nearest["601"] == "609" and c.is_confusable("601") and c.is_confusable("609")
+    assert not c.is_confusable("Lobby") and not c.is_confusable("Cafeteria")
+    assert c.is_confusable("unknown place")  # never sure of a name it does not know
+    alone = destination_confusability(["601"])
+    assert alone.distance["601"] == 1.0 and not alone.is_confusable("601")
 
 
 @pytest.mark.parametrize(

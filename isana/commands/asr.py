@@ -1,22 +1,22 @@
 """``isana asr WAV... [--map MAP.json] [--backend vosk|pocketsphinx] [--vosk-model DIR] --json``.
 
 Recognizes voice commands in WAV files (any common rate) with the command grammar and the map's
-destinations; prints one line per file. Rejected speech has ``"intent": null``.
+destinations; prints one line per file. Rejected speech has ``"intent": null``;
+``"confirm_first": true`` when the app would confirm the intent before acting (a destination
+that could be a mishearing). Without ``--map`` (and without ``--destination``) the destinations
+are the demo building's, as in the app.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 from isana.commands._common import existing_file, print_json
 from isana.errors import UsageError
 
 NAME = "asr"
 
-#: The note printed (after the results) when neither --map nor --destination gave destinations.
-_NO_MAP_HINT = "without --map only the fixed commands are recognized (navigate needs a map's destinations)"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,7 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("wavs", nargs="+", metavar="WAV", help="WAV recordings, one utterance each")
-    p.add_argument("--map", metavar="MAP.json", help="semantic map whose places are the destinations")
+    p.add_argument("--map", metavar="MAP.json",
+                   help="semantic map whose places are the destinations (default: the demo building, "
+                        "as the app uses)")
     p.add_argument(
         "--destination",
         action="append",
@@ -46,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--min-confidence", type=float, default=None, metavar="C",
                    help="reject utterances below this confidence (0..1; backend default when omitted)")
     p.add_argument("--json", action="store_true",
-                   help='JSON lines {"file","text","intent"} (the default output; plain text otherwise)')
+                   help='JSON lines {"file","text","intent","confirm_first"} (plain text otherwise)')
     p.set_defaults(func=run)
 
 
@@ -55,12 +57,13 @@ def run(args: argparse.Namespace) -> int:
 
     wavs = [existing_file(w, "WAV file") for w in args.wavs]
     names: list[str] = []
-    if args.map:
+    if args.map or not args.destination:
         from isana.io.mapfile import load_map
         from isana.mapping.places import destinations
+        from isana.resources import DEMO_DIR
 
-        smap = load_map(existing_file(args.map, "map file"))
-        names.extend(place.name for place in destinations(smap))
+        map_path = existing_file(args.map, "map file") if args.map else DEMO_DIR / "building.json"
+        names.extend(place.name for place in destinations(load_map(map_path)))
     names.extend(args.destination)
     if args.min_confidence is not None and not 0.0 <= args.min_confidence <= 1.0:
         raise UsageError(f"--min-confidence {args.min_confidence}: expected a number from 0 to 1")
@@ -76,14 +79,14 @@ def run(args: argparse.Namespace) -> int:
                 if rec.intent.destination is not None:
                     intent["destination"] = rec.intent.destination
             if args.json:
-                print_json({"file": str(wav), "text": rec.text, "intent": intent})
+                print_json({"file": str(wav), "text": rec.text, "intent": intent,
+                            "confirm_first": rec.confirm_first})
             else:
                 what = "not understood" if intent is None else " ".join(
                     [intent["action"], *([intent["destination"]] if "destination" in intent else [])]
                 )
-                print(f"{wav}: {what}" + (f" ({rec.text!r})" if rec.text else ""), flush=True)
+                ask = " (confirm first)" if rec.confirm_first else ""
+                print(f"{wav}: {what}{ask}" + (f" ({rec.text!r})" if rec.text else ""), flush=True)
     finally:
         recognizer.close()
-    if not names:  # a note after the results, so that a refusal stays one line
-        print(f"isana asr: {_NO_MAP_HINT}", file=sys.stderr)
     return 0

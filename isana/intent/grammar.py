@@ -34,7 +34,7 @@ __all__ = [
     "unique_sequences",
 ]
 
-#: The actions of CONTRACT.md (`isana asr`), in its order.
+#: The actions of CONTRACT.md (`isana asr`), in its order, then the additions it allows (connectors).
 ACTIONS: tuple[str, ...] = (
     "navigate",
     "where_am_i",
@@ -48,6 +48,8 @@ ACTIONS: tuple[str, ...] = (
     "louder",
     "quieter",
     "help",
+    "ride_up",
+    "ride_down",
 )
 
 #: The grammar source shipped with the repository.

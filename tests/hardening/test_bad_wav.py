@@ -62,8 +62,8 @@ def test_a_bad_recording_without_a_map_is_still_one_line(tmp_path: Path) -> None
     assert_bad_input(run_cli("asr", p, "--json"), p.name, match="not a readable WAV")
 
 
-def test_without_a_map_the_note_on_destinations_follows_the_results(tmp_path: Path, good_wav: Path) -> None:
+def test_without_a_map_the_demo_building_is_used_and_nothing_is_said_on_stderr(
+        tmp_path: Path, good_wav: Path) -> None:
     result = run_cli("asr", good_wav, "--json")
     assert result.code == 0
-    assert result.stderr_lines == ["isana asr: without --map only the fixed commands are recognized "
-                                   "(navigate needs a map's destinations)"]
+    assert result.stderr_lines == []

@@ -34,9 +34,11 @@ def test_asr_prints_one_json_line_per_file_with_the_contract_keys(isana_cli, dem
                      env={"ISANA_VOSK_MODEL": ""})
     assert proc.returncode == 0, proc.stderr
     lines = [json.loads(line) for line in proc.stdout.splitlines()]
-    assert [set(obj) for obj in lines] == [{"file", "text", "intent"}] * 3
+    assert [set(obj) for obj in lines] == [{"file", "text", "intent", "confirm_first"}] * 3
     assert lines[0]["file"] == str(nav)
     assert lines[0]["intent"] == {"action": "navigate", "destination": "601"}
+    assert lines[0]["confirm_first"] is True  # 601 sounds like 609, 602 ...: always confirmed
+    assert lines[1]["confirm_first"] is False and lines[2]["confirm_first"] is False
     assert lines[0]["text"] == "isana take me to six oh one"
     assert lines[1]["intent"] == {"action": "where_am_i"}
     assert lines[2]["intent"] is None and lines[2]["text"] == ""
@@ -48,6 +50,17 @@ def test_asr_takes_destinations_from_the_command_line_too(isana_cli, tmp_path):
     proc = isana_cli("asr", str(wav), "--destination", "Lobby", "--json", env={"ISANA_VOSK_MODEL": ""})
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["intent"] == {"action": "navigate", "destination": "Lobby"}
+
+
+@needs_espeak
+def test_asr_without_a_map_uses_the_demo_building_as_the_app_does(isana_cli, tmp_path):
+    wav = synth(tmp_path / "nav.wav", "isana take me to six oh one")
+    proc = isana_cli("asr", str(wav), "--json", env={"ISANA_VOSK_MODEL": ""})
+    assert proc.returncode == 0, proc.stderr
+    line = json.loads(proc.stdout)
+    assert line["intent"] == {"action": "navigate", "destination": "601"}
+    assert line["confirm_first"] is True
+    assert proc.stderr == ""
 
 
 def test_asr_missing_wav_is_one_line_and_exit_2(isana_cli, tmp_path):

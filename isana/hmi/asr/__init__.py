@@ -16,6 +16,7 @@ from typing import Any
 
 from isana.errors import BackendUnavailable, UsageError
 from isana.hmi.asr.base import Recognition, Recognizer
+from isana.hmi.asr.command import voice_command
 
 __all__ = [
     "BackendUnavailable",
@@ -25,6 +26,7 @@ __all__ = [
     "VOSK_MODEL_ENV",
     "default_backend",
     "open_recognizer",
+    "voice_command",
 ]
 
 #: Environment variable naming a Vosk model folder.

@@ -20,7 +20,9 @@ class Recognition:
 
     ``text`` is the understood command ("" when rejected), ``intent`` its meaning or ``None``
     (the app answers "I did not understand"), ``confidence`` in [0, 1]. ``heard`` keeps the
-    decoder's best hypothesis even when it was rejected, for logs and tuning.
+    decoder's best hypothesis even when it was rejected, for logs and tuning. ``confirm_first``:
+    the destination could be a mishearing, so the app asks "Room 409. Say yes or press Enter."
+    before the route starts.
     """
 
     text: str
@@ -28,6 +30,7 @@ class Recognition:
     confidence: float
     heard: str = ""
     duration_s: float = 0.0
+    confirm_first: bool = False
 
     @property
     def rejected(self) -> bool:

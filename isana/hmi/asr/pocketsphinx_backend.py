@@ -34,14 +34,20 @@ import numpy as np
 from isana.errors import BackendUnavailable
 from isana.hmi.asr.audio import DECODER_RATE_HZ, to_pcm16
 from isana.hmi.asr.base import Recognition, RecognizerBase
+from isana.hmi.asr.decision import AcceptPolicy
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
 from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
 from isana.intent import Grammar, load_grammar, parse_intent
+from isana.intent.confusion import destination_confusability
 
-__all__ = ["DEFAULT_MIN_CONFIDENCE", "PocketSphinxRecognizer"]
+__all__ = ["DEFAULT_MIN_CONFIDENCE", "DEFAULT_STATE_MARGIN", "DEFAULT_SURE_ABOVE", "PocketSphinxRecognizer"]
 
-#: Utterances whose confidence is below this are rejected (tuned on the benchmark's set).
+#: Utterances whose confidence is below this are rejected (tuned on tests/voice/tuning_set.toml).
 DEFAULT_MIN_CONFIDENCE = 0.27
+#: Extra confidence cancel / stop / reset / confirm / rides need (tuned on the tuning set).
+DEFAULT_STATE_MARGIN = 0.1
+#: A destination heard with at least this confidence (and no close neighbour) needs no confirmation.
+DEFAULT_SURE_ABOVE = 0.9
 
 #: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
 CONFIDENCE_COVER_POWER = 1.0
@@ -87,6 +93,8 @@ class PocketSphinxRecognizer(RecognizerBase):
         grammar: Grammar | None = None,
         *,
         min_confidence: float = DEFAULT_MIN_CONFIDENCE,
+        state_margin: float = DEFAULT_STATE_MARGIN,
+        sure_above: float = DEFAULT_SURE_ABOVE,
         fillers: bool = False,
         settings: dict[str, object] | None = None,
         cmn: str = "batch",
@@ -102,6 +110,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         self.grammar = grammar or load_grammar()
         self.destinations = tuple(destinations)
         self.min_confidence = float(min_confidence)
+        self.policy = AcceptPolicy(self.min_confidence, float(state_margin), float(sure_above))
         if cmn not in CMN_MODES:
             raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
         self.cmn = cmn
@@ -134,6 +143,9 @@ class PocketSphinxRecognizer(RecognizerBase):
             raise BackendUnavailable(f"pocketsphinx refused the command grammar ({err})") from None
         self._decoder.activate_search(_SEARCH)
         self._initial_cmn = self._decoder.get_cmn()
+        self.confusability = destination_confusability(
+            self.destinations, self.grammar, phones=self._decoder.lookup_word
+        )
 
     def _knows(self, word: str) -> bool:
         return self._decoder.lookup_word(word) is not None
@@ -158,9 +170,11 @@ class PocketSphinxRecognizer(RecognizerBase):
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
         intent = parse_intent(heard, self.destinations, self.grammar) if heard else None
-        if intent is None or confidence < self.min_confidence:
+        if not self.policy.accepts(intent, confidence):
             return Recognition("", None, confidence, heard=heard, duration_s=duration_s)
-        return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s)
+        confirm = self.policy.confirm_first(intent, confidence, self.confusability)
+        return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s,
+                           confirm_first=confirm)
 
     def _pad(self, pcm: np.ndarray) -> np.ndarray:
         """Quiet room tone before and after, at about the level of the recording's quietest part."""

@@ -16,8 +16,10 @@ import numpy as np
 from isana.errors import BackendUnavailable
 from isana.hmi.asr.audio import DECODER_RATE_HZ, to_pcm16
 from isana.hmi.asr.base import Recognition, RecognizerBase
+from isana.hmi.asr.decision import AcceptPolicy
 from isana.hmi.asr.jsgf import vosk_phrases
 from isana.intent import Grammar, load_grammar, parse_intent
+from isana.intent.confusion import Confusability, destination_confusability
 
 __all__ = ["MODEL_HINT", "VoskRecognizer", "check_model_folder", "recognition_from_vosk_result"]
 
@@ -56,18 +58,29 @@ def check_model_folder(path: str | Path) -> Path:
     return p
 
 
+#: Word confidence below which an utterance is rejected; state-changing commands need more.
+DEFAULT_MIN_CONFIDENCE = 0.5
+DEFAULT_STATE_MARGIN = 0.2
+#: Least word confidence for a destination to start without confirmation (if not confusable).
+DEFAULT_SURE_ABOVE = 0.98
+
+
 def recognition_from_vosk_result(
     result: dict,
     destinations: Sequence[str],
     grammar: Grammar | None = None,
-    min_confidence: float = 0.5,
+    min_confidence: float = DEFAULT_MIN_CONFIDENCE,
     duration_s: float = 0.0,
+    *,
+    policy: AcceptPolicy | None = None,
+    confusability: Confusability | None = None,
 ) -> Recognition:
     """A Vosk result (``{"text": ..., "result": [{"word", "conf"}, ...]}``) as a Recognition.
 
     The confidence is the least confident word's; "[unk]" anywhere, a text that is not a
-    command, or a confidence below ``min_confidence`` rejects the utterance.
+    command, or a confidence below the policy's threshold for its action rejects the utterance.
     """
+    policy = policy or AcceptPolicy(min_confidence, DEFAULT_STATE_MARGIN, DEFAULT_SURE_ABOVE)
     heard = " ".join(str(result.get("text", "")).split())
     words = result.get("result") or []
     confs = [float(w.get("conf", 0.0)) for w in words if isinstance(w, dict)]
@@ -75,9 +88,12 @@ def recognition_from_vosk_result(
     if not heard or "[unk]" in heard.split():
         return Recognition("", None, 0.0, heard=heard, duration_s=duration_s)
     intent = parse_intent(heard, destinations, grammar)
-    if intent is None or confidence < min_confidence:
+    if not policy.accepts(intent, confidence):
         return Recognition("", None, confidence, heard=heard, duration_s=duration_s)
-    return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s)
+    confusable = confusability or destination_confusability(destinations, grammar)
+    confirm = policy.confirm_first(intent, confidence, confusable)
+    return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s,
+                       confirm_first=confirm)
 
 
 class VoskRecognizer(RecognizerBase):
@@ -90,7 +106,10 @@ class VoskRecognizer(RecognizerBase):
         destinations: Sequence[str],
         model_path: str | Path,
         grammar: Grammar | None = None,
-        min_confidence: float = 0.5,
+        *,
+        min_confidence: float = DEFAULT_MIN_CONFIDENCE,
+        state_margin: float = DEFAULT_STATE_MARGIN,
+        sure_above: float = DEFAULT_SURE_ABOVE,
     ) -> None:
         try:
             import vosk
@@ -102,6 +121,8 @@ class VoskRecognizer(RecognizerBase):
         self.grammar = grammar or load_grammar()
         self.destinations = tuple(destinations)
         self.min_confidence = float(min_confidence)
+        self.policy = AcceptPolicy(self.min_confidence, float(state_margin), float(sure_above))
+        self.confusability = destination_confusability(self.destinations, self.grammar)
         self.phrases = vosk_phrases(self.grammar, self.destinations)
         vosk.SetLogLevel(-1)
         try:
@@ -123,7 +144,8 @@ class VoskRecognizer(RecognizerBase):
         for i in range(0, len(raw), step):
             rec.AcceptWaveform(raw[i : i + step])
         return recognition_from_vosk_result(
-            json.loads(rec.FinalResult()), self.destinations, self.grammar, self.min_confidence, duration_s
+            json.loads(rec.FinalResult()), self.destinations, self.grammar, self.min_confidence, duration_s,
+            policy=self.policy, confusability=self.confusability,
         )
 
     def close(self) -> None:
