@@ -656,7 +656,7 @@ def test_the_recorder_refuses_to_overwrite(tmp_path: Path) -> None:
 @settings(max_examples=60, deadline=None)
 @given(yaw=st.floats(-math.pi + 1e-6, math.pi - 1e-6), pitch=st.floats(-1.2, 1.2), roll=st.floats(-1.2, 1.2))
 def test_pose_angles_survive_the_quaternion_round_trip(yaw: float, pitch: float, roll: float) -> None:
-    from isana.io.bags import _quat_from_euler
+    from isana.io.bags.messages import _quat_from_euler
 
     q = _quat_from_euler(roll, pitch, yaw)
     pose = pose_from_transform((1.0, 2.0, 0.0), q, 5)
@@ -685,7 +685,7 @@ def test_decode_depth_names_what_is_wrong() -> None:
 def test_interpolated_positions_lie_between_the_bracketing_poses(
     steps: list[int], xs: list[float], query: float
 ) -> None:
-    from isana.io.bags import MAX_POSE_GAP_NS, _make_track, _sample_track
+    from isana.io.bags.interpolation import MAX_POSE_GAP_NS, _make_track, _sample_track
 
     stamps = np.cumsum(steps)
     samples = [
@@ -786,7 +786,7 @@ def test_a_pose_of_an_optical_frame_is_turned_to_body_axes(tmp_path: Path) -> No
     yaw = math.pi / 2
     r_opt = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)  # looking along +x
     rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
-    from isana.io.bags import _quat_from_matrix
+    from isana.io.bags.messages import _quat_from_matrix
 
     qx, qy, qz, qw = _quat_from_matrix(rz @ r_opt)
     msg = b.t("geometry_msgs/msg/TransformStamped")(

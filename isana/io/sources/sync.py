@@ -193,7 +193,7 @@ class TfChainTracker:
         self, parent: str, child: str, stamp_ns: int, xyz: np.ndarray, quat: np.ndarray, *, static: bool
     ) -> Pose | None:
         """Take one transform; the chain's pose at ``stamp_ns`` when this transform drives it."""
-        from isana.io.bags import _pose_from_arrays, _quat_multiply, _quat_rotate
+        from isana.io.bags import pose_from_arrays, quat_multiply, quat_rotate
 
         link = (parent.lstrip("/"), child.lstrip("/"))
         self._parent_of[link[1]] = link[0]
@@ -216,8 +216,8 @@ class TfChainTracker:
             value = self._static.get(lk) or self._latest.get(lk)
             if value is None:
                 return None  # a link not seen yet (AMCL's map → odom before localisation)
-            pos = pos + _quat_rotate(rot, value[0])
-            rot = _quat_multiply(rot, value[1])
-        return _pose_from_arrays(
+            pos = pos + quat_rotate(rot, value[0])
+            rot = quat_multiply(rot, value[1])
+        return pose_from_arrays(
             pos, rot / np.linalg.norm(rot), stamp_ns, self.links[0][0], self.links[-1][1]
         )

@@ -1,0 +1,263 @@
+"""Writing bags: :class:`BagRecorder` records depth (``sensor_msgs/Image`` ``16UC1`` or PNG
+``CompressedImage``), camera info and pose (``geometry_msgs/PoseStamped``) with ``rosbags``'
+writers, ROS1 for ``.bag``, otherwise ROS 2 MCAP."""
+
+from __future__ import annotations
+
+import contextlib
+import shutil
+import struct
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+
+from isana.errors import BagError
+from isana.io.bags.messages import CAMERA_INFO, COMPRESSED_IMAGE, IMAGE, POSE_STAMPED, _quat_from_euler
+from isana.types import DepthFrame, Frame, Pose
+
+
+def _make_private(path: Path) -> None:
+    """Owner-only modes for a recording: 0600 files, 0700 folders (best effort)."""
+    with contextlib.suppress(OSError):
+        if path.is_dir():
+            path.chmod(0o700)
+            for child in path.iterdir():
+                child.chmod(0o600)
+        elif path.exists():
+            path.chmod(0o600)
+
+
+class BagRecorder:
+    """Write what a session saw (depth, camera info, pose) into a bag other ROS tools read.
+
+    ``OUT.bag`` is a ROS1 bag; ``OUT.mcap`` a single ROS 2 MCAP file; any other path a ROS 2 bag
+    folder with MCAP storage. Depth is ``sensor_msgs/Image`` ``16UC1`` in millimetres, or with
+    ``depth_format="png"`` a ``sensor_msgs/CompressedImage`` ``"16UC1; compressedDepth png"`` on
+    ``DEPTH_TOPIC/compressedDepth`` (image_transport's format; about 7× smaller). ``compression``
+    compresses the bag itself: ``lz4`` or ``bz2`` chunks for ROS1, ``zstd`` messages for a ROS 2
+    folder. The pose is ``geometry_msgs/PoseStamped`` of the user's floor point (z = 0, orientation
+    with the camera's roll and pitch) in frame ``map`` (``map_level_N`` for level N ≠ 0).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        depth_topic: str = "/camera/depth/image_rect_raw",
+        camera_info_topic: str = "/camera/depth/camera_info",
+        pose_topic: str = "/pose",
+        camera_frame: str = "camera_depth_optical_frame",
+        map_frame: str = "map",
+        depth_format: str = "raw",
+        compression: str = "none",
+    ) -> None:
+        self.path = Path(path)
+        if depth_format not in ("raw", "png"):
+            raise BagError(f"{self.path}: depth format {depth_format!r}: expected 'raw' (16UC1) or 'png'")
+        allowed = (
+            ("none", "lz4", "bz2")
+            if self.path.suffix == ".bag"
+            else (("none",) if self.path.suffix == ".mcap" else ("none", "zstd"))
+        )
+        if compression not in allowed:
+            raise BagError(
+                f"{self.path}: compression {compression!r} is not available for this kind of bag; "
+                f"choose one of {', '.join(allowed)} (zstd needs a ROS 2 bag folder, lz4/bz2 a .bag)"
+            )
+        self.depth_format = depth_format
+        self.compression = compression
+        if depth_format == "png":
+            depth_topic = depth_topic.rstrip("/") + "/compressedDepth"
+        self.depth_topic = depth_topic
+        self.camera_info_topic = camera_info_topic
+        self.pose_topic = pose_topic
+        self.camera_frame = camera_frame
+        self.map_frame = map_frame
+        self.frames_written = 0
+        self.depth_written = 0
+        self.poses_written = 0
+        self._writer: Any = None
+        self._conns: dict[str, Any] = {}
+        self._ros1 = self.path.suffix == ".bag"
+        self._single_mcap = self.path.suffix == ".mcap"
+        self._target = self.path.with_name(self.path.name + ".partial") if self._single_mcap else self.path
+        self._last_ns = -1
+        self._seq = 0
+
+    def __enter__(self) -> BagRecorder:
+        self.open()
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def open(self) -> None:
+        """Create the bag; BagError when it exists already or cannot be created."""
+        from rosbags.typesys import Stores, get_typestore
+
+        if self.path.exists():
+            raise BagError(f"{self.path}: exists already; choose a new name for the recording")
+        if not self.path.parent.is_dir():
+            raise BagError(f"{self.path}: the folder {self.path.parent} does not exist")
+        try:
+            if self._ros1:
+                from rosbags.rosbag1 import Writer as Writer1
+
+                self._store = get_typestore(Stores.ROS1_NOETIC)
+                self._writer = Writer1(self.path)
+                if self.compression != "none":
+                    self._writer.set_compression(Writer1.CompressionFormat[self.compression.upper()])
+            else:
+                from rosbags.rosbag2 import StoragePlugin
+                from rosbags.rosbag2 import Writer as Writer2
+
+                self._store = get_typestore(Stores.ROS2_HUMBLE)
+                if self._target.exists():
+                    shutil.rmtree(self._target)
+                self._writer = Writer2(self._target, version=8, storage_plugin=StoragePlugin.MCAP)
+                if self.compression == "zstd":
+                    from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+                    self._writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
+            self._writer.open()
+            _make_private(self._target)  # a recording is a location trace, like a session log
+            for topic, msgtype in (
+                (self.depth_topic, COMPRESSED_IMAGE if self.depth_format == "png" else IMAGE),
+                (self.camera_info_topic, CAMERA_INFO),
+                (self.pose_topic, POSE_STAMPED),
+            ):
+                self._conns[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store)
+        except BagError:
+            raise
+        except Exception as err:  # noqa: BLE001 - rosbags WriterError, OSError
+            raise BagError(f"{self.path}: cannot create the recording ({err})") from None
+
+    def _header(self, stamp_ns: int, frame_id: str) -> Any:
+        types = self._store.types
+        stamp = types["builtin_interfaces/msg/Time"](
+            sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000
+        )
+        if self._ros1:
+            self._seq += 1
+            return types["std_msgs/msg/Header"](seq=self._seq, stamp=stamp, frame_id=frame_id)
+        return types["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
+
+    def _serialize(self, msg: Any, msgtype: str) -> bytes:
+        if self._ros1:
+            return bytes(self._store.serialize_ros1(msg, msgtype))
+        return bytes(self._store.serialize_cdr(msg, msgtype))
+
+    def write(self, frame: Frame) -> None:
+        """Append one frame: its depth (with camera info) and its pose, at the frame's stamp."""
+        if self._writer is None:
+            raise BagError(f"{self.path}: the recorder is not open (use it as a context manager)")
+        stamp = int(frame.stamp_ns)
+        if stamp < 0:
+            raise BagError(f"{self.path}: frame stamp {stamp} is negative; stamps must be ≥ 0 ns")
+        try:
+            if frame.depth is not None:
+                self._write_depth(frame.depth, stamp)
+            if frame.pose is not None:
+                self._write_pose(frame.pose, stamp)
+        except OSError as err:
+            raise BagError(f"{self.path}: cannot write the recording ({err})") from None
+        self.frames_written += 1
+        self._last_ns = max(self._last_ns, stamp)
+
+    def _write_depth(self, depth: DepthFrame, bag_ns: int) -> None:
+        types = self._store.types
+        arr = np.asarray(depth.depth)
+        if arr.ndim != 2:
+            raise BagError(f"{self.path}: depth image must be 2-D, got shape {arr.shape}")
+        if arr.dtype == np.uint16 and abs(depth.depth_scale_m - 0.001) < 1e-12:
+            mm = np.ascontiguousarray(arr)
+        else:
+            metres = arr.astype(np.float64) * depth.depth_scale_m
+            metres[~np.isfinite(metres) | (metres <= 0)] = 0.0
+            mm = np.clip(np.rint(metres * 1000.0), 0, 65535).astype(np.uint16)
+        mm = mm.astype("<u2", copy=False)
+        height, width = mm.shape
+        stamp = depth.stamp_ns or bag_ns
+        if self.depth_format == "png":
+            import cv2
+
+            ok, png = cv2.imencode(".png", mm, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+            if not ok:
+                raise BagError(f"{self.path}: could not PNG-encode a depth image of shape {mm.shape}")
+            # compressed_depth_image_transport's ConfigHeader: int32 format (PNG = 0), float32 quantA, quantB
+            payload = struct.pack("<iff", 0, 0.0, 0.0) + png.tobytes()
+            image = types[COMPRESSED_IMAGE](
+                header=self._header(stamp, self.camera_frame),
+                format="16UC1; compressedDepth png",
+                data=np.frombuffer(payload, dtype=np.uint8),
+            )
+            msgtype = COMPRESSED_IMAGE
+        else:
+            image = types[IMAGE](
+                header=self._header(stamp, self.camera_frame),
+                height=height,
+                width=width,
+                encoding="16UC1",
+                is_bigendian=0,
+                step=width * 2,
+                data=np.frombuffer(mm.tobytes(), dtype=np.uint8),
+            )
+            msgtype = IMAGE
+        self._writer.write(self._conns[self.depth_topic], bag_ns, self._serialize(image, msgtype))
+        intr = depth.intrinsics
+        k = np.array([intr.fx, 0, intr.cx, 0, intr.fy, intr.cy, 0, 0, 1], dtype=np.float64)
+        r = np.eye(3).ravel()
+        p = np.array([intr.fx, 0, intr.cx, 0, 0, intr.fy, intr.cy, 0, 0, 0, 1, 0], dtype=np.float64)
+        roi = types["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
+        )
+        mats = (
+            {"D": np.zeros(5), "K": k, "R": r, "P": p}
+            if self._ros1
+            else {"d": np.zeros(5), "k": k, "r": r, "p": p}
+        )
+        info = types[CAMERA_INFO](
+            header=self._header(stamp, self.camera_frame),
+            height=intr.height_px,
+            width=intr.width_px,
+            distortion_model="plumb_bob",
+            binning_x=0,
+            binning_y=0,
+            roi=roi,
+            **mats,
+        )
+        self._writer.write(self._conns[self.camera_info_topic], bag_ns, self._serialize(info, CAMERA_INFO))
+        self.depth_written += 1
+
+    def _write_pose(self, pose: Pose, bag_ns: int) -> None:
+        types = self._store.types
+        frame_id = self.map_frame if pose.level == 0 else f"{self.map_frame}_level_{pose.level}"
+        qx, qy, qz, qw = _quat_from_euler(pose.roll_rad, pose.pitch_rad, pose.yaw_rad)
+        msg = types[POSE_STAMPED](
+            header=self._header(pose.stamp_ns or bag_ns, frame_id),
+            pose=types["geometry_msgs/msg/Pose"](
+                position=types["geometry_msgs/msg/Point"](x=float(pose.x_m), y=float(pose.y_m), z=0.0),
+                orientation=types["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+            ),
+        )
+        self._writer.write(self._conns[self.pose_topic], bag_ns, self._serialize(msg, POSE_STAMPED))
+        self.poses_written += 1
+
+    def close(self) -> None:
+        """Finish the bag (writes its index); safe to call twice."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        try:
+            writer.close()
+        except Exception as err:  # noqa: BLE001 - rosbags WriterError, OSError
+            raise BagError(f"{self.path}: cannot finish the recording ({err})") from None
+        if self._single_mcap:
+            inner = self._target / f"{self._target.name}.mcap"
+            shutil.move(str(inner), str(self.path))
+            shutil.rmtree(self._target, ignore_errors=True)
+        _make_private(self.path)
