@@ -155,6 +155,22 @@ class _TopicSelection(_TfReading):
             return _PoseChoice(
                 "tf", f"/tf {_chain_text(links)}", 0, tf.dynamic_count(links), links=links, frame_id=parent
             )
+        candidates = self._pose_candidates(tf)
+        if not candidates:
+            return None
+
+        def key(c: _PoseChoice) -> tuple[int, int, int, int, str]:
+            truth = 0 if c.kind == "topic" and _GROUND_TRUTH.search(c.topic) else 1
+            return (c.rank, truth, -len(c.links), -c.count, c.label)
+
+        candidates.sort(key=key)
+        if len(candidates) > 1:
+            others = "; ".join(c.label for c in candidates[1:])
+            notes.append(f"other pose sources: {others} (choose with --pose-topic or --pose-frames)")
+        return candidates[0]
+
+    def _pose_candidates(self, tf: _TfTree) -> list[_PoseChoice]:
+        """Every pose topic and /tf chain in the bag, ranked (map frame first)."""
         candidates: list[_PoseChoice] = []
         for topic, (msgtype, count) in sorted(self._topics.items()):
             if msgtype not in _POSE_TYPES or count == 0:
@@ -194,18 +210,7 @@ class _TopicSelection(_TfReading):
                     frame_id=root,
                 )
             )
-        if not candidates:
-            return None
-
-        def key(c: _PoseChoice) -> tuple[int, int, int, int, str]:
-            truth = 0 if c.kind == "topic" and _GROUND_TRUTH.search(c.topic) else 1
-            return (c.rank, truth, -len(c.links), -c.count, c.label)
-
-        candidates.sort(key=key)
-        if len(candidates) > 1:
-            others = "; ".join(c.label for c in candidates[1:])
-            notes.append(f"other pose sources: {others} (choose with --pose-topic or --pose-frames)")
-        return candidates[0]
+        return candidates
 
     def _read_camera_info(self, notes: list[str]) -> None:
         assert self._depth is not None
