@@ -9,12 +9,24 @@ or left/right, per the user's settings; the words come from ``voices/<language>/
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
 from isana.geometry import heading_error_rad as _heading_error
+from isana.guidance.pace import Pace as _Pace
+from isana.guidance.pace import Stillness as _Stillness
 from isana.guidance.phrases import Phrasebook, clock_hour, load_phrasebook
+from isana.guidance.route_parts import (
+    Part,
+    capital,
+    leg_len,
+    place_words,
+    placeholder,
+    split,
+    turn_at,
+    way,
+)
+from isana.guidance.speech_queue import estimate_duration_s
 from isana.mapping.model import Connector, SemanticMap
 from isana.types import Announcement, Pose, Priority, Route, Waypoint
 
@@ -42,7 +54,14 @@ class GuideSettings:
     """A waypoint counts as reached within this distance."""
     language: str = "en"
     approach_ttl_s: float = 3.0
-    """An approach reminder not yet spoken after this long is stale."""
+    """An approach reminder not yet spoken after this long is stale (at most; sooner when the
+    walker would reach the point before it could be said whole)."""
+    walk_speed_mps: float = 1.0
+    """The walking pace assumed until the user's own pace is measured (lead distances)."""
+    words_per_minute: float = 170.0
+    """The voice's rate, for how long an utterance takes (lead distances)."""
+    stuck_s: float = 3.0
+    """A user who has not moved for this long while guided hears a re-orientation."""
 
     def __post_init__(self) -> None:
         if self.units not in ("steps", "feet"):
@@ -51,16 +70,6 @@ class GuideSettings:
             raise ValueError(f"direction style {self.direction_style!r}: expected 'clock' or 'leftright'")
         if not self.step_m > 0:
             raise ValueError(f"step length {self.step_m} m: must be positive")
-
-
-@dataclass(frozen=True, slots=True)
-class _Part:
-    """The waypoints of one level (indices into the route) and the connector ridden after it."""
-
-    level: int
-    indices: tuple[int, ...]
-    connector: Connector | None
-    length_m: float
 
 
 class RouteGuide:
@@ -79,7 +88,7 @@ class RouteGuide:
         self.smap = smap
         self.words: Phrasebook = load_phrasebook(self.settings.language)
         self.destination = destination or route.destination
-        self._parts = _split(route, smap)
+        self._parts = split(route, smap)
         self._next = 1 if len(route.waypoints) > 1 else 0
         self._reminded: set[float] = set()
         self._riding: Connector | None = None
@@ -87,6 +96,8 @@ class RouteGuide:
         self.arrived = False
         self._last_text = ""
         self._wrong_level: int | None = None
+        self._pace = _Pace(self.settings.walk_speed_mps)
+        self._still = _Stillness()
 
     # ----------------------------------------------------------------- state
     @property
@@ -130,7 +141,7 @@ class RouteGuide:
             return w.text("status.arrived", destination=dest)
         remaining = self.remaining_m(pose)
         to_go = len(self.route.waypoints) - self._next
-        text = w.text("status.how_far", destination=_capital(dest),
+        text = w.text("status.how_far", destination=capital(dest),
                       distance=w.distance(remaining, s.units, s.step_m),
                       waypoints=w.count(to_go, "route.waypoint_one", "route.waypoints"))
         wp = self.route.waypoints[self._next]
@@ -165,14 +176,10 @@ class RouteGuide:
         out: list[Announcement] = []
         dest = self._dest_name()
         if self.route.reason != "start":
-            first = self._parts[0]
             out.append(self._say(w.text("route.new_route", destination=dest,
-                                        waypoints=self._waypoint_count(first)), stamp, key="overview"))
+                                        waypoints=self._waypoint_count(self._parts[0])), stamp,
+                                 key="overview"))
         else:
-            place = self._place_at(self.route.waypoints[0])
-            if place:
-                out.append(Announcement(w.text("route.location", place=place), Priority.LOCATION,
-                                        key="location", stamp_ns=stamp))
             parts = self._parts
             if len(parts) == 1:
                 p = parts[0]
@@ -190,7 +197,7 @@ class RouteGuide:
                         conn = self._connector_words(p.connector)
                         if k == 0:
                             first = w.text("route.first_part", waypoints=count, connector=conn)
-                            pieces.append(_capital(first))
+                            pieces.append(capital(first))
                         elif p.length_m > 0.5:
                             pieces.append(w.text("route.between_part", waypoints=count, connector=conn))
                         pieces.append(w.text("route.middle_part", connector=conn,
@@ -198,11 +205,13 @@ class RouteGuide:
                     else:
                         pieces.append(w.text("route.last_part", waypoints=count, destination=dest))
                 out.append(self._say(" ".join(pieces), stamp, key="overview"))
+        out = [replace(a, kind="overview") for a in out]
         if len(self.route.waypoints) == 1 or self.route.length_m < 1e-6:
-            out.append(self._arrive(stamp))
-            return out
-        out.append(self._say(self._leg_instruction(0, pose, first=True), stamp))
-        return out
+            return [*out, self._arrive(stamp)]
+        # the next action first (docs/SPEECH.md): the overview follows it
+        action = self._say(self._leg_instruction(0, pose, first=True), stamp)
+        self._last_text = action.text
+        return [action, *out]
 
     # -------------------------------------------------------------- updates
     def update(self, pose: Pose) -> list[Announcement]:
@@ -227,6 +236,9 @@ class RouteGuide:
             text = w.text("step.on_floor", floor=w.floor(pose.level))
             out.append(self._say(text + " " + self._leg_instruction(here, pose), stamp))
             return out
+        self._pace.update(pose)
+        if self._still.stuck(pose, self.settings.stuck_s):
+            out.append(self._reorient(pose))
         for _ in range(len(wps)):  # several waypoints may be reached at once
             wp = wps[self._next]
             if wp.level != pose.level:
@@ -245,16 +257,18 @@ class RouteGuide:
             after = wps[self._next + 1]
             if after.level != wp.level:  # at a connector: ride it
                 conn = self._connector_after(self._next)
-                self._riding, self._ride_to = conn or _placeholder(wp, after), after.level
+                self._riding, self._ride_to = conn or placeholder(wp, after), after.level
                 self._next += 1
                 out.append(self._say(w.text("step.at_connector", connector=self._connector_words(conn),
-                                            way=_way(w, wp.level, after.level),
-                                            floor=w.floor(after.level)), stamp))
+                                            way=way(w, wp.level, after.level),
+                                            floor=w.floor(after.level)), stamp, key="connector",
+                                     supersedes=("approach", "guidance")))
                 return out
             self._next += 1
             self._reminded.clear()
             out = [a for a in out if a.key != "guidance"]
             out.append(self._say(self._leg_instruction(self._next - 1, pose), stamp))
+            self._still.reset(pose)
         out.extend(self._reminders(pose))
         return out
 
@@ -282,25 +296,39 @@ class RouteGuide:
         return replace(self.route, instructions=self.instructions())
 
     # -------------------------------------------------------------- helpers
-    def _say(self, text: str, stamp_ns: int, key: str = "guidance") -> Announcement:
-        """A guidance announcement; ``key`` lets the speech queue replace a stale one of its kind
-        (the overview has its own key so the first instruction never replaces it)."""
+    def _say(self, text: str, stamp_ns: int, key: str = "guidance",
+             supersedes: tuple[str, ...] = ("approach",)) -> Announcement:
+        """The next action; ``key`` lets the speech queue replace a stale one of its kind
+        (the overview and the connector have their own keys so nothing later replaces them) and
+        ``supersedes`` names the queued reminders it makes stale."""
         self._last_text = text
-        return Announcement(text, Priority.GUIDANCE, key=key, stamp_ns=stamp_ns)
+        return Announcement(text, Priority.GUIDANCE, key=key, stamp_ns=stamp_ns, kind="action",
+                            supersedes=supersedes)
 
     def _arrive(self, stamp_ns: int) -> Announcement:
         self.arrived = True
-        if self.destination:
-            return self._say(self.words.text("step.arrived", destination=self._dest_name()), stamp_ns,
-                             key="arrived")
-        return self._say(self.words.text("step.arrived_unnamed"), stamp_ns, key="arrived")
+        text = self.words.text("step.arrived", destination=self._dest_name()) if self.destination \
+            else self.words.text("step.arrived_unnamed")
+        return self._say(text, stamp_ns, key="arrived", supersedes=("approach", "guidance", "overview"))
+
+    def _reorient(self, pose: Pose) -> Announcement:
+        """For a user who has stood still too long: where the next waypoint is, from here."""
+        w, s = self.words, self.settings
+        wp = self.route.waypoints[self._next]
+        dist = w.distance(pose.distance_to(wp.x_m, wp.y_m), s.units, s.step_m)
+        bearing = -self.heading_error_rad(pose)
+        if abs(bearing) < _STRAIGHT_RAD:
+            text = w.text("step.ahead_walk", distance=dist)
+        else:
+            text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
+        return self._say(text, pose.stamp_ns)
 
     def _dest_name(self) -> str:
         if self.destination:
-            return _place_words(self.words, self.destination)
+            return place_words(self.words, self.destination)
         return self.words.text("route.destination_default")
 
-    def _waypoint_count(self, part: _Part) -> str:
+    def _waypoint_count(self, part: Part) -> str:
         return self.words.count(max(1, len(part.indices) - 1), "route.waypoint_one", "route.waypoints")
 
     def _connector_words(self, conn: Connector | None) -> str:
@@ -324,7 +352,7 @@ class RouteGuide:
         region = lvl.region_at(wp.x_m, wp.y_m)
         if region is None or not region.label:
             return None
-        return _place_words(self.words, region.label)
+        return place_words(self.words, region.label)
 
     def _leg_instruction(self, index: int, pose: Pose | None, *, first: bool = False) -> str:
         """The instruction for the leg from waypoint ``index`` to ``index + 1``."""
@@ -371,12 +399,18 @@ class RouteGuide:
         wps = self.route.waypoints
         wp = wps[self._next]
         d = pose.distance_to(wp.x_m, wp.y_m)
-        leg = _leg_len(wps, self._next - 1) if self._next > 0 else d
+        leg = leg_len(wps, self._next - 1) if self._next > 0 else d
+        speed = self._pace.speed_mps
+        # said early enough to end before the point: lead = pace x (utterance + a margin)
+        lead_m = s.waypoint_reach_m + speed * (estimate_duration_s("In 10 steps, turn to 10 o'clock.",
+                                                                   s.words_per_minute) + 0.5)
         due = [t for t in sorted(s.announce_distances_m, reverse=True)
-               if t not in self._reminded and d <= t and leg >= 1.5 * t]
+               if t not in self._reminded and d <= max(t, lead_m) and leg >= 1.5 * t]
         if not due:
             return []
-        self._reminded.update(t for t in s.announce_distances_m if t >= due[-1])
+        # a reminder that would fall within one utterance's walk of this one is not said again
+        self._reminded.update(t for t in s.announce_distances_m
+                              if t >= due[-1] or max(t, lead_m) >= d - lead_m)
         dist = w.distance(d, s.units, s.step_m)
         if self._next == len(wps) - 1:
             text = w.text("step.approach_arrival", distance=dist, destination=self._dest_name())
@@ -385,13 +419,18 @@ class RouteGuide:
                           connector=self._connector_words(self._connector_after(self._next)))
         else:
             after = wps[self._next + 1]
-            turn = _turn_at(wps[self._next - 1], wp, after) if self._next > 0 else 0.0
+            turn = turn_at(wps[self._next - 1], wp, after) if self._next > 0 else 0.0
             if abs(turn) < _STRAIGHT_RAD:
                 return []
             soon = w.turn(-turn, s.direction_style, soon=True)
             text = w.text("step.approach_turn", distance=dist, soon=soon)
-        return [Announcement(text, Priority.GUIDANCE, key="approach", ttl_s=s.approach_ttl_s,
-                             stamp_ns=pose.stamp_ns)]
+        # dropped rather than said after the point: it must start while it can still end in time
+        ttl_s = min(s.approach_ttl_s, (d - s.waypoint_reach_m) / speed
+                    - estimate_duration_s(text, s.words_per_minute))
+        if ttl_s < 0:
+            return []
+        return [Announcement(text, Priority.GUIDANCE, key="approach", ttl_s=ttl_s,
+                             stamp_ns=pose.stamp_ns, kind="action")]
 
 
 def instructions_for(guide: RouteGuide) -> tuple[str, ...]:
@@ -416,7 +455,7 @@ def instructions_for(guide: RouteGuide) -> tuple[str, ...]:
                 else:
                     text = w.text("step.walk_first", distance=dist)
             else:
-                turn = _turn_at(wps[i - 1], a, b)
+                turn = turn_at(wps[i - 1], a, b)
                 if abs(turn) < _STRAIGHT_RAD:
                     text = w.text("step.ahead_walk", distance=dist)
                 else:
@@ -425,70 +464,6 @@ def instructions_for(guide: RouteGuide) -> tuple[str, ...]:
         if part.connector is not None or k < len(guide._parts) - 1:
             nxt = guide._parts[k + 1].level
             out.append(w.text("step.at_connector", connector=guide._connector_words(part.connector),
-                              way=_way(w, part.level, nxt), floor=w.floor(nxt)))
+                              way=way(w, part.level, nxt), floor=w.floor(nxt)))
     out.append(w.text("step.arrived", destination=guide._dest_name()))
     return tuple(out)
-
-
-def _split(route: Route, smap: SemanticMap | None) -> tuple[_Part, ...]:
-    wps = route.waypoints
-    parts: list[_Part] = []
-    start = 0
-    for i in range(1, len(wps) + 1):
-        if i == len(wps) or wps[i].level != wps[i - 1].level:
-            idx = tuple(range(start, i))
-            conn = None
-            if i < len(wps):
-                conn = _find_connector(smap, wps[i - 1], wps[i])
-            length = sum(_leg_len(wps, j) for j in idx[:-1])
-            parts.append(_Part(wps[start].level, idx, conn, length))
-            start = i
-    return tuple(parts)
-
-
-def _find_connector(smap: SemanticMap | None, a: Waypoint, b: Waypoint) -> Connector | None:
-    if smap is None:
-        return None
-    best, best_d = None, math.inf
-    for c in smap.connectors:
-        if a.level in c.levels and b.level in c.levels:
-            d = math.hypot(c.x_m - a.x_m, c.y_m - a.y_m)
-            if d < best_d:
-                best, best_d = c, d
-    return best if best_d < 3.0 else None
-
-
-def _placeholder(a: Waypoint, b: Waypoint) -> Connector:
-    return Connector("", "elevator", a.x_m, a.y_m, (a.level, b.level))
-
-
-def _leg_len(wps: Sequence[Waypoint], i: int) -> float:
-    if i < 0 or i + 1 >= len(wps):
-        return 0.0
-    a, b = wps[i], wps[i + 1]
-    if a.level != b.level:
-        return 0.0
-    return math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
-
-
-def _turn_at(a: Waypoint, b: Waypoint, c: Waypoint) -> float:
-    """Signed heading change at ``b`` (positive = left)."""
-    h1 = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
-    h2 = math.atan2(c.y_m - b.y_m, c.x_m - b.x_m)
-    return (h2 - h1 + math.pi) % (2 * math.pi) - math.pi
-
-
-def _place_words(words: Phrasebook, label: str) -> str:
-    """A place label as spoken: bare numbers become "room 601", other labels stay as they are."""
-    text = label.strip()
-    if text.isdigit():
-        return words.text("route.room_number", label=text)
-    return text
-
-
-def _way(words: Phrasebook, from_level: int, to_level: int) -> str:
-    return words.text("connectors.up" if to_level > from_level else "connectors.down")
-
-
-def _capital(text: str) -> str:
-    return text[:1].upper() + text[1:]

@@ -8,9 +8,12 @@ imports one.
 
 Rules:
 
-* priorities critical > warning > guidance > location > info; a strictly higher priority
-  interrupts the utterance in progress (it is not resumed), equal or lower waits;
-* within a priority, first in, first out;
+* priorities critical > warning > guidance > location > info, refined into ranks by the timing
+  policy (``speech_policy.py``: answers to the user above unsolicited talk, the next action
+  above an overview); a higher rank interrupts the utterance in progress, except that a place
+  callout never cuts anything; an equal or lower rank waits; offers made at one instant compete
+  together (what started at that instant is taken back, unheard, for a better one);
+* within a rank, first in, first out;
 * a queued message is replaced by a newer one with the same ``key`` and the same or a higher
   priority (a lower one never displaces a higher one);
 * a queued message whose ``ttl_s`` has passed when it would start ends ``expired``;
@@ -32,6 +35,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol, runtime_checkable
 
+from isana.guidance.speech_policy import cuts, is_requested, rank
 from isana.types import Announcement, Priority
 
 __all__ = [
@@ -191,6 +195,7 @@ class _Pending:
     announcement: Announcement
     start_t: float | None = None
     duration_s: float | None = None
+    rank: int = 0
 
     def close(self, end: EndState, closed_t: float, *, end_t: float | None = None,
               reason: str = "") -> UtteranceRecord:
@@ -227,6 +232,8 @@ class SpeechQueue:
         self._seq = 0
         self._last_accepted_s: dict[str, float] = {}
         self._last_guidance: _Pending | None = None
+        #: texts started and taken back unheard at their own start instant (for tests and logs)
+        self.taken_back: list[str] = []
 
     # -- settings ----------------------------------------------------------------------------
 
@@ -287,6 +294,7 @@ class SpeechQueue:
         if ttl_s is not None and not (math.isfinite(ttl_s) and ttl_s >= 0):
             raise ValueError(f"ttl_s must be seconds >= 0, got {ttl_s!r}")
         self._tick(now_s, hold_at_now=True)
+        requested = is_requested(announcement, requested)
         item = _Pending(
             seq=self._seq,
             text=announcement.text,
@@ -296,6 +304,7 @@ class SpeechQueue:
             deadline_t=None if ttl_s is None else now_s + ttl_s,
             requested=requested,
             announcement=announcement,
+            rank=rank(Priority(announcement.priority), requested=requested, kind=announcement.kind),
         )
         self._seq += 1
         reason = "" if requested else self._filter_reason(item, min_verbosity)
@@ -305,22 +314,39 @@ class SpeechQueue:
             return item.seq
         if item.key is not None:
             self._last_accepted_s[item.key] = now_s
-            kept = []
-            for old in self._queue:
-                if old.key == item.key and item.priority >= old.priority:
-                    self._done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
-                else:
-                    kept.append(old)
-            self._queue = kept
+        stale = set(announcement.supersedes)
+        kept = []
+        for old in self._queue:
+            if (old.key == item.key and item.key is not None and item.priority >= old.priority) \
+                    or (old.key in stale and not old.requested):
+                self._done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
+            else:
+                kept.append(old)
+        self._queue = kept
         self._queue.append(item)
         cur = self._current
-        if cur is not None and item.priority > cur.priority:
+        if cur is not None and cuts(item.rank, item.priority, item.requested, cur.rank):
             self._voice.stop()
-            self._done.append(cur.close("interrupted", now_s, end_t=now_s,
-                                        reason=f"higher priority #{item.seq}"))
             self._current = None
+            if cur.start_t == now_s:  # started at this very instant, unheard: it waits again
+                cur.start_t, cur.duration_s = None, None
+                self._queue.append(cur)
+                self.taken_back.append(cur.text)
+            else:
+                self._done.append(cur.close("interrupted", now_s, end_t=now_s,
+                                            reason=f"higher priority #{item.seq}"))
+                if item.requested and cur.announcement.kind == "action":
+                    self._say_again(cur, now_s)
         self._start_next(now_s)
         return item.seq
+
+    def _say_again(self, cut: _Pending, now_s: float) -> None:
+        """An instruction cut by the user's own question is said again, whole, after the answer."""
+        again = _Pending(seq=self._seq, text=cut.text, priority=cut.priority, key=cut.key,
+                         queued_t=now_s, deadline_t=cut.deadline_t, requested=False,
+                         announcement=cut.announcement, rank=cut.rank)
+        self._seq += 1
+        self._queue.append(again)
 
     def advance(self, now_s: float) -> list[UtteranceRecord]:
         """Bring the queue to ``now_s`` and hand out every record that ended by then."""
@@ -438,7 +464,7 @@ class SpeechQueue:
         if self._current is not None:
             return
         while self._queue:
-            best = max(self._queue, key=lambda p: (p.priority, -p.seq))
+            best = max(self._queue, key=lambda p: (p.rank, -p.seq))
             self._queue.remove(best)
             if best.deadline_t is not None and at_s > best.deadline_t:
                 ttl_s = best.deadline_t - best.queued_t

@@ -44,8 +44,9 @@ def walk(guide: RouteGuide, start: Pose, step_m: float = 0.25, limit: int = 4000
 def test_the_description_counts_waypoints_and_turns_and_gives_the_first_instruction():
     guide = RouteGuide(L_ROUTE)
     texts = [a.text for a in guide.describe(Pose(0.0, 0.0, math.pi / 2, 1))]
-    assert texts[0] == "Route to room 601: 2 waypoints, 1 turn, about 25 steps."
-    assert texts[1] == "Turn to 3 o'clock, then walk 14 steps."
+    # the next action first (docs/SPEECH.md, timing policy), the overview after it
+    assert texts[0] == "Turn to 3 o'clock, then walk 14 steps."
+    assert texts[1] == "Route to room 601: 2 waypoints, 1 turn, about 25 steps."
 
 
 def test_each_waypoint_is_announced_once_with_reminders_before_the_turn_and_arrival_once():
@@ -54,12 +55,16 @@ def test_each_waypoint_is_announced_once_with_reminders_before_the_turn_and_arri
     said = walk(guide, Pose(0.0, 0.0, 0.0, 1))
     texts = [a.text for _, a in said]
     assert texts == [
-        "In 9 steps, turn to 9 o'clock.",
-        "In 3 steps, turn to 9 o'clock.",
+        "In 9 steps, turn to 9 o'clock.",  # the 2 m reminder would fall within this one's walk
         "Turn to 9 o'clock, then walk 10 steps.",
-        "In 3 steps, room 601.",  # the 7 m leg is too short for the 6 m reminder
+        "In 6 steps, room 601.",  # the 7 m leg is too short for the 6 m reminder; 2 m + lead
         "You have arrived at room 601.",
     ]
+    # each reminder can be said whole before the point at the walker's 1 m/s (its ttl says when
+    # it must have started at the latest)
+    for _t, a in said:
+        if a.key == "approach":
+            assert a.ttl_s is not None and a.ttl_s >= 0
     assert guide.arrived and guide.next_waypoint is None
     assert all(a.priority == Priority.GUIDANCE for _, a in said)
     assert guide.update(Pose(10.0, 7.0, 0.0, 1)) == []
@@ -83,7 +88,7 @@ def test_feet_and_left_right_follow_the_settings():
 
 def test_the_step_length_changes_the_count():
     long_steps = RouteGuide(L_ROUTE, GuideSettings(step_m=1.0))
-    assert long_steps.describe()[0].text == "Route to room 601: 2 waypoints, 1 turn, about 17 steps."
+    assert long_steps.describe()[1].text == "Route to room 601: 2 waypoints, 1 turn, about 17 steps."
 
 
 def test_a_multi_floor_route_names_the_floor_and_the_connector():
@@ -93,7 +98,7 @@ def test_a_multi_floor_route_names_the_floor_and_the_connector():
     guide = RouteGuide(route, smap=smap)
     start = Pose(1.0, 1.0, 0.0, 1)
     description = [a.text for a in guide.describe(start)]
-    assert description[0] == "You are in room 101."
+    assert "o'clock" in description[0]  # the next action first; the place module says where
     first, last = ("1 waypoint" if n == 1 else f"{n} waypoints"
                    for n in (len(leg.points) - 1 for leg in planner.legs))
     assert description[1] == (
@@ -133,7 +138,7 @@ def test_obstacle_alerts_are_warnings_in_the_user_s_terms():
 def test_a_replanned_route_is_not_described_from_the_start_again():
     route = Route(L_ROUTE.waypoints, 17.0, 1, (1,), reason="replan", destination="room 601")
     texts = [a.text for a in RouteGuide(route).describe(Pose(0.0, 0.0, 0.0, 1))]
-    assert texts == ["2 waypoints to room 601.", "Continue straight ahead for 14 steps."]
+    assert texts == ["Continue straight ahead for 14 steps.", "2 waypoints to room 601."]
 
 
 def test_the_static_instruction_list_ends_in_arrival():

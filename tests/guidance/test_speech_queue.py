@@ -277,8 +277,8 @@ def test_speaking_is_the_same_object_while_one_utterance_lasts() -> None:
     assert q.speaking is first
     q.advance(0.5)
     assert q.speaking is first
-    q.repeat_last_guidance(0.6)
-    q.advance(3.0)
+    q.repeat_last_guidance(0.6)  # asked for: it cuts the utterance and says it again at once
+    q.advance(1.0)
     assert q.speaking is not first and q.speaking.text == first.text  # the repeat is a new one
     q.advance(10.0)
     assert q.speaking is None and q.idle

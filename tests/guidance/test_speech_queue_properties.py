@@ -27,7 +27,7 @@ offers = st.lists(
 )
 
 
-def run_script(script, queue_settings: QueueSettings | None = None):
+def run_script(script, queue_settings: QueueSettings | None = None, *, with_queue: bool = False):
     voice = SilentSpeech()
     queue = SpeechQueue(voice, queue_settings or QueueSettings(verbosity=None))
     t = 0.0
@@ -38,6 +38,8 @@ def run_script(script, queue_settings: QueueSettings | None = None):
         offered.append(a)
         queue.offer(a, t)
     records = queue.drain(t)
+    if with_queue:
+        return voice, offered, sorted(records, key=lambda r: r.seq), queue
     return voice, offered, sorted(records, key=lambda r: r.seq)
 
 
@@ -64,10 +66,13 @@ def test_every_offer_ends_in_exactly_one_recorded_state(script) -> None:
 @settings(max_examples=300, **PROPERTY)
 @given(offers)
 def test_nothing_is_spoken_twice_and_one_thing_at_a_time(script) -> None:
-    voice, _, records = run_script(script)
+    voice, _, records, queue = run_script(script, with_queue=True)
     talk = spoken(records)
-    assert voice.said == [r.text for r in talk]
-    assert len(set(voice.said)) == len(voice.said)
+    said = list(voice.said)
+    for text in queue.taken_back:  # started and taken back at one instant: never heard
+        said.remove(text)
+    assert said == [r.text for r in talk]
+    assert len(set(said)) == len(said)
     for before, after in itertools.pairwise(talk):
         assert before.end_t <= after.start_t + 1e-9
 
@@ -91,11 +96,13 @@ def test_a_critical_message_is_never_dropped_or_delayed_by_a_lower_one(script) -
 
 @settings(max_examples=300, **PROPERTY)
 @given(offers)
-def test_only_a_strictly_higher_priority_interrupts(script) -> None:
+def test_only_a_strictly_higher_priority_interrupts_and_never_a_place_callout(script) -> None:
     _, _, records = run_script(script)
     for r in records:
         if r.end == "interrupted":
-            assert any(o.priority > r.priority and o.queued_t == r.end_t and o.seq > r.seq for o in records)
+            assert r.start_t < r.end_t  # what started at the cutting instant was taken back
+            assert any(o.priority > r.priority and o.priority != Priority.LOCATION
+                       and o.queued_t == r.end_t and o.seq > r.seq for o in records)
 
 
 @settings(max_examples=300, **PROPERTY)
