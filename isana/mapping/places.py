@@ -82,15 +82,18 @@ def resolve_place(smap: SemanticMap, text: str, *, level: int | None = None) -> 
         else:
             raise PlanningError(f"place {text!r}: the map has no levels")
         if lvl not in smap.level_numbers:
-            raise PlanningError(f"place {text!r}: level {lvl} is not in the map "
-                                f"(levels: {', '.join(map(str, smap.level_numbers))})")
+            raise PlanningError(
+                f"place {text!r}: level {lvl} is not in the map "
+                f"(levels: {', '.join(map(str, smap.level_numbers))})"
+            )
         if not (math.isfinite(x) and math.isfinite(y)):
             raise PlanningError(f"place {text!r}: coordinates must be finite")
         return PlaceRef(f"{x:g},{y:g}", x, y, lvl, "point")
     wanted = normalize_place_name(text)
     if not wanted:
-        raise PlanningError("empty place name; give a room, point of interest or connector name, "
-                            "or x,y[,level]")
+        raise PlanningError(
+            "empty place name; give a room, point of interest or connector name, or x,y[,level]"
+        )
     places = destinations(smap)
     hits = [p for p in places if normalize_place_name(p.name) == wanted]
     if hits:

@@ -101,8 +101,10 @@ class FloorPlan:
     """Everything a floor's drawing holds that a map needs, in the map frame (metres).
 
     ``units`` names the drawing unit (``"mm"``, ``"cm"``, ``"m"``, ``"in"``, ``"ft"``) and
-    ``metres_per_unit`` its scale; ``layer_rules`` are user overrides ``(category, pattern)``
-    from ``--layers``; ``issues`` hold what reading repaired or had to guess.
+    ``metres_per_unit`` its scale and ``unit_reason`` why that unit was used (the header, the
+    geometry's door openings and wall thicknesses, or ``--units``); ``layer_rules`` are user
+    overrides ``(category, pattern)`` from ``--layers``;
+    ``issues`` hold what reading repaired or had to guess.
     """
 
     source: str
@@ -115,6 +117,8 @@ class FloorPlan:
     layer_rules: tuple[tuple[str, str], ...] = ()
     entity_counts: dict[str, int] = field(default_factory=dict)
     issues: tuple[MapIssue, ...] = ()
+    unit_reason: str = ""
+    offset_m: tuple[float, float] = (0.0, 0.0)  # added to align this floor with the others
 
     @property
     def bounds_m(self) -> tuple[float, float, float, float] | None:

@@ -13,7 +13,11 @@ MODULES = [
     "isana.io.map_cache",
     "isana.mapping.build",
     "isana.mapping.classify",
+    "isana.mapping.connectors",
     "isana.mapping.editor",
+    "isana.mapping.level",
+    "isana.mapping.openings",
+    "isana.mapping.outline",
     "isana.mapping.plan",
     "isana.mapping.raster",
     "isana.mapping.regions",
@@ -31,10 +35,13 @@ def test_all_is_sorted_and_every_name_exists(name: str) -> None:
 
 
 def test_only_the_floorplan_reader_imports_ezdxf(repo_root) -> None:  # type: ignore[no-untyped-def]
+    """The DXF reader (isana/io/floorplan.py and its isana/io/dxf_*.py parts) is the only importer;
+    the demo building's generator script (a resource, not the engine) writes DXF with it too."""
+    allowed = re.compile(r"^isana/io/(floorplan|dxf_[a-z_]+)\.py$|^isana/resources/demo/make_demo\.py$")
     for path in sorted((repo_root / "isana").rglob("*.py")):
         text = path.read_text(encoding="utf-8")
         if "import ezdxf" in text or "from ezdxf" in text:
-            assert path.relative_to(repo_root).as_posix() == "isana/io/floorplan.py", path
+            assert allowed.match(path.relative_to(repo_root).as_posix()), path
 
 
 def test_the_map_engine_touches_no_io_package(repo_root) -> None:  # type: ignore[no-untyped-def]

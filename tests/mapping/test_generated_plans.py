@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from isana.io.floorplan import read_floorplan
@@ -68,6 +68,32 @@ def test_generated_corridor_plan_gives_rooms_doors_one_hallway_and_closets(
     scheme=st.sampled_from(["aia", "plain", "german", "zero", "custom"]),
     double=st.booleans(),
     furniture=st.booleans(),
+)
+# issue 16: 5 rooms a side, a 1.625 m corridor between double-line walls, in cm: the door
+# recesses (the opening through the wall's thickness) were counted as corridor floor, 13 % off
+@example(
+    rooms=5,
+    width=3.0,
+    depth=3.5,
+    corridor=1.625,
+    units="cm",
+    door="arc",
+    label="TEXT",
+    scheme="aia",
+    double=True,
+    furniture=False,
+)
+@example(
+    rooms=5,
+    width=3.0,
+    depth=5.0,
+    corridor=1.65,
+    units="ft",
+    door="block",
+    label="MTEXT",
+    scheme="zero",
+    double=True,
+    furniture=True,
 )
 def test_any_generated_corridor_plan_is_mapped_correctly(  # noqa: PLR0917 - hypothesis arguments
     tmp_path: Path,
