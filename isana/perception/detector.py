@@ -15,7 +15,7 @@ makes the voxel grid; everything after that costs what the grid costs, not the p
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import cv2
@@ -26,7 +26,11 @@ from isana.geometry import user_to_map
 from isana.perception.components import BoxRules, OccupiedVoxels, label_obstacles
 from isana.perception.deskew import camera_to_user_rotation
 from isana.perception.floor import NO_FLOOR, FloorFit, fit_floor
+from isana.perception.floor_plane import FloorPlane, FloorTracker
 from isana.perception.occupancy import OccupancyMap, VoxelGrid
+from isana.perception.rays import FLOOR_STRIDE as _FLOOR_STRIDE
+from isana.perception.rays import Rays as _Rays
+from isana.perception.rays import rays_for as _rays_for
 from isana.perception.vfh import PolarHistogram, VfhModel
 from isana.types import Intrinsics, Obstacle, Pose
 
@@ -37,7 +41,6 @@ __all__ = [
     "obstacles_in_map_frame",
 ]
 
-_FLOOR_STRIDE = 8  # floor refinement looks at every 8th pixel in each direction
 _MAX_FLAT_BINS = 1 << 24  # voxel indices are exact in float32 below this
 
 
@@ -66,6 +69,9 @@ class DetectionSettings:
             obstacles (a sign hanging above a table).
         pixel_stride: use every n-th pixel in each direction (1 = all).
     Floor:
+        estimate_floor: find each frame's floor plane in the depth (camera height, pitch and
+            roll; see ``perception.floor_plane``), the given pose being only its prior.
+        floor_search_deg: how far (degrees) the floor's normal may lie from the prior's up.
         refine_floor: fit the floor near height 0 and subtract it (see ``perception.floor``).
         floor_band_m, max_floor_tilt_deg, max_floor_offset_m: which points may be floor,
             and the largest correction accepted.
@@ -91,6 +97,8 @@ class DetectionSettings:
     min_obstacle_voxels: int = 2
     split_gap_m: float = 0.3
     pixel_stride: int = 1
+    estimate_floor: bool = True
+    floor_search_deg: float = 45.0
     refine_floor: bool = True
     floor_band_m: float = 0.15
     max_floor_tilt_deg: float = 4.0
@@ -109,6 +117,9 @@ class DetectionSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise UsageError(f"detection setting {name}={value!r}: must be a positive number")
+        if not (math.isfinite(self.floor_search_deg) and 0 < self.floor_search_deg < 80):
+            raise UsageError(f"detection setting floor_search_deg={self.floor_search_deg!r}: "
+                             "must lie between 0 and 80 degrees")
         for name in ("floor_clearance_m", "split_gap_m", "user_radius_m",
                      "vfh_threshold", "max_floor_tilt_deg", "max_floor_offset_m"):
             value = getattr(self, name)
@@ -160,6 +171,12 @@ class Detection:
     camera_height_m: float = 0.0
     roll_rad: float = 0.0
     pitch_rad: float = 0.0
+    floor_plane: FloorPlane | None = None
+
+    @property
+    def floor_seen(self) -> bool:
+        """True when this frame's own floor set the height and tilt (not a kept plane or the prior)."""
+        return self.floor_plane is not None and self.floor_plane.seen
 
     @property
     def blank(self) -> bool:
@@ -175,39 +192,11 @@ class Detection:
             for o in self.obstacles
         ]
         record["free_directions_deg"] = list(self.free_directions_deg)
+        record["camera_height_m"] = round(self.camera_height_m, 3)
+        record["tilt_down_deg"] = round(math.degrees(self.pitch_rad), 2)
+        record["roll_deg"] = round(math.degrees(self.roll_rad), 2)
+        record["floor_seen"] = self.floor_seen
         return record
-
-
-@dataclass(slots=True)
-class _Rays:
-    """Per-intrinsics tables: normalised image coordinates of every (strided) pixel."""
-
-    a: np.ndarray  # (u - cx) / fx, float32, image shaped
-    b: np.ndarray  # (v - cy) / fy
-    border_a: np.ndarray
-    border_b: np.ndarray
-    floor_a: np.ndarray  # sub-sampled for the floor fit, float64
-    floor_b: np.ndarray
-    work: list[np.ndarray] = field(default_factory=list)
-    # The three per-axis coefficient images of the last rotation: a camera on a fixed mount
-    # (or a frame source that repeats the tilt) reuses them.
-    coeff_key: tuple[float, ...] = ()
-    coeffs: list[np.ndarray] = field(default_factory=list)
-
-
-def _rays_for(intrinsics: Intrinsics, stride: int) -> _Rays:
-    u = np.arange(0, intrinsics.width_px, stride, dtype=np.float64)
-    v = np.arange(0, intrinsics.height_px, stride, dtype=np.float64)
-    a_u = (u - intrinsics.cx) / intrinsics.fx
-    b_v = (v - intrinsics.cy) / intrinsics.fy
-    a = np.ascontiguousarray(np.broadcast_to(a_u.astype(np.float32)[None, :], (v.size, u.size)))
-    b = np.ascontiguousarray(np.broadcast_to(b_v.astype(np.float32)[:, None], (v.size, u.size)))
-    border_a = np.concatenate([a_u, a_u, np.full(v.size, a_u[0]), np.full(v.size, a_u[-1])])
-    border_b = np.concatenate([np.full(u.size, b_v[0]), np.full(u.size, b_v[-1]), b_v, b_v])
-    fa = a[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
-    fb = b[::_FLOOR_STRIDE, ::_FLOOR_STRIDE].astype(np.float64)
-    work = [np.empty((v.size, u.size), np.float32) for _ in range(3)]
-    return _Rays(a, b, border_a, border_b, fa, fb, work)
 
 
 def check_depth_array(depth: np.ndarray, intrinsics: Intrinsics, source: str = "depth image") -> None:
@@ -256,6 +245,7 @@ class ObstacleDetector:
         self._cell_sector = np.where(self._in_range[0], sector, 2 * half + 1).ravel()
         self._n_sectors = 2 * half + 1
         self._rays: dict[tuple[Any, ...], _Rays] = {}
+        self._floor = FloorTracker(search_deg=s.floor_search_deg)
 
     @property
     def settings(self) -> DetectionSettings:
@@ -376,6 +366,25 @@ class ObstacleDetector:
                          max_tilt_deg=s.max_floor_tilt_deg, max_offset_m=s.max_floor_offset_m,
                          min_points=max(30, 150 // (s.pixel_stride ** 2)))
 
+    def reset_floor(self) -> None:
+        """Forget the floor learned so far (the next frame is of another scene or camera)."""
+        self._floor.reset()
+
+    def estimate_floor(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
+                       roll_rad: float, pitch_rad: float, camera_height_m: float) -> FloorPlane:
+        """This frame's floor plane (``perception.floor_plane``), the given pose as its prior."""
+        prior = FloorPlane.from_pose(roll_rad, pitch_rad, camera_height_m)
+        rays = self._rays_for(intrinsics)
+        stride = self._settings.pixel_stride * _FLOOR_STRIDE
+        sub = np.asarray(depth[::stride, ::stride], dtype=np.float64)
+        if depth.dtype.kind == "f":
+            sub = np.nan_to_num(sub, nan=0.0, posinf=0.0, neginf=0.0)
+        else:
+            sub = sub * depth_scale_m
+        sub[(sub < 0) | (sub > 1.5 * self._settings.max_range_m)] = 0.0
+        points = np.stack([rays.floor_a * sub, rays.floor_b * sub, sub], axis=-1)
+        return self._floor.update(points, prior)
+
     def detect(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
                roll_rad: float = 0.0, pitch_rad: float = 0.0, stamp_ns: int = 0,
                camera_height_m: float | None = None,
@@ -395,6 +404,21 @@ class ObstacleDetector:
         """
         s = self._settings
         g = self._grid
+        plane = None
+        if s.estimate_floor:
+            check_depth_array(depth, intrinsics)
+            height = s.camera_height_m if camera_height_m is None else float(camera_height_m)
+            if not (math.isfinite(depth_scale_m) and depth_scale_m > 0):
+                raise DepthError(f"depth scale {depth_scale_m!r} must be a positive number of metres "
+                                 "per unit")
+            if not (math.isfinite(roll_rad) and math.isfinite(pitch_rad) and math.isfinite(height)
+                    and height > 0):
+                raise DepthError(f"camera pose prior (roll {roll_rad!r}, pitch {pitch_rad!r} rad, "
+                                 f"height {height!r} m) must be finite, the height positive")
+            plane = self.estimate_floor(depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad,
+                                        pitch_rad=pitch_rad, camera_height_m=height)
+            roll_rad, pitch_rad = plane.roll_pitch_rad
+            camera_height_m = plane.height_m
         padded, floor, valid_fraction = self.count_voxels(
             depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad, pitch_rad=pitch_rad,
             camera_height_m=camera_height_m)
@@ -440,6 +464,7 @@ class ObstacleDetector:
             camera_height_m=s.camera_height_m if camera_height_m is None else float(camera_height_m),
             roll_rad=roll_rad,
             pitch_rad=pitch_rad,
+            floor_plane=plane,
         )
 
 

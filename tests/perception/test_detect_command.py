@@ -52,7 +52,8 @@ def test_one_json_line_per_frame_with_the_contract_fields(isana_cli, frames) -> 
     assert len(lines) == 2 and lines[0] == lines[1]
     record = lines[0]
     assert record["frame"] == str(frames["scene"])
-    assert set(record) == {"frame", "obstacles", "free_directions_deg"}
+    assert {"frame", "obstacles", "free_directions_deg"} <= set(record)
+    assert {"camera_height_m", "tilt_down_deg", "roll_deg", "floor_seen"} <= set(record)
     obstacles = record["obstacles"]
     assert len(obstacles) == 3
     assert all(set(o) == {"x_m", "z_m", "width_m", "length_m", "bottom_m", "top_m", "head_level"}
@@ -82,7 +83,8 @@ def test_an_all_zero_frame_warns_and_gives_an_empty_result(isana_cli, frames) ->
     out = run_detect(isana_cli, str(frames["zero"]), "--json")
     assert out.returncode == 0
     assert out.stderr.count("\n") == 1 and "no valid depth" in out.stderr
-    empty = {"frame": str(frames["zero"]), "obstacles": [], "free_directions_deg": []}
+    empty = {"frame": str(frames["zero"]), "obstacles": [], "free_directions_deg": [],
+             "camera_height_m": 1.3, "tilt_down_deg": 12.0, "roll_deg": 0.0, "floor_seen": False}
     assert json.loads(out.stdout) == empty
 
 

@@ -59,18 +59,48 @@ def test_the_floor_alone_is_never_an_obstacle(height: float, tilt_deg: float, ro
     assert not result.horizontal.occupied.any()
 
 
-def test_floor_refinement_absorbs_a_wrong_tilt_and_height() -> None:
+def test_the_floor_estimate_absorbs_a_wrong_tilt_and_height() -> None:
     scene = Scene((Cylinder(0.0, 3.0, 0.25, 0.0, 1.7),), camera_height_m=1.3, pitch_rad=math.radians(10))
     depth = depth_mm(scene, noise_seed=3)
     # Told 7° and 1.2 m instead of 10° and 1.3 m: 5 m away the floor would sit 0.36 m too high.
     wrong = {"depth_scale_m": 0.001, "pitch_rad": math.radians(7), "camera_height_m": 1.2}
     refined = ObstacleDetector().detect(depth, KINECT, **wrong)
-    assert refined.floor.applied
-    assert refined.floor.tilt_error_deg == pytest.approx(3.0, abs=0.5)
+    assert refined.floor_seen
+    assert math.degrees(refined.pitch_rad) == pytest.approx(10.0, abs=0.3)
+    assert refined.camera_height_m == pytest.approx(1.3, abs=0.02)
     assert [round(o.x_m, 1) for o in refined.obstacles] == [0.0]
     assert refined.obstacles[0].top_m == pytest.approx(1.7, abs=0.15)
-    trusting = ObstacleDetector(DetectionSettings(refine_floor=False)).detect(depth, KINECT, **wrong)
+    # The older, small refinement alone still absorbs this 3° (it is capped at 4°).
+    small = ObstacleDetector(DetectionSettings(estimate_floor=False)).detect(depth, KINECT, **wrong)
+    assert small.floor.applied and small.floor.tilt_error_deg == pytest.approx(3.0, abs=0.5)
+    trusting = ObstacleDetector(DetectionSettings(estimate_floor=False, refine_floor=False)).detect(
+        depth, KINECT, **wrong)
     assert len(trusting.obstacles) > 1 or trusting.obstacles[0].width_m > 1.0  # the floor leaks in
+
+
+def test_a_far_wrong_prior_is_corrected_from_the_floor() -> None:
+    # The detect command's default prior (1.2 m, level) on a camera at 0.6 m tilted 30° down.
+    scene = Scene((Box(0.0, 2.0, 0.3, 0.3, 0.0, 0.4),), camera_height_m=0.6, pitch_rad=math.radians(30),
+                  roll_rad=math.radians(6))
+    result = ObstacleDetector().detect(depth_mm(scene, noise_seed=5), KINECT, depth_scale_m=0.001)
+    assert result.floor_seen
+    assert result.camera_height_m == pytest.approx(0.6, abs=0.03)
+    assert math.degrees(result.pitch_rad) == pytest.approx(30.0, abs=0.5)
+    assert math.degrees(result.roll_rad) == pytest.approx(6.0, abs=0.5)
+    assert len(result.obstacles) == 1 and result.obstacles[0].top_m == pytest.approx(0.4, abs=0.12)
+
+
+def test_no_floor_in_view_keeps_the_last_good_plane_and_says_so() -> None:
+    detector = ObstacleDetector()
+    seen = detector.detect(depth_mm(Scene((), camera_height_m=1.1, pitch_rad=math.radians(20)), noise_seed=1),
+                           KINECT, depth_scale_m=0.001)
+    assert seen.floor_seen and seen.camera_height_m == pytest.approx(1.1, abs=0.03)
+    wall = np.full((480, 640), 800, np.uint16)  # a wall 0.8 m ahead fills the view
+    blind = detector.detect(wall, KINECT, depth_scale_m=0.001)
+    assert not blind.floor_seen
+    assert blind.camera_height_m == pytest.approx(seen.camera_height_m, abs=1e-6)
+    assert blind.pitch_rad == pytest.approx(seen.pitch_rad, abs=1e-6)
+    assert blind.as_json("w.png")["floor_seen"] is False
 
 
 def test_a_hanging_sign_is_head_level_and_a_person_is_not() -> None:
@@ -218,7 +248,8 @@ def test_obstacles_are_placed_on_the_map_by_the_pose() -> None:
 def test_the_json_record_has_exactly_the_contract_keys() -> None:
     scene = Scene((Box(0.0, 2.0, 0.3, 0.3, 0.0, 0.9),), camera_height_m=1.2, pitch_rad=math.radians(10))
     record = detect(scene).as_json("a.png")
-    assert list(record) == ["frame", "obstacles", "free_directions_deg"]
+    assert list(record) == ["frame", "obstacles", "free_directions_deg", "camera_height_m", "tilt_down_deg",
+                            "roll_deg", "floor_seen"]
     assert list(record["obstacles"][0]) == ["x_m", "z_m", "width_m", "length_m", "bottom_m", "top_m",
                                             "head_level"]
 
@@ -291,9 +322,12 @@ def test_walls_around_a_well_seen_floor_do_not_tilt_the_floor_fit() -> None:
     for tilt_deg in (0, 10, 25):
         scene = Scene(walls, camera_height_m=1.2, pitch_rad=math.radians(tilt_deg))
         result = detect(scene, noise_seed=tilt_deg)
-        assert result.floor.applied
-        assert result.floor.tilt_error_deg < 0.3
-        assert abs(result.floor.offset_m) < 0.02
+        assert result.floor_seen
+        assert math.degrees(result.pitch_rad) == pytest.approx(tilt_deg, abs=0.5)
+        assert math.degrees(result.roll_rad) == pytest.approx(0.0, abs=0.5)
+        assert result.camera_height_m - result.floor.offset_m == pytest.approx(1.2, abs=0.03)
+        assert all(o.top_m > 0.3 for o in result.obstacles)  # no slab of floor
+        assert any(round(o.x_m, 1) == -0.5 and round(o.z_m, 1) == 2.2 for o in result.obstacles)
 
 
 @settings(max_examples=25, deadline=None)
