@@ -152,14 +152,15 @@ def test_a_truncated_log_still_reviews(tmp_path):
     assert r.truncated
     assert not r.arrived
     assert r.walking_errors == 1  # excursion A; B was cut off by the crash
-    assert r.travel_time_s == pytest.approx(12.0)
+    assert r.travel_time_s is None  # never arrived: no travel time
+    assert r.time_walked_s == pytest.approx(12.0)
     assert r.as_json()["truncated"] is True
 
 
 def test_no_route_means_no_errors_and_no_travel_time():
     records = [{"t": i / 10, "type": "pose", "x_m": 100.0, "y_m": 0.0, "level": 0} for i in range(100)]
     r = review_log(records)
-    assert (r.walking_errors, r.travel_time_s, r.arrived) == (0, 0.0, False)
+    assert (r.walking_errors, r.travel_time_s, r.time_walked_s, r.arrived) == (0, None, 0.0, False)
 
 
 def test_cancelling_navigation_ends_the_route_in_force():
@@ -194,10 +195,12 @@ def test_csv_round_trips(tmp_path, session):
     back = parse_csv(text)
     for r, row in zip(reviews, back):
         j = r.as_json()
-        for key in ("log", "travel_time_s", "distance_m", "walking_errors", "replans", "reroutes",
-                    "time_off_course_s", "arrived", "truncated", "alerts", "utterances"):
+        for key in ("log", "walking_errors", "replans", "reroutes", "arrived", "truncated", "alerts",
+                    "utterances", "help_requests"):
             assert row[key] == j[key], key
-        assert row["closest_obstacle_m"] == r.closest_obstacle_m
+        for key in ("travel_time_s", "distance_m", "time_off_course_s", "time_walked_s"):
+            assert row[key] == (None if j[key] is None else round(j[key], 2)), key
+        assert row["closest_obstacle_m"] == round(r.closest_obstacle_m, 2)
 
 
 def test_the_table_is_table_one_style_plain_text(tmp_path, session):
@@ -206,8 +209,9 @@ def test_the_table_is_table_one_style_plain_text(tmp_path, session):
     lines = table.splitlines()
     assert lines[0].split()[:3] == ["Session", "Errors", "Time(s)"]
     assert lines[1].split()[:3] == ["trainee-a", "2", "35.0"]
-    assert lines[2].split()[:3] == ["trainee-b", "1", "20.0"]
-    assert lines[3].split()[:3] == ["Average", "1.5", "27.5"]
+    assert lines[2].split()[:3] == ["trainee-b", "1", "-"]  # did not arrive: no travel time
+    assert lines[3].split()[:3] == ["Average", "1.5", "35.0"]  # times of arrivals only
+    assert lines[4] == ""  # then the footer
     assert "\x1b" not in table
     assert all(ord(c) < 128 for c in table)
 

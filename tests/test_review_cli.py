@@ -33,7 +33,7 @@ def test_review_table_and_csv(tmp_path, isana_cli):
     out = tmp_path / "out.csv"
     proc = isana_cli("review", str(a), str(b), "--table", "--csv", str(out))
     assert proc.returncode == 0, proc.stderr
-    rows = proc.stdout.splitlines()
+    rows = proc.stdout.split("\n\n")[0].splitlines()
     assert [r.split()[0] for r in rows] == ["Session", "s1", "s2", "Average"]
     assert "\x1b" not in proc.stdout
     lines = out.read_text().splitlines()

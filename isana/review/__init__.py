@@ -3,7 +3,9 @@
 The package is split along its seams: :mod:`~isana.review.parse` (the one place log records are
 read), :mod:`~isana.review.metrics` (walking errors and Table-1 figures),
 :mod:`~isana.review.timeline`, :mod:`~isana.review.report` (table and CSV),
-:mod:`~isana.review.compare`, and :mod:`~isana.review.plot` (matplotlib, imported on demand).
+:mod:`~isana.review.compare`, :mod:`~isana.review.progress` (one trainee across sessions, and
+:func:`session_summaries` for the app's list), :mod:`~isana.review.redact`, and
+:mod:`~isana.review.plot` (matplotlib, imported on demand).
 """
 
 from __future__ import annotations
@@ -16,12 +18,23 @@ from isana.review.model import (
     DEFAULT_OFF_COURSE_M,
     DEFAULT_REPEAT_GAP_S,
     END_STATES,
+    GRID_M,
+    HELP_ACTIONS,
     OffCourseStretch,
     SessionReview,
     TimelineEntry,
 )
 from isana.review.parse import MAX_COORD_M
-from isana.review.report import format_csv, format_table, parse_csv
+from isana.review.progress import (
+    Progress,
+    SessionSummary,
+    format_progress,
+    session_summaries,
+    summarize,
+    trainee_progress,
+)
+from isana.review.redact import Redactor, coarsen
+from isana.review.report import format_csv, format_table, parse_csv, table_footer
 from isana.review.timeline import TimelineCursor, format_timeline
 
 __all__ = [
@@ -30,19 +43,30 @@ __all__ = [
     "DEFAULT_OFF_COURSE_M",
     "DEFAULT_REPEAT_GAP_S",
     "END_STATES",
+    "GRID_M",
+    "HELP_ACTIONS",
     "MAX_COORD_M",
     "Comparison",
     "OffCourseStretch",
+    "Progress",
+    "Redactor",
     "SessionReview",
+    "SessionSummary",
     "TimelineCursor",
     "TimelineEntry",
+    "coarsen",
     "compare_reviews",
     "distance_to_route_m",
     "format_comparison",
     "format_csv",
+    "format_progress",
     "format_table",
     "format_timeline",
     "parse_csv",
     "review_log",
     "review_records",
+    "session_summaries",
+    "summarize",
+    "table_footer",
+    "trainee_progress",
 ]

@@ -12,7 +12,16 @@ from isana.review.model import SessionReview
 from isana.review.parse import header_text
 from isana.review.timeline import plural
 
-__all__ = ["Comparison", "compare_reviews", "format_comparison"]
+__all__ = ["Comparison", "arrival_times", "compare_reviews", "format_comparison"]
+
+
+def arrival_times(sessions: Sequence[SessionReview]) -> list[float]:
+    """Travel times of the sessions that arrived (a non-arrival has no travel time to average)."""
+    return [s.travel_time_s for s in sessions if s.travel_time_s is not None]
+
+
+def _time_text(s: SessionReview) -> str:
+    return f"{s.travel_time_s:.1f} s, arrived" if s.travel_time_s is not None else "did not arrive"
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,10 +32,14 @@ class Comparison:
     groups: Mapping[str, tuple[SessionReview, ...]]
 
     def as_json(self, *, redact: bool = False) -> dict[str, Any]:
-        """Per group: the sessions in order and the change from the first to the last."""
+        """Per group: the sessions in order and the change from the first to the last.
+
+        Travel-time means and changes use the sessions that arrived only (None with too few).
+        """
         out: dict[str, Any] = {"by": self.by, "groups": []}
         for key, sessions in self.groups.items():
             first, last = sessions[0], sessions[-1]
+            times = arrival_times(sessions)
             out["groups"].append({
                 self.by: key,
                 "sessions": [
@@ -35,10 +48,12 @@ class Comparison:
                      "trainee": s.trainee, "route": s.route_name, "walking_errors": s.walking_errors,
                      "travel_time_s": s.travel_time_s, "arrived": s.arrived}
                     for s in sessions],
+                "arrived": sum(s.arrived for s in sessions),
+                "did_not_arrive": sum(not s.arrived for s in sessions),
                 "mean_walking_errors": statistics.fmean(s.walking_errors for s in sessions),
-                "mean_travel_time_s": statistics.fmean(s.travel_time_s for s in sessions),
+                "mean_travel_time_s": statistics.fmean(times) if times else None,
                 "change_walking_errors": last.walking_errors - first.walking_errors,
-                "change_travel_time_s": last.travel_time_s - first.travel_time_s,
+                "change_travel_time_s": times[-1] - times[0] if len(times) > 1 else None,
             })
         return out
 
@@ -50,7 +65,7 @@ def compare_reviews(reviews: Sequence[SessionReview], by: str = "trainee") -> Co
     groups: dict[str, list[SessionReview]] = {}
     for r in reviews:
         groups.setdefault(r.trainee if by == "trainee" else r.route_name, []).append(r)
-    ordered = {k: tuple(sorted(v, key=lambda s: (str(s.header.get("started_at") or ""), s.log)))
+    ordered = {k: tuple(sorted(v, key=lambda s: s.order_key))
                for k, v in sorted(groups.items())}
     return Comparison(by, ordered)
 
@@ -62,12 +77,12 @@ def format_comparison(comparison: Comparison) -> str:
     for key, sessions in comparison.groups.items():
         lines.append(f"{comparison.by.capitalize()} {key}: {plural(len(sessions), 'session')}")
         for s in sessions:
-            when = s.header.get("started_at") or "unknown time"
+            when = s.started_at or "unknown time"
             label = s.route_name if other == "route" else s.trainee
-            lines.append(f"  {s.name}  {when}  {label}: {plural(s.walking_errors, 'error')}, "
-                         f"{s.travel_time_s:.1f} s, {'arrived' if s.arrived else 'did not arrive'}")
+            lines.append(f"  {s.name}  {when}  {label}: {plural(s.walking_errors, 'error')}, {_time_text(s)}")
         if len(sessions) > 1:
             d_err = sessions[-1].walking_errors - sessions[0].walking_errors
-            d_t = sessions[-1].travel_time_s - sessions[0].travel_time_s
-            lines.append(f"  first to last: errors {d_err:+d}, time {d_t:+.1f} s")
+            times = arrival_times(sessions)
+            d_t = f", time {times[-1] - times[0]:+.1f} s (arrivals only)" if len(times) > 1 else ""
+            lines.append(f"  first to last: errors {d_err:+d}{d_t}")
     return "\n".join(lines)

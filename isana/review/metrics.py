@@ -45,6 +45,7 @@ from isana.review.parse import (
     num,
     parse_event,
 )
+from isana.review.redact import Redactor, coarsen
 from isana.review.timeline import collapse_repeats, describe, session_text
 
 __all__ = ["distance_to_route_m", "review_log", "review_records"]
@@ -143,7 +144,7 @@ class _Walk:
         self.closest: float | None = None
         self.timeline: list[TimelineEntry] = [
             TimelineEntry(0.0, "session", session_text(header),
-                          detail={"redacted_text": session_text({"started_at": header.get("started_at")})})]
+                          detail={"redacted_text": "Session started"})]
         self.trajectory: list[tuple[float, float, float, int, bool]] = []
         self.pose_times: list[float] = []
         self.routes: list[tuple[float, str, tuple[tuple[float, float, int], ...]]] = []
@@ -319,15 +320,16 @@ def review_records(
     for event in events:
         walk.add(event)
     walk.close_stretch(walk.trajectory[-1][0] if walk.trajectory else walk.last_t)
-    if walk.first_route_t is None:
-        travel = 0.0
-    else:
-        travel = (walk.arrived_t if walk.arrived_t is not None else walk.last_t) - walk.first_route_t
+    walked = 0.0
+    if walk.first_route_t is not None:
+        end_t = walk.arrived_t if walk.arrived_t is not None else walk.last_t
+        walked = max(0.0, end_t - walk.first_route_t)
     ends = walk.ends
     return SessionReview(
         log=log,
         header=dict(header),
-        travel_time_s=max(0.0, travel),
+        travel_time_s=walked if walk.arrived_t is not None else None,
+        time_walked_s=walked,
         distance_m=walk.distance,
         stretches=tuple(walk.stretches),
         replans=walk.replans,
@@ -359,11 +361,14 @@ def review_log(
     error_s: float = DEFAULT_ERROR_S,
     off_course_m: float = DEFAULT_OFF_COURSE_M,
     encounter_m: float = DEFAULT_ENCOUNTER_M,
+    redactor: Redactor | None = None,
 ) -> SessionReview:
     """Review a session log: a path, an :class:`isana.io.log.SessionLog`, or a list of records.
 
     A list may start with the header record (``type == "session"``). A path is read with
     :func:`isana.io.log.read_log` (tolerant of a truncated last line; raises ``LogError``).
+    With a ``redactor`` the log is stripped of names, text and clock before review and the
+    positions of the result are coarsened (see :mod:`isana.review.redact`).
     """
     if not (error_s >= 0 and math.isfinite(error_s)):
         raise ValueError(f"error_s must be a non-negative number of seconds, not {error_s!r}")
@@ -373,15 +378,21 @@ def review_log(
         from isana.io.log import read_log
 
         path_or_records = read_log(path_or_records)
+    log, truncated, skipped = "", False, 0
     if hasattr(path_or_records, "header") and hasattr(path_or_records, "records"):
         slog = path_or_records
-        return review_records(slog.header, slog.records, log=str(getattr(slog, "path", "")),
-                              error_s=error_s, off_course_m=off_course_m, encounter_m=encounter_m,
-                              truncated=bool(getattr(slog, "truncated", False)),
-                              skipped_lines=int(getattr(slog, "skipped_lines", 0)))
-    records = list(cast("Iterable[Mapping[str, Any]]", path_or_records))
-    header: Mapping[str, Any] = {}
-    if records and isinstance(records[0], Mapping) and records[0].get("type") == "session":
-        header, records = records[0], records[1:]
-    return review_records(header, records, error_s=error_s, off_course_m=off_course_m,
-                          encounter_m=encounter_m)
+        header: Mapping[str, Any] = slog.header
+        records: list[Mapping[str, Any]] = list(slog.records)
+        log = str(getattr(slog, "path", ""))
+        truncated = bool(getattr(slog, "truncated", False))
+        skipped = int(getattr(slog, "skipped_lines", 0))
+    else:
+        records = list(cast("Iterable[Mapping[str, Any]]", path_or_records))
+        header = {}
+        if records and isinstance(records[0], Mapping) and records[0].get("type") == "session":
+            header, records = records[0], records[1:]
+    if redactor is not None:
+        log, header, records = redactor.session(header, records)  # type: ignore[assignment]
+    review = review_records(header, records, log=log, error_s=error_s, off_course_m=off_course_m,
+                            encounter_m=encounter_m, truncated=truncated, skipped_lines=skipped)
+    return coarsen(review) if redactor is not None else review

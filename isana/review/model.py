@@ -6,6 +6,7 @@ progress and plot modules read them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import PurePath
@@ -19,9 +20,12 @@ __all__ = [
     "DEFAULT_OFF_COURSE_M",
     "DEFAULT_REPEAT_GAP_S",
     "END_STATES",
+    "GRID_M",
+    "HELP_ACTIONS",
     "OffCourseStretch",
     "SessionReview",
     "TimelineEntry",
+    "grid_cell",
 ]
 
 DEFAULT_ERROR_S = 3.0
@@ -32,7 +36,16 @@ DEFAULT_ENCOUNTER_M = 2.0
 DEFAULT_REPEAT_GAP_S = 1.0
 #: utterance end states, in the order they are reported
 END_STATES = ("finished", "interrupted", "replaced", "expired", "dropped")
+#: commands by which the trainee asks for help or information (the "Help" column)
+HELP_ACTIONS = frozenset({"help", "repeat", "where_am_i", "whats_around", "how_far"})
 _POSITION_KEYS = frozenset({"x_m", "y_m", "z_m", "waypoints", "level"})
+#: the coarse grid (metres) of redacted outputs: positions are given as cells of this size
+GRID_M = 5.0
+
+
+def grid_cell(x_m: float, y_m: float) -> tuple[int, int]:
+    """The :data:`GRID_M` grid cell (column, row) a position is in."""
+    return (math.floor(x_m / GRID_M), math.floor(y_m / GRID_M))
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,7 +76,9 @@ class OffCourseStretch:
             "is_error": self.is_error,
             "route_reason": self.route_reason,
         }
-        if not redact:
+        if redact:
+            out["cell"] = [*grid_cell(self.x_m, self.y_m), self.level]
+        else:
             out.update(x_m=self.x_m, y_m=self.y_m, level=self.level)
         return out
 
@@ -87,6 +102,8 @@ class TimelineEntry:
                                "is_error": self.is_error}
         if not redact:
             out.update(x_m=self.x_m, y_m=self.y_m, level=self.level)
+        elif self.x_m is not None and self.y_m is not None:
+            out["cell"] = [*grid_cell(self.x_m, self.y_m), self.level]
         out.update({k: v for k, v in self.detail.items()
                     if k != "redacted_text" and not (redact and k in _POSITION_KEYS)})
         return out
@@ -104,7 +121,10 @@ class SessionReview:
 
     log: str
     header: Mapping[str, Any]
-    travel_time_s: float
+    travel_time_s: float | None
+    """From the first route to arrival; None when the walker never arrived (see ``time_walked_s``)."""
+    time_walked_s: float
+    """From the first route to arrival, or to the last record when the walker never arrived."""
     distance_m: float
     stretches: tuple[OffCourseStretch, ...]
     replans: int
@@ -130,6 +150,8 @@ class SessionReview:
     """(t, x, y, level) of confirmed obstacles in the map frame."""
     error_s: float = DEFAULT_ERROR_S
     off_course_m: float = DEFAULT_OFF_COURSE_M
+    redacted: bool = False
+    """Reviewed through :class:`isana.review.redact.Redactor`: pseudonyms, cells, no clock."""
 
     @property
     def name(self) -> str:
@@ -145,6 +167,42 @@ class SessionReview:
     def time_off_course_s(self) -> float:
         """Total time off the route in force (every stretch, short ones included)."""
         return sum((s.duration_s for s in self.stretches), 0.0)
+
+    @property
+    def help_requests(self) -> int:
+        """Commands asking for help or information (:data:`HELP_ACTIONS`), keys and voice alike."""
+        return sum(n for action, n in self.commands_by_action.items() if action in HELP_ACTIONS)
+
+    @property
+    def started_at(self) -> str | None:
+        """The header's wall-clock start (ISO 8601), None when absent or redacted."""
+        return header_text(self.header.get("started_at")) or None
+
+    @property
+    def started_after_s(self) -> float | None:
+        """Seconds after the earliest session of a redacted review (relative time only)."""
+        value = self.header.get("started_after_s")
+        return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+    @property
+    def date(self) -> str:
+        """The day walked (``YYYY-MM-DD``); redacted, ``day N`` counted from the first session."""
+        start = self.started_at
+        if start:
+            return start[:10] if len(start) >= 10 and start[4:5] == "-" else start
+        after = self.started_after_s
+        return f"day {int(after // 86400) + 1}" if after is not None else "unknown date"
+
+    @property
+    def order_key(self) -> tuple[str, float, str]:
+        """Sorts sessions in the order they were walked (wall clock, or relative when redacted)."""
+        return (self.started_at or "", self.started_after_s or 0.0, self.log)
+
+    @property
+    def result(self) -> str:
+        """``arrived`` or ``did not arrive``, with ``(log cut off)`` after a crash."""
+        out = "arrived" if self.arrived else "did not arrive"
+        return f"{out} (log cut off)" if self.truncated else out
 
     @property
     def trainee(self) -> str:
@@ -173,7 +231,11 @@ class SessionReview:
         return "unknown route"
 
     def as_json(self, *, redact: bool = False, timeline: bool = False) -> dict[str, Any]:
-        """CONTRACT.md's keys (``log`` … ``arrived``) then the extras; ``redact`` strips positions."""
+        """CONTRACT.md's keys (``log`` … ``arrived``) then the extras; ``redact`` strips positions.
+
+        A review made with a redactor (``redacted``) is always written redacted.
+        """
+        redact = redact or self.redacted
         out: dict[str, Any] = {
             "log": PurePath(self.log).name if redact else self.log,
             "travel_time_s": self.travel_time_s,
@@ -183,6 +245,8 @@ class SessionReview:
             "alerts": dict(self.alerts),
             "utterances": dict(self.utterances),
             "arrived": self.arrived,
+            "time_walked_s": self.time_walked_s,
+            "help_requests": self.help_requests,
             "reroutes": self.reroutes,
             "time_off_course_s": self.time_off_course_s,
             "off_course": [s.as_dict(redact=redact) for s in self.stretches],
@@ -199,7 +263,8 @@ class SessionReview:
             "route": self.route_name,
             "map": None if redact else header_text(self.header.get("map")),
             "source": None if redact else header_text(self.header.get("source")),
-            "started_at": header_text(self.header.get("started_at")),
+            "started_at": None if redact else self.started_at,
+            "started_after_s": self.started_after_s,
             "settings": {"error_s": self.error_s, "off_course_m": self.off_course_m},
         }
         if timeline:

@@ -2,11 +2,14 @@
 
 One panel per session (a grid for several): the map's walls, the routes in force (first route
 solid, re-plans dashed), the walked trajectory coloured where off course (orange) and during
-walking errors (red), obstacles, and markers for alerts and utterances.
+walking errors (red), obstacles, and markers for alerts and utterances, every marker in the
+legend. :func:`plot_progress` draws one trainee's figures over the sessions' dates. Images are
+written private (0600, atomically) since they show where someone walked.
 """
 
 from __future__ import annotations
 
+import io
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -17,10 +20,14 @@ from isana.review.model import SessionReview
 
 if TYPE_CHECKING:
     from isana.mapping.model import LevelMap, SemanticMap
+    from isana.review.progress import Progress
 
-__all__ = ["default_size_px", "levels_walked", "panels", "plot_reviews"]
+__all__ = ["default_size_px", "levels_walked", "panels", "plot_progress", "plot_reviews"]
 
 PANEL_PX = (900, 700)
+PROGRESS_PX = (1200, 900)
+#: room labels in points: readable at the default panel size
+LABEL_PT = 9
 _CUT_OFF = ("interrupted", "replaced")
 
 
@@ -61,20 +68,45 @@ def _draw_level(ax: Any, lvl: LevelMap, smap: SemanticMap | None = None) -> None
     image[np.asarray(lvl.walls, dtype=bool)] = 1.0
     ax.imshow(image, origin="lower", extent=extent, cmap="Greys", vmin=0.0, vmax=1.2,
               interpolation="nearest", zorder=0)
-    for door in lvl.doors:
-        ax.plot(door.x_m, door.y_m, marker="s", markersize=3, color="tab:brown", zorder=1)
+    if lvl.doors:
+        ax.scatter([d.x_m for d in lvl.doors], [d.y_m for d in lvl.doors], marker="s", s=12,
+                   color="tab:brown", zorder=1, label="doors")
     for region in lvl.regions:
         if region.label:
             x, y = region.anchor
-            ax.text(x, y, region.label, fontsize=6, color="dimgray", ha="center", va="center", zorder=1)
+            ax.text(x, y, region.label, fontsize=LABEL_PT, color="black", ha="center", va="center",
+                    zorder=4, bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "alpha": 0.7,
+                                    "edgecolor": "none"})
     if smap is not None:
-        for poi in smap.pois:
-            if poi.level == lvl.level:
-                ax.plot(poi.x_m, poi.y_m, marker="P", markersize=6, color="teal", zorder=1)
-        for conn in smap.connectors:
-            if lvl.level in conn.levels:
-                ax.plot(conn.x_m, conn.y_m, marker="s", markersize=7, markerfacecolor="none",
-                        color="teal", zorder=1)
+        pois = [p for p in smap.pois if p.level == lvl.level]
+        if pois:
+            ax.scatter([p.x_m for p in pois], [p.y_m for p in pois], marker="P", s=40, color="teal",
+                       zorder=1, label="points of interest")
+        conns = [c for c in smap.connectors if lvl.level in c.levels]
+        if conns:
+            ax.scatter([c.x_m for c in conns], [c.y_m for c in conns], marker="s", s=60,
+                       facecolors="none", edgecolors="teal", zorder=1, label="elevators and stairs")
+
+
+def _draw_markers(ax: Any, review: SessionReview, level: int | None) -> None:
+    """Alerts and utterances (hollow diamonds for guidance cut off) where they happened."""
+    def here(e: Any) -> bool:
+        return e.x_m is not None and (level is None or e.level is None or e.level == level)
+
+    alerts = [e for e in review.timeline if e.kind == "alert" and here(e)]
+    if alerts:
+        ax.scatter([e.x_m for e in alerts], [e.y_m for e in alerts], marker="^", s=40, color="crimson",
+                   edgecolors="black", zorder=6, label="alerts")
+    said = [e for e in review.timeline if e.kind == "announce" and here(e)]
+    if said:
+        cut = [e for e in said if e.detail.get("end") in _CUT_OFF]
+        full = [e for e in said if e.detail.get("end") not in _CUT_OFF]
+        if full:
+            ax.scatter([e.x_m for e in full], [e.y_m for e in full], marker=".", s=30, color="purple",
+                       zorder=6, label="utterances (finished)")
+        if cut:
+            ax.scatter([e.x_m for e in cut], [e.y_m for e in cut], marker="D", s=20,
+                       facecolors="none", edgecolors="purple", zorder=6, label="cut off (not finished)")
 
 
 def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, level: int | None) -> None:
@@ -93,7 +125,7 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
         xs, ys = zip(*pts)
         ax.plot(xs, ys, color="tab:green", linewidth=2.5 if i == 0 else 1.5,
                 linestyle="-" if reason == "start" else "--", alpha=0.8, zorder=2,
-                label="route" if i == 0 else (f"{reason}" if i == 1 else None))
+                label="route" if i == 0 else ("new route (re-plan or re-route)" if i == 1 else None))
     traj = [p for p in review.trajectory if level is None or p[3] == level]
     errors = [(s.t_start_s, s.t_end_s) for s in review.stretches if s.is_error]
     if len(traj) >= 2:
@@ -113,23 +145,7 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
         ox = [o[1] for o in seen]
         oy = [o[2] for o in seen]
         ax.scatter(ox, oy, marker="x", s=10, color="dimgray", alpha=0.5, zorder=2, label="obstacles")
-    def here(e: Any) -> bool:
-        return e.x_m is not None and (level is None or e.level is None or e.level == level)
-
-    alerts = [e for e in review.timeline if e.kind == "alert" and here(e)]
-    if alerts:
-        ax.scatter([e.x_m for e in alerts], [e.y_m for e in alerts], marker="^", s=40, color="crimson",
-                   edgecolors="black", zorder=6, label="alerts")
-    said = [e for e in review.timeline if e.kind == "announce" and here(e)]
-    if said:
-        cut = [e for e in said if e.detail.get("end") in _CUT_OFF]
-        full = [e for e in said if e.detail.get("end") not in _CUT_OFF]
-        if full:
-            ax.scatter([e.x_m for e in full], [e.y_m for e in full], marker=".", s=30, color="purple",
-                       zorder=6, label="utterances")
-        if cut:
-            ax.scatter([e.x_m for e in cut], [e.y_m for e in cut], marker="D", s=20,
-                       facecolors="none", edgecolors="purple", zorder=6, label="cut off")
+    _draw_markers(ax, review, level)
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     ax.set_xlabel("x (m)")
@@ -137,10 +153,11 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
     status = "arrived" if review.arrived else "did not arrive"
     n_err = review.walking_errors
     on_level = f" (level {level})" if level is not None and len(levels_walked(review)) > 1 else ""
+    time = f"{review.travel_time_s:.0f} s, " if review.travel_time_s is not None else ""
     ax.set_title(f"{review.name}{on_level}: {n_err} walking error{'' if n_err == 1 else 's'}, "
-                 f"{review.travel_time_s:.0f} s, {review.distance_m:.0f} m, {status}", fontsize=9)
+                 f"{time}{review.distance_m:.0f} m, {status}", fontsize=10)
     if ax.get_legend_handles_labels()[0]:  # a one-pose log has nothing to label
-        ax.legend(loc="best", fontsize=7, framealpha=0.8)
+        ax.legend(loc="best", fontsize=8, framealpha=0.85)
 
 
 def plot_reviews(
@@ -175,6 +192,75 @@ def plot_reviews(
         else:
             ax.set_axis_off()
     fig.tight_layout()
+    return _save_private(fig, out_path, dpi)
+
+
+def _save_private(fig: Any, out_path: str | Path, dpi: int) -> Path:
+    """Render to PNG and write it 0600 through a temp file (an existing file is replaced)."""
+    from isana.io.safe_files import write_private_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, format="png")
     out = Path(out_path)
-    fig.savefig(out, dpi=dpi, format="png")
+    write_private_bytes(out, buf.getvalue())
     return out
+
+
+_PROGRESS_PANELS = (
+    ("walking_errors", "Walking errors", "errors"),
+    ("travel_time_s", "Travel time (arrivals only)", "seconds"),
+    ("time_off_course_s", "Time off course", "seconds"),
+    ("help_requests", "Requests for help", "requests"),
+)
+
+
+def _progress_value(s: SessionReview, key: str) -> float | None:
+    value = getattr(s, key)
+    return None if value is None else float(value)
+
+
+def _draw_progress_panel(ax: Any, sessions: Sequence[SessionReview], key: str, title: str, unit: str) -> None:
+    xs = list(range(len(sessions)))
+    arrived = [(x, _progress_value(s, key)) for x, s in zip(xs, sessions) if s.arrived]
+    missed = [(x, _progress_value(s, key)) for x, s in zip(xs, sessions) if not s.arrived]
+    shown = [(x, v) for x, v in arrived if v is not None]
+    if shown:
+        ax.plot([x for x, _ in shown], [v for _, v in shown], marker="o", markersize=8,
+                color="tab:blue", linewidth=2, label="arrived")
+    if key == "travel_time_s":
+        if missed:  # no travel time: marked on the axis, never drawn as a time
+            ax.scatter([x for x, _ in missed], [0.0] * len(missed), marker="x", s=90, color="red",
+                       zorder=5, label="did not arrive (no travel time)")
+    elif missed:
+        ax.scatter([x for x, _ in missed], [v for _, v in missed], marker="x", s=90, color="red",
+                   zorder=5, label="did not arrive")
+    ax.set_title(title, fontsize=12)
+    ax.set_ylabel(unit, fontsize=10)
+    ax.set_xticks(xs)
+    ax.set_xticklabels([f"{s.date}\n{s.name}" for s in sessions], fontsize=8, rotation=20, ha="right")
+    ax.set_xlim(-0.5, len(sessions) - 0.5)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize=9, framealpha=0.85)
+
+
+def plot_progress(progress: Progress, out_path: str | Path, *, size_px: tuple[int, int] | None = None,
+                  dpi: int = 100) -> Path:
+    """One trainee's walking errors, travel time, time off course and help requests over the
+    sessions' dates (four panels), written as a PNG of exactly ``size_px`` (default 1200×900)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from matplotlib.figure import Figure
+
+    width, height = size_px or PROGRESS_PX
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    axes = fig.subplots(2, 2, squeeze=False)
+    for ax, (key, title, unit) in zip(axes.flat, _PROGRESS_PANELS):
+        _draw_progress_panel(ax, progress.sessions, key, title, unit)
+    n = len(progress.sessions)
+    fig.suptitle(f"Trainee {progress.trainee}: {n} session{'' if n == 1 else 's'}, "
+                 f"{progress.arrived} arrived", fontsize=14)
+    fig.tight_layout()
+    return _save_private(fig, out_path, dpi)

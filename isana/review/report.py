@@ -14,19 +14,29 @@ from typing import Any
 
 from isana.review.model import SessionReview
 
-__all__ = ["format_csv", "format_table", "parse_csv"]
+__all__ = ["CSV_DECIMALS", "TABLE_COLUMNS", "csv_number", "format_csv", "format_table", "parse_csv",
+           "table_footer"]
 
-_TABLE_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("Errors", "walking_errors"),
-    ("Time(s)", "travel_time_s"),
-    ("Distance(m)", "distance_m"),
-    ("Off course(s)", "time_off_course_s"),
-    ("Replans", "replans"),
-    ("Reroutes", "reroutes"),
-    ("Alerts", "alerts_total"),
-    ("Cut off", "guidance_cut_off"),
-    ("Arrived", "arrived"),
+#: (title, key, explanation) of each table column, in order; the footer and docs/REVIEW.md say the same
+TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("Errors", "walking_errors",
+     "walking errors: stretches farther than {off} m from the route in force for more than {err} s"),
+    ("Time(s)", "travel_time_s",
+     "travel time from the first route to arrival; '-' when the walker did not arrive"),
+    ("Distance(m)", "distance_m", "distance walked: the sum of the steps between poses"),
+    ("Off course(s)", "time_off_course_s",
+     "time off course: every stretch farther than {off} m from the route, short ones included"),
+    ("Replans", "replans", "routes re-planned around an obstacle"),
+    ("Reroutes", "reroutes", "routes re-planned because the walker left the route"),
+    ("Alerts", "alerts_total", "alerts of every kind (obstacles, off route, route blocked ...)"),
+    ("Cut off", "guidance_cut_off",
+     "guidance messages cut off before they were finished (interrupted or replaced by a newer one)"),
+    ("Help", "help_requests", "requests for help or information: help, repeat, where am I, what is "
+                              "around, how far"),
+    ("Arrived", "arrived", "whether the walker reached the destination"),
 )
+_COUNT_KEYS = frozenset({"walking_errors", "replans", "reroutes", "alerts_total", "guidance_cut_off",
+                         "help_requests"})
 
 
 def _row_values(review: SessionReview) -> dict[str, Any]:
@@ -39,40 +49,57 @@ def _row_values(review: SessionReview) -> dict[str, Any]:
         "reroutes": review.reroutes,
         "alerts_total": sum(review.alerts.values()),
         "guidance_cut_off": review.guidance_cut_off,
+        "help_requests": review.help_requests,
         "arrived": review.arrived,
     }
 
 
-def _cell(value: Any, key: str) -> str:
+def _cell(value: Any) -> str:
+    if value is None:
+        return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, int):
         return str(value)
-    if key in ("walking_errors", "replans", "reroutes", "alerts_total", "guidance_cut_off"):
-        return f"{value:.1f}"  # an average of counts, as in the paper's Avg. column
     return f"{value:.1f}"
 
 
-def format_table(reviews: Sequence[SessionReview]) -> str:
+def _average(key: str, reviews: Sequence[SessionReview]) -> str:
+    """The Average row's cell: travel time over arrivals only, arrivals as ``2/3``."""
+    vals = [_row_values(r)[key] for r in reviews]
+    if key == "arrived":
+        return f"{sum(bool(v) for v in vals)}/{len(vals)}"
+    numbers = [float(v) for v in vals if v is not None]
+    return f"{statistics.fmean(numbers):.1f}" if numbers else "-"
+
+
+def table_footer(reviews: Sequence[SessionReview]) -> list[str]:
+    """What every column means, and how the Average row treats sessions that did not arrive."""
+    err = f"{reviews[0].error_s:g}" if reviews else "3"
+    off = f"{reviews[0].off_course_m:g}" if reviews else "1"
+    lines = [f"{title}: {text.format(err=err, off=off)}." for title, _, text in TABLE_COLUMNS]
+    n_arrived = sum(r.arrived for r in reviews)
+    missing = len(reviews) - n_arrived
+    note = (f"Average: the mean over all {len(reviews)} sessions; Time(s) over the {n_arrived} that "
+            f"arrived only ({missing} did not arrive and are counted apart, in Arrived)."
+            if missing else f"Average: the mean over all {len(reviews)} sessions.")
+    return [*lines, note]
+
+
+def format_table(reviews: Sequence[SessionReview], *, footer: bool = True) -> str:
     """Table 1 style: one row per session (its log name), criteria as columns, then an average.
 
     Plain text with spaces only: no escape codes, no box drawing, so it reads well in a screen
-    reader and pastes into any report.
+    reader and pastes into any report. A session that did not arrive has no travel time ("-")
+    and is left out of the average time. ``footer`` adds a blank line and one line per column.
     """
-    header = ["Session", *(title for title, _ in _TABLE_COLUMNS)]
+    header = ["Session", *(title for title, _, _ in TABLE_COLUMNS)]
     rows = []
     for r in reviews:
         values = _row_values(r)
-        rows.append([r.name, *(_cell(values[k], k) for _, k in _TABLE_COLUMNS)])
+        rows.append([r.name, *(_cell(values[k]) for _, k, _ in TABLE_COLUMNS)])
     if reviews:
-        avg: list[str] = ["Average"]
-        for _, key in _TABLE_COLUMNS:
-            vals = [_row_values(r)[key] for r in reviews]
-            if key == "arrived":
-                avg.append(f"{sum(bool(v) for v in vals)}/{len(vals)}")
-            else:
-                avg.append(f"{statistics.fmean(float(v) for v in vals):.1f}")
-        rows.append(avg)
+        rows.append(["Average", *(_average(key, reviews) for _, key, _ in TABLE_COLUMNS)])
     widths = [max(len(row[i]) for row in [header, *rows]) for i in range(len(header))]
 
     def fmt(row: list[str]) -> str:
@@ -80,22 +107,36 @@ def format_table(reviews: Sequence[SessionReview]) -> str:
         rest = [cell.rjust(w) for cell, w in zip(row[1:], widths[1:])]
         return "  ".join([first, *rest]).rstrip()
 
-    return "\n".join(fmt(row) for row in [header, *rows])
+    lines = [fmt(row) for row in [header, *rows]]
+    if footer and reviews:
+        lines += ["", *table_footer(reviews)]
+    return "\n".join(lines)
 
 
 _CSV_FIXED = ("log", "travel_time_s", "distance_m", "walking_errors", "replans", "reroutes",
-              "time_off_course_s", "guidance_cut_off", "obstacle_encounters", "closest_obstacle_m",
-              "arrived", "truncated", "trainee", "route", "started_at")
-_CSV_INTS = frozenset({"walking_errors", "replans", "reroutes", "guidance_cut_off",
+              "time_off_course_s", "guidance_cut_off", "help_requests", "obstacle_encounters",
+              "closest_obstacle_m", "arrived", "time_walked_s", "truncated", "trainee", "route",
+              "started_at")
+_CSV_INTS = frozenset({"walking_errors", "replans", "reroutes", "guidance_cut_off", "help_requests",
                        "obstacle_encounters"})
 _CSV_BOOLS = frozenset({"arrived", "truncated"})
-_CSV_FLOATS = frozenset({"travel_time_s", "distance_m", "time_off_course_s", "closest_obstacle_m"})
+_CSV_FLOATS = frozenset({"travel_time_s", "distance_m", "time_off_course_s", "closest_obstacle_m",
+                         "time_walked_s"})
+#: decimals kept in the CSV: centimetres and hundredths of a second (no 4.199999999999999)
+CSV_DECIMALS = 2
+
+
+def csv_number(value: float) -> str:
+    """A float rounded to :data:`CSV_DECIMALS` in its shortest form (``4.2``, ``12.35``)."""
+    rounded = round(value, CSV_DECIMALS)
+    return repr(0.0 if rounded == 0 else rounded)
 
 
 def format_csv(reviews: Sequence[SessionReview], *, redact: bool = False) -> str:
     """A header and one row per log (no average row); alerts and utterances as ``alerts.KIND``.
 
-    Floats are written in full (``repr``) so :func:`parse_csv` gives the same numbers back.
+    Times and distances are rounded to :data:`CSV_DECIMALS` (:func:`csv_number`); a session that
+    did not arrive has an empty ``travel_time_s`` (``time_walked_s`` says how long it ran).
     """
     alert_kinds = sorted({k for r in reviews for k in r.alerts})
     end_kinds = sorted({k for r in reviews for k in r.utterances})
@@ -109,6 +150,7 @@ def format_csv(reviews: Sequence[SessionReview], *, redact: bool = False) -> str
             **{k: j.get(k) for k in _CSV_FIXED},
             "obstacle_encounters": r.obstacle_encounters,
             "closest_obstacle_m": r.closest_obstacle_m,
+            "help_requests": r.help_requests,
         }
         row = []
         for col in columns:
@@ -123,7 +165,7 @@ def format_csv(reviews: Sequence[SessionReview], *, redact: bool = False) -> str
             elif isinstance(value, bool):
                 row.append("true" if value else "false")
             elif isinstance(value, float):
-                row.append(repr(value))
+                row.append(csv_number(value))
             else:
                 row.append(str(value))
         writer.writerow(row)

@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import PurePath
 from typing import Any
 
-from isana.review.model import SessionReview, TimelineEntry
+from isana.review.model import SessionReview, TimelineEntry, grid_cell
 from isana.review.parse import (
     AlertEvent,
     ArrivedEvent,
@@ -21,7 +21,8 @@ from isana.review.parse import (
     SaidEvent,
 )
 
-__all__ = ["TimelineCursor", "collapse_repeats", "describe", "format_timeline", "plural", "session_text"]
+__all__ = ["TimelineCursor", "collapse_repeats", "describe", "format_timeline", "plural",
+           "session_text"]
 
 _ROUTE_WORDS = {"start": "Route", "replan": "Re-planned route", "reroute": "Re-routed"}
 
@@ -41,7 +42,8 @@ def describe(event: Event) -> tuple[str, str, dict[str, Any]] | None:
             detail["destination"] = event.destination
         return ("route", f"{words}{to}: {event.length_m:.1f} m, {event.n_waypoints} waypoints", detail)
     if isinstance(event, SaidEvent):
-        return ("announce", f"Said ({event.priority}, {event.end}): {event.text}",
+        said = f": {event.text}" if event.text else ""
+        return ("announce", f"Said ({event.priority}, {event.end}){said}",
                 {"priority": event.priority, "end": event.end})
     if isinstance(event, AlertEvent):
         message = f": {event.message}" if event.message else ""
@@ -161,13 +163,22 @@ class TimelineCursor:
 
 
 def format_timeline(review: SessionReview, *, redact: bool = False) -> str:
-    """The timeline as plain lines: ``  12.3 s  at 4.0, 2.5 (level 1)  text``."""
+    """The timeline as plain lines: ``  12.3 s  at 4.0, 2.5 (level 1)  text``.
+
+    Redacted, a position is its grid cell (``in cell 3,0``), never coordinates.
+    """
+    redact = redact or review.redacted
     lines = [f"{review.name}: {plural(len(review.timeline), 'event')}, "
              f"{plural(review.walking_errors, 'walking error')}"]
     for e in review.timeline:
         where = ""
-        if not redact and e.x_m is not None and e.y_m is not None:
-            where = f"  at {e.x_m:.1f}, {e.y_m:.1f}" + (f" (level {e.level})" if e.level is not None else "")
+        on_level = f" (level {e.level})" if e.level is not None else ""
+        if e.x_m is not None and e.y_m is not None:
+            if redact:
+                cx, cy = grid_cell(e.x_m, e.y_m)
+                where = f"  in cell {cx},{cy}{on_level}"
+            else:
+                where = f"  at {e.x_m:.1f}, {e.y_m:.1f}{on_level}"
         mark = "  [error]" if e.is_error else ""
         lines.append(f"{e.t_s:8.1f} s{where}  {e.shown_text(redact=redact)}{mark}")
     return "\n".join(lines)

@@ -85,7 +85,7 @@ def test_review_redact_strips_every_position_and_file_path(sim_session: tuple[Pa
     redacted = _review(log, "--redact")
     assert not POSITION_KEYS & set(_keys(redacted))
     assert redacted["map"] is None and redacted["source"] is None
-    assert redacted["log"] == log.name  # the file name only: no home folder, no user name
+    assert redacted["log"] == "session-1"  # a pseudonym: a log's name may hold a date or a name
     text = json.dumps(redacted)
     assert str(log.parent) not in text and "building.json" not in text
     # the figures an instructor shares are kept
