@@ -36,7 +36,7 @@ def draw_level(level: LevelMap, *, pose: Pose | None = None, route: Route | None
     pad_c = out_cols * scale - cols
     for grid, mark in ((level.furniture, "="), (level.walls, "#"), (level.doors_mask, "+")):
         g = np.pad(np.asarray(grid, dtype=bool), ((0, pad_r), (0, pad_c)))
-        blocks = g.reshape(out_rows, 2 * scale, out_cols, scale).any(axis=(1, 3))
+        blocks = np.asarray(g.reshape(out_rows, 2 * scale, out_cols, scale).any(axis=(1, 3)))
         canvas[blocks[::-1]] = mark
     if route is not None:
         pts = [w for w in route.waypoints if w.level == level.level]

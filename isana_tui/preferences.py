@@ -1,8 +1,9 @@
 """The user's settings, kept between sessions (JSON, mode 0600).
 
 ``$ISANA_CONFIG_DIR`` or ``$XDG_CONFIG_HOME/isana`` (``~/.config/isana``) holds ``settings.json``.
-A missing or unreadable file means the defaults; a bad value is ignored, never fatal: a blind
-user must not be locked out of the app by a settings file.
+A missing file means the defaults and a bad value is ignored. A file that cannot be read as
+settings at all (not a regular file, too big, not JSON, nested too deep) is refused before the
+app opens, naming the file: silently using defaults would save over the user's file later.
 """
 
 from __future__ import annotations
@@ -12,7 +13,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-__all__ = ["KNOWN", "load_preferences", "preferences_path", "save_preferences"]
+from isana.errors import InputFileError
+
+__all__ = ["FREE_TEXT", "KNOWN", "MAX_BYTES", "load_preferences", "preferences_path",
+           "save_preferences"]
 
 #: setting -> allowed values (the settings screen's options)
 KNOWN: dict[str, tuple[str, ...]] = {
@@ -24,7 +28,12 @@ KNOWN: dict[str, tuple[str, ...]] = {
     "Recognizer": ("pocketsphinx", "vosk"),
     "Cane cue spoken": ("off", "on"),
     "Cane tone": ("off", "on"),
+    "Replay progress": ("every 30 s", "every 10 s", "every 60 s", "off"),
 }
+#: settings typed as free text (at most this many characters)
+FREE_TEXT: dict[str, int] = {"Trainee": 80}
+#: a settings file is a few hundred bytes; anything over this is not one
+MAX_BYTES = 64 * 1024
 
 
 def preferences_path() -> Path:
@@ -37,26 +46,47 @@ def preferences_path() -> Path:
 
 
 def load_preferences() -> dict[str, str]:
-    """The saved settings that are still valid (unknown names and values are dropped)."""
+    """The saved settings that are still valid (unknown names and values are dropped).
+
+    Raises :class:`InputFileError` (one line: the file, what is wrong, what to do) when the file
+    exists but cannot be read as settings: not a regular file (``/dev/zero`` never hangs the
+    app), too big, not UTF-8, not JSON, nested too deeply, not an object.
+    """
+    from isana.io.limits import load_json
+    from isana.io.safe_files import read_regular_text
+
     path = preferences_path()
-    try:
-        data: Any = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    if not os.path.lexists(path):
         return {}
+    what = "settings file (fix it, or delete it to start with the defaults)"
+    data: Any = load_json(read_regular_text(path, what, max_bytes=MAX_BYTES), str(path),
+                          what=what)
     if not isinstance(data, dict):
-        return {}
-    return {k: v for k, v in data.items() if k in KNOWN and v in KNOWN[k]}
+        raise InputFileError(f'{path}: is not a JSON object such as {{"Units": "steps"}}; fix '
+                             "it, or delete it to start with the defaults")
+    out = {k: v for k, v in data.items() if k in KNOWN and v in KNOWN[k]}
+    for name, limit in FREE_TEXT.items():
+        value = data.get(name)
+        if isinstance(value, str) and value.strip() and len(value) <= limit \
+                and value.isprintable():
+            out[name] = value.strip()
+    return out
 
 
 def save_preferences(values: dict[str, str]) -> str | None:
-    """Write the settings; returns None, or why they could not be saved (said to the user)."""
+    """Write the settings atomically (a private temporary file renamed over the old one, so a
+    symlink at the path is replaced, never followed); None, or why they could not be saved."""
     path = preferences_path()
     clean = {k: v for k, v in values.items() if k in KNOWN and v in KNOWN[k]}
+    clean.update({k: v for k, v in values.items() if k in FREE_TEXT and v})
+    from isana.errors import IsanaError
+    from isana.io.safe_files import write_private_text
+
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(clean, fh, indent=1, sort_keys=True)
+        path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+        write_private_text(path, json.dumps(clean, indent=1, sort_keys=True))
     except OSError as err:
         return f"{path}: {err.strerror}"
+    except IsanaError as err:
+        return str(err)
     return None

@@ -6,15 +6,13 @@ import time
 
 import pytest
 
-from isana_tui.app import (
-    HelpScreen,
-    IsanaApp,
-    MainScreen,
-    MapScreen,
-    ReviewScreen,
-    SettingsScreen,
-    TranscriptScreen,
-)
+from isana_tui.app import IsanaApp
+from isana_tui.screens.help import HelpScreen
+from isana_tui.screens.main import MainScreen
+from isana_tui.screens.map import MapScreen
+from isana_tui.screens.review import ReviewScreen
+from isana_tui.screens.settings import SettingsScreen
+from isana_tui.screens.transcript import TranscriptScreen
 from isana_tui.session import SessionOptions
 from isana_tui.widgets import FactList
 
@@ -124,8 +122,9 @@ async def test_help_lists_every_key(tmp_path):
         await pilot.press("h")
         await pilot.pause()
         text = "\n".join(app.screen.query_one(FactList).lines)
-        for key in ("enter", "escape", "w:", "a:", "space", "c:", "v:", "plus", "minus", "up",
-                    "shift+left", "ctrl+q"):
+        for key in ("Enter:", "Escape:", "w:", "a:", "Space:", "c:", "v:", "plus:", "minus:",
+                    "Up arrow:", "Shift Left arrow:", "Control Q:", "q:", "Home:", "End:",
+                    "Page Up:", "period:", "left bracket:", "right bracket:", "colon:"):
             assert key in text, key
 
 
@@ -427,7 +426,8 @@ async def test_settings_are_kept_for_the_next_session(tmp_path, monkeypatch):
         assert app2.setting_value("Units") == "feet"
 
 
-async def test_a_broken_settings_file_means_the_defaults(tmp_path, monkeypatch):
+async def test_a_broken_settings_file_is_refused_in_one_line(tmp_path, monkeypatch):
+    """Defaults would silently save over the user's file later: the file is named instead."""
     cfg = tmp_path / "cfg"
     cfg.mkdir()
     (cfg / "settings.json").write_text("{not json")
@@ -435,4 +435,5 @@ async def test_a_broken_settings_file_means_the_defaults(tmp_path, monkeypatch):
     app, _ = make_app(tmp_path)
     async with app.run_test() as pilot:
         await pilot.pause()
-        assert app.setting_value("Units") == "steps"
+    assert app.return_code == 2
+    assert (cfg / "settings.json").read_text() == "{not json"
