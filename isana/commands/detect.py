@@ -157,7 +157,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{maps_dir}: cannot create the maps folder ({err.strerror or err})") from None
     used_names: set[str] = set()
     bad = 0
-    for frame, depth in iter_depth_images(args.frames):
+    for frame_path, depth in iter_depth_images(args.frames):
+        frame = str(frame_path)
         try:
             if isinstance(depth, DepthError):
                 raise depth
