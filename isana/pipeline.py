@@ -22,10 +22,22 @@ from typing import TYPE_CHECKING, Any
 from isana.geometry import heading_error_rad
 from isana.guidance.navigator import DESTINATIONS_PER_PAGE, Mode, NavigatorSettings
 from isana.guidance.wording import Wording, phrase, phrase_list, say
+from isana.records import (
+    AlertRecord,
+    ArrivedRecord,
+    ChangeVolume,
+    CommandRecord,
+    Event,
+    PoseRecord,
+    Repeat,
+    RouteRecord,
+    Say,
+    SetVerbosity,
+    TracksRecord,
+)
 from isana.types import (
     Announcement,
     Command,
-    Event,
     Frame,
     HapticCue,
     Obstacle,
@@ -220,8 +232,7 @@ class Engine:
         if pose is None:
             return state
         pose = replace(pose, stamp_ns=frame.stamp_ns)
-        events.append(Event("pose", frame.stamp_ns, {
-            "x_m": pose.x_m, "y_m": pose.y_m, "yaw_rad": pose.yaw_rad, "level": pose.level}))
+        events.append(Event(frame.stamp_ns, PoseRecord(pose.x_m, pose.y_m, pose.yaw_rad, pose.level)))
         if self.places is not None and self._place_due(pose):
             for ann in self.places.update(pose):
                 self._say(events, replace(ann, stamp_ns=frame.stamp_ns))
@@ -260,15 +271,7 @@ class Engine:
         dets = [(o.map_x_m, o.map_y_m, o.width_m, o.length_m) for o in obstacles
                 if o.map_x_m is not None and o.map_y_m is not None]
         tracks = tuple(self.tracker.update(dets, frame.stamp_ns))
-        events.append(Event("tracks", frame.stamp_ns, {
-            "obstacles": [{"x_m": o.x_m, "z_m": o.z_m, "width_m": o.width_m,
-                           "length_m": o.length_m, "bottom_m": o.bottom_m, "top_m": o.top_m,
-                           "head_level": o.head_level, "map_x_m": o.map_x_m,
-                           "map_y_m": o.map_y_m} for o in obstacles],
-            "tracks": [{"id": t.track_id, "confirmed": t.confirmed, "x_m": t.x_m, "y_m": t.y_m,
-                        "vx_mps": t.vx_mps, "vy_mps": t.vy_mps, "width_m": t.width_m,
-                        "length_m": t.length_m} for t in tracks],
-        }))
+        events.append(Event(frame.stamp_ns, TracksRecord(tuple(obstacles), tracks)))
         state = replace(state, obstacles=tuple(obstacles), tracks=tracks,
                         depth_frames=state.depth_frames + 1,
                         free_directions_deg=tuple(float(d) for d in detection.free_directions_deg))
@@ -327,8 +330,8 @@ class Engine:
             words = self.wording
             text = words.phrase(f"alerts.{kind}", what=what, distance=words.distance(near_edge_m),
                                 where=words.where(obs.bearing_rad))
-            events.append(Event("alert", now, {"kind": "head_level" if obs.head_level else kind,
-                                               "range_m": near_edge_m}))
+            events.append(Event(now, AlertRecord("head_level" if obs.head_level else kind,
+                                                 range_m=near_edge_m)))
             self._say(events, say(text, priority, now, key="obstacle", ttl_s=2.0))
             return
 
@@ -344,7 +347,7 @@ class Engine:
         blocked_now = decision in ("alert", "replan") and policy.last is not None \
             and bool(policy.last.blocking)
         if blocked_now and not self._route_blocked:
-            events.append(Event("alert", state.stamp_ns, {"kind": "route_blocked"}))
+            events.append(Event(state.stamp_ns, AlertRecord("route_blocked")))
         self._route_blocked = blocked_now
         if decision == "alert":
             return state
@@ -441,10 +444,8 @@ class Engine:
                 self._say(events, say(phrase("navi.no_route", self.language, name=dest.name,
                                              reason=str(err)), Priority.WARNING, state.stamp_ns))
             return None
-        events.append(Event("route", state.stamp_ns, {
-            "waypoints": [{"x_m": w.x_m, "y_m": w.y_m, "level": w.level} for w in route.waypoints],
-            "length_m": route.length_m, "reason": reason, "turns": route.turns,
-            "destination": dest.name}))
+        events.append(Event(state.stamp_ns, RouteRecord(
+            route.waypoints, route.length_m, reason, route.turns, dest.name)))  # type: ignore[arg-type]
         return route
 
     def _start_guide(self, state: EngineState, route: Route, events: list[Event], *,
@@ -473,7 +474,7 @@ class Engine:
         state = replace(state, haptic=cue)
         if self._guide.arrived:
             dest = state.destination.name if state.destination else None
-            events.append(Event("arrived", state.stamp_ns, {"destination": dest}))
+            events.append(Event(state.stamp_ns, ArrivedRecord(dest)))
             state = replace(state, mode="idle", arrived=True, haptic=None)
             self._guide = None
         return state
@@ -503,15 +504,15 @@ class Engine:
         nav = self.settings.navigator
         if (state.mode == "navi" and not state.localization_lost and state.last_pose_ns is not None
                 and s_from_ns(frame.stamp_ns - state.last_pose_ns) > nav.localization_lost_s):
-            events.append(Event("alert", frame.stamp_ns, {"kind": "localization_lost"}))
+            events.append(Event(frame.stamp_ns, AlertRecord("localization_lost")))
             self._say(events, say(phrase("alerts.localization_lost", self.language),
                                   Priority.CRITICAL, frame.stamp_ns, key="localization"))
             state = replace(state, localization_lost=True)
         battery = frame.battery_fraction
         if battery is not None:
             if battery < nav.low_battery_fraction and not state.battery_warned:
-                events.append(Event("alert", frame.stamp_ns, {"kind": "low_battery",
-                                                              "battery_fraction": battery}))
+                events.append(Event(frame.stamp_ns, AlertRecord("low_battery",
+                                                                battery_fraction=battery)))
                 self._say(events, say(phrase("alerts.low_battery", self.language,
                                              percent=round(battery * 100)),
                                       Priority.WARNING, frame.stamp_ns, key="battery"))
@@ -522,7 +523,7 @@ class Engine:
 
     def sensor_lost(self, state: EngineState, stamp_ns: int) -> tuple[EngineState, list[Event]]:
         """The source stopped delivering frames: alert at once (called by the runner)."""
-        events = [Event("alert", stamp_ns, {"kind": "sensor_lost"})]
+        events = [Event(stamp_ns, AlertRecord("sensor_lost"))]
         self._say(events, say(phrase("alerts.sensor_lost", self.language), Priority.CRITICAL,
                               stamp_ns, key="sensor"))
         return replace(state, stamp_ns=max(state.stamp_ns, stamp_ns)), events
@@ -530,14 +531,8 @@ class Engine:
     # -- commands -----------------------------------------------------------------------
     def _handle_command(self, state: EngineState, cmd: Command, events: list[Event]) -> EngineState:
         now = state.stamp_ns
-        data: dict[str, Any] = {"source": cmd.source, "action": cmd.action}
-        if cmd.key is not None:
-            data["key"] = cmd.key
-        if cmd.destination is not None:
-            data["destination"] = cmd.destination
-        if cmd.value is not None:
-            data["value"] = cmd.value
-        events.append(Event("command", now, data))
+        events.append(Event(now, CommandRecord(cmd.source, cmd.action, cmd.key, cmd.destination,
+                                               cmd.value)))
         lang = self.language
         action = cmd.action
         if action == "where_am_i":
@@ -586,13 +581,13 @@ class Engine:
                 self._say(events, say(self._guide.repeat_text(), Priority.GUIDANCE, now,
                                       key="guidance"))
             else:
-                events.append(Event("repeat", now, {}))
+                events.append(Event(now, Repeat()))
         elif action == "confirm_rotation":
             if state.pose is not None:
                 self._say(events, say(phrase("navi.heading_set", lang), Priority.INFO, now))
                 return replace(state, heading_ref_rad=state.pose.yaw_rad)
         elif action in ("louder", "quieter"):
-            events.append(Event("volume", now, {"change": +1 if action == "louder" else -1}))
+            events.append(Event(now, ChangeVolume(+1 if action == "louder" else -1)))
             self._say(events, say(phrase(f"settings.{action}", lang), Priority.INFO, now,
                                   key="settings"))
         elif action in ("verbosity_up", "verbosity_down"):
@@ -600,7 +595,7 @@ class Engine:
             level = self.settings.verbosity + (1 if action == "verbosity_up" else -1)
             level = min(max(level, 0), len(names) - 1)
             self.settings = replace(self.settings, verbosity=level)
-            events.append(Event("verbosity", now, {"level": level}))
+            events.append(Event(now, SetVerbosity(level)))
             self._say(events, say(phrase("settings.verbosity", lang, level=level, name=names[level]),
                                   Priority.INFO, now, key="settings"))
         elif action == "help":
@@ -703,7 +698,7 @@ class Engine:
     def _say(events: list[Event], ann: Announcement) -> None:
         if ann.priority == Priority.LOCATION and ann.ttl_s is None:
             ann = replace(ann, ttl_s=LOCATION_TTL_S)  # a stale "you are in ..." is wrong
-        events.append(Event("say", ann.stamp_ns, {"announcement": ann}))
+        events.append(Event(ann.stamp_ns, Say(ann)))
 
     # -- for screens ----------------------------------------------------------------------
     def heading_error(self, state: EngineState) -> float | None:

@@ -13,22 +13,35 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, assert_never
 
 from isana.errors import IsanaError, LogWriteError
 from isana.pipeline import Engine, EngineState
-from isana.types import NS_PER_S, Announcement, Command, Event, Frame, Route, s_from_ns
+from isana.records import (
+    AlertRecord,
+    AnnounceRecord,
+    ArrivedRecord,
+    ChangeVolume,
+    CommandRecord,
+    Event,
+    LogRecord,
+    PlaceRecord,
+    PoseRecord,
+    Repeat,
+    RouteRecord,
+    Say,
+    SetVerbosity,
+    TracksRecord,
+)
+from isana.types import NS_PER_S, WALK_ACTIONS, Announcement, Command, Frame, Route, s_from_ns
 
 #: how close (metres) the walker must be to a connector to ride it
 CONNECTOR_REACH_M = 1.5
 #: the guided walker moves on to the next route vertex this close to the current one
 VERTEX_REACH_M = 0.25
 
-__all__ = ["RunResult", "SessionRunner", "SpeechSink", "TimedCommand"]
+__all__ = ["WALK_ACTIONS", "RunResult", "SessionRunner", "SpeechSink", "TimedCommand"]
 
-#: key actions that move the simulated walker rather than the engine
-WALK_ACTIONS = frozenset({"step_forward", "step_back", "turn_left", "turn_right",
-                          "turn_left_90", "turn_right_90"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,8 +72,10 @@ class SpeechSink:
     """
 
     def __init__(self, queue: Any, *, on_record: Callable[[Any], None] | None = None,
-                 on_spoken: Callable[[str, Any], None] | None = None) -> None:
+                 on_spoken: Callable[[str, Any], None] | None = None, voice: Any = None) -> None:
         self.queue = queue
+        #: the backend the queue speaks through (its profile carries the volume)
+        self.voice = voice
         self.on_record = on_record
         self.on_spoken = on_spoken
         self.ended = 0
@@ -87,6 +102,25 @@ class SpeechSink:
         now_s = self._clock(now_s)
         self.queue.repeat_last_guidance(now_s)
         self._drain(now_s)
+
+    def set_verbosity(self, level: int) -> int:
+        """The queue's verbosity (what unsolicited talk is said at all); returns the level set."""
+        return int(self.queue.set_verbosity(level))
+
+    def change_volume(self, change: int) -> float | None:
+        """"Louder" (+1) / "quieter" (-1): the voice's profile a step louder or quieter, from
+        the next utterance on; returns the new volume (None when the voice has no volume)."""
+        from isana.hmi.tts.profile import VoiceProfile
+
+        apply = getattr(self.voice, "apply_profile", None)
+        if apply is None:
+            return None
+        profile = getattr(self.voice, "profile", None)
+        if not isinstance(profile, VoiceProfile):
+            profile = VoiceProfile()
+        profile = profile.louder() if change > 0 else profile.quieter()
+        apply(profile)
+        return profile.volume
 
     def flush(self, now_s: float) -> float:
         """Speak what is left (a simulated voice finishes it, a real one is cut off at once);
@@ -148,34 +182,45 @@ class SessionRunner:
 
     # -- event handling -----------------------------------------------------------------
     def handle(self, events: Iterable[Event]) -> None:
-        """Send events to the log and the speech queue."""
+        """Send events to the log and the speech queue (and the voice, for volume)."""
         for ev in events:
             self.counts[ev.kind] = self.counts.get(ev.kind, 0) + 1
             t = self.t_of(ev.stamp_ns)
-            if ev.kind == "say":
-                self.speech.offer(ev.data["announcement"], t)
-            elif ev.kind == "repeat":
-                self.speech.repeat(t)
-            else:
-                self._log(ev.kind, t, ev.data)
+            body = ev.body
+            match body:
+                case Say(announcement=ann):
+                    self.speech.offer(ann, t)
+                case Repeat():
+                    self.speech.repeat(t)
+                case SetVerbosity(level=level):
+                    self.speech.set_verbosity(level)
+                    self._log(body.at(t))
+                case ChangeVolume(change=change):
+                    self.speech.change_volume(change)
+                    self._log(body.at(t))
+                case (PoseRecord() | RouteRecord() | TracksRecord() | AlertRecord() | CommandRecord()
+                      | ArrivedRecord() | PlaceRecord()):
+                    self._log(body.at(t))
+                case _:
+                    assert_never(body)
 
-    def _log(self, kind: str, t: float, fields: dict[str, Any]) -> None:
+    def _log(self, record: LogRecord) -> None:
         """Write a record; a failed write (disk full) drops the log and is kept in
         ``log_error`` so guidance goes on and the caller can tell the user."""
         if self.log is None:
             return
         try:
-            self.log.write(kind, t, **fields)
+            self.log.write_record(record)
         except LogWriteError as err:
             self.log_error = err
             self.log = None
 
     def _on_utterance(self, rec: Any) -> None:
         pose = self.state.pose
-        self._log("announce", rec.end_t if rec.end_t is not None else rec.queued_t, {
-            "text": rec.text, "priority": _label(rec.priority), "end": rec.end, "key": rec.key,
-            "queued_t": rec.queued_t, "start_t": rec.start_t, "end_t": rec.end_t,
-            "x_m": pose.x_m if pose else None, "y_m": pose.y_m if pose else None})
+        self._log(AnnounceRecord(
+            rec.text, _label(rec.priority), rec.end, rec.key, rec.queued_t, rec.start_t, rec.end_t,
+            pose.x_m if pose else None, pose.y_m if pose else None,
+            t=rec.end_t if rec.end_t is not None else rec.queued_t))
 
     # -- commands -----------------------------------------------------------------------
     def due_commands(self, stamp_ns: int) -> list[Command]:

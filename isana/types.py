@@ -14,18 +14,19 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 if TYPE_CHECKING:
     import numpy as np
 
 __all__ = [
     "NS_PER_S",
+    "WALK_ACTIONS",
+    "Action",
     "Announcement",
     "Command",
     "DepthFrame",
-    "Event",
     "Frame",
     "HapticCue",
     "Intrinsics",
@@ -190,23 +191,80 @@ class Route:
     destination: str | None = None
 
 
+class Action(enum.StrEnum):
+    """Every command action: the grammar's intents, the SmartCane and trainer keys, and the
+    walker's refusals. A ``StrEnum``, so ``Action("navigate") == "navigate"`` and logs keep the
+    plain names."""
+
+    # the voice grammar's intents (voices/<language>/commands.toml)
+    NAVIGATE = "navigate"
+    WHERE_AM_I = "where_am_i"
+    WHATS_AROUND = "whats_around"
+    HOW_FAR = "how_far"
+    REPEAT = "repeat"
+    STOP = "stop"
+    CANCEL = "cancel"
+    CONFIRM = "confirm"
+    RESET = "reset"
+    LOUDER = "louder"
+    QUIETER = "quieter"
+    HELP = "help"
+    RIDE_UP = "ride_up"
+    RIDE_DOWN = "ride_down"
+    # keys of the SmartCane emulation and the app
+    SELECT = "select"
+    CONFIRM_ROTATION = "confirm_rotation"
+    VERBOSITY_UP = "verbosity_up"
+    VERBOSITY_DOWN = "verbosity_down"
+    LIST_DESTINATIONS = "list_destinations"
+    PUSH_TO_TALK = "push_to_talk"
+    MARK = "mark"
+    # the trainer's walking keys (they move the simulated walker)
+    STEP_FORWARD = "step_forward"
+    STEP_BACK = "step_back"
+    TURN_LEFT = "turn_left"
+    TURN_RIGHT = "turn_right"
+    TURN_LEFT_90 = "turn_left_90"
+    TURN_RIGHT_90 = "turn_right_90"
+    # the simulated walker refused a step (a wall or a jamb): worded by the guidance
+    BLOCKED_STEP = "blocked_step"
+
+    @classmethod
+    def parse(cls, name: str) -> Action:
+        """The action named ``name``; a ``ValueError`` listing the known names otherwise."""
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(f"unknown command action {name!r}; expected one of "
+                             f"{', '.join(a.value for a in cls)}") from None
+
+
+#: actions that move the simulated walker rather than the engine
+WALK_ACTIONS = frozenset({Action.STEP_FORWARD, Action.STEP_BACK, Action.TURN_LEFT,
+                          Action.TURN_RIGHT, Action.TURN_LEFT_90, Action.TURN_RIGHT_90})
+
+
 @dataclass(frozen=True, slots=True)
 class Command:
     """An input from the user: a key of the SmartCane emulation or a voice intent.
 
-    ``action`` is one of the grammar's actions (``navigate``, ``where_am_i``,
-    ``whats_around``, ``how_far``, ``repeat``, ``stop``, ``cancel``, ``confirm``,
-    ``reset``, ``louder``, ``quieter``, ``help``) or a key action of the trainer
-    (``step_forward``, ``turn_left``, ``select``, ...).
+    ``action`` is an :class:`Action` (a plain string is converted, an unknown one refused).
+    ``confirm_first``: a destination that must be confirmed ("Room 409. Say yes or press
+    Enter.") before the route starts, e.g. when the recognizer was unsure.
     """
 
-    action: str
+    action: Action
     source: Literal["key", "voice", "script", "text"] = "key"
     stamp_ns: int = 0
     destination: str | None = None
     key: str | None = None
     value: int | None = None
     text: str | None = None
+    confirm_first: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.action, Action):
+            object.__setattr__(self, "action", Action.parse(str(self.action)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -245,16 +303,3 @@ class HapticCue:
             return "on heading"
         filled = max(1, round(self.intensity * width))
         return f"turn {self.side} {'#' * filled}{'.' * (width - filled)} {self.intensity:.0%}"
-
-
-@dataclass(frozen=True, slots=True)
-class Event:
-    """Something that happened at ``stamp_ns``; ``data`` holds the log record's fields.
-
-    ``kind`` is a session-log record type (``pose``, ``route``, ``tracks``, ``alert``,
-    ``announce``, ``command``, ``arrived``, ``place``, ...).
-    """
-
-    kind: str
-    stamp_ns: int
-    data: dict[str, Any] = field(default_factory=dict)

@@ -110,7 +110,7 @@ class _Session:
         self.backend = backend
         self.queue = SpeechQueue(backend, QueueSettings())
         self.transcript: list[TranscriptLine] = []
-        self.speech = SpeechSink(self.queue, on_spoken=self._on_spoken)
+        self.speech = SpeechSink(self.queue, on_spoken=self._on_spoken, voice=backend)
         self._seen_starts: list[tuple[str, str]] = []
         self.log: SessionLogWriter | None = None
         if not options.no_log:

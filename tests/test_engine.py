@@ -9,6 +9,7 @@ import pytest
 
 from isana.io.mapfile import load_map
 from isana.pipeline import Engine, EngineSettings
+from isana.records import Say
 from isana.types import Command, Frame, Pose
 
 
@@ -21,7 +22,7 @@ LOBBY = Pose(17.5, 3.0, 0.0, 1)
 
 
 def said(events) -> list[str]:
-    return [e.data["announcement"].text for e in events if e.kind == "say"]
+    return [e.body.announcement.text for e in events if isinstance(e.body, Say)]
 
 
 def start(engine: Engine, pose: Pose = LOBBY):

@@ -113,7 +113,7 @@ def open_speech(name: str | None, *, on_spoken: Callable[[str, Any], None] | Non
 
     backend = open_backend(name or "silent")
     queue = SpeechQueue(backend, QueueSettings(verbosity=verbosity))
-    return SpeechSink(queue, on_spoken=on_spoken), backend
+    return SpeechSink(queue, on_spoken=on_spoken, voice=backend), backend
 
 
 def open_log(path: str | Path | None, header: dict[str, Any]) -> SessionLogWriter | None:

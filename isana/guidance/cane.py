@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 from isana.geometry import wrap_angle_rad
-from isana.types import Command, HapticCue
+from isana.types import Action, Command, HapticCue
 
 if TYPE_CHECKING:
     import numpy as np
@@ -101,7 +101,7 @@ def command_for_key(key_name: str, stamp_ns: int = 0) -> Command | None:
         value = int(key)
     elif key in TURN_DEG:
         value = TURN_DEG[key]
-    return Command(action=action, source="key", stamp_ns=stamp_ns, key=key, value=value)
+    return Command(action=Action(action), source="key", stamp_ns=stamp_ns, key=key, value=value)
 
 
 # -- buttons ---------------------------------------------------------------------------------
@@ -144,12 +144,12 @@ def command_for_gesture(gesture: ButtonGesture) -> Command | None:
         return None
     count = gesture.count if gesture.kind == "click" else 1
     if gesture.button in DIGIT_KEYS and gesture.kind == "click":
-        return Command("select", source="key", stamp_ns=gesture.stamp_ns, key=gesture.button,
+        return Command(Action.SELECT, source="key", stamp_ns=gesture.stamp_ns, key=gesture.button,
                        value=int(gesture.button))
     action = BUTTON_ACTIONS.get((gesture.button, gesture.kind, count))
     if action is None:
         return None
-    return Command(action, source="key", stamp_ns=gesture.stamp_ns, key=gesture.button, value=count)
+    return Command(Action(action), source="key", stamp_ns=gesture.stamp_ns, key=gesture.button, value=count)
 
 
 @dataclass(slots=True)

@@ -14,12 +14,13 @@ import errno
 import json
 import os
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import IO, Any
 
-from isana.commands._common import dump_json
 from isana.errors import LogError, LogWriteError
+from isana.jsonable import dump_json
+from isana.records import SCHEMA, LogRecord, SessionHeader, parse_record
 
 __all__ = [
     "LOG_DIR_ENV",
@@ -32,7 +33,6 @@ __all__ = [
     "read_log",
 ]
 
-SCHEMA = 1
 LOG_DIR_ENV = "ISANA_LOG_DIR"
 #: header fields that depend on the wall clock or machine (ignored when comparing replays)
 VOLATILE_HEADER_FIELDS = ("started_at", "host", "isana_version", "argv")
@@ -56,7 +56,8 @@ class SessionLogWriter:
     so the caller can tell the user instead of silently losing the record.
     """
 
-    def __init__(self, path: str | Path, header: Mapping[str, Any], *, fsync: bool = False) -> None:
+    def __init__(self, path: str | Path, header: SessionHeader | Mapping[str, Any], *,
+                 fsync: bool = False) -> None:
         self.path = Path(path)
         self._fsync = fsync
         self._fh: IO[str] | None = None
@@ -73,9 +74,15 @@ class SessionLogWriter:
             raise LogWriteError(f"{self.path}: cannot create the session log ({err.strerror}); "
                                 f"choose another folder with --log or {LOG_DIR_ENV}") from None
         self._fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
-        record = {"type": "session", "schema": SCHEMA, "t": 0.0}
-        record.update(header)
-        record.setdefault("started_at", _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
+        if not isinstance(header, SessionHeader):
+            fields = dict(header)
+            header = SessionHeader(map=fields.pop("map", None), source=str(fields.pop("source", "")),
+                                   trainee=fields.pop("trainee", None),
+                                   started_at=fields.pop("started_at", None), fields=fields)
+        if header.started_at is None:
+            header = replace(header, started_at=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
+        self.header = header
+        record = header.to_json()
         try:
             self._write_line(record)
         except LogWriteError:
@@ -88,8 +95,11 @@ class SessionLogWriter:
         record.update(fields)
         self._write_line(record)
 
-    def write_record(self, record: Mapping[str, Any]) -> None:
-        """Append a record that already holds ``t`` and ``type``."""
+    def write_record(self, record: LogRecord | Mapping[str, Any]) -> None:
+        """Append a typed record (or an object that already holds ``t`` and ``type``)."""
+        if isinstance(record, LogRecord):
+            self._write_line(record.to_json())
+            return
         if "t" not in record or "type" not in record:
             raise ValueError("a log record needs 't' and 'type'")
         self._write_line(dict(record))
@@ -150,6 +160,24 @@ class SessionLog:
     def of_type(self, record_type: str) -> list[dict[str, Any]]:
         """The records of one type, in order."""
         return [r for r in self.records if r.get("type") == record_type]
+
+    def typed(self) -> list[LogRecord]:
+        """The records as :mod:`isana.records` values; a malformed one raises a
+        :class:`LogError` naming this file, the record type and the field."""
+        out = []
+        for rec in self.records:
+            try:
+                out.append(parse_record(rec))
+            except LogError as err:
+                raise LogError(f"{self.path}: {err}") from None
+        return out
+
+    def typed_header(self) -> SessionHeader:
+        """The header as a :class:`~isana.records.SessionHeader`."""
+        try:
+            return SessionHeader.from_json(self.header)
+        except LogError as err:
+            raise LogError(f"{self.path}: {err}") from None
 
 
 def iter_records(lines: Iterable[str]) -> Iterator[tuple[int, dict[str, Any] | None]]:

@@ -8,6 +8,7 @@ import pytest
 
 from isana.guidance.route_guide import GuideSettings
 from isana.pipeline import Engine, EngineSettings
+from isana.records import Say
 from isana.types import Command
 
 
@@ -32,9 +33,9 @@ def _walk_past_a_box_on_the_right(demo_map, style: str) -> tuple[list[str], str]
     said: list[str] = []
     for _ in range(10):
         state, events = engine.step(state, source.next_frame())
-        said += [e.data["announcement"].text for e in events if e.kind == "say"]
+        said += [e.body.announcement.text for e in events if isinstance(e.body, Say)]
     state, events = engine.step(state, None, [Command("whats_around", stamp_ns=state.stamp_ns)])
-    around = next(e.data["announcement"].text for e in events if e.kind == "say")
+    around = next(e.body.announcement.text for e in events if isinstance(e.body, Say))
     return said, around
 
 
