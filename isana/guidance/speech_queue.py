@@ -325,7 +325,10 @@ class SpeechQueue:
         self._queue = kept
         self._queue.append(item)
         cur = self._current
-        if cur is not None and cuts(item.rank, item.priority, item.requested, cur.rank):
+        # the user's newer question cuts the answer to an older one (not one of the same instant)
+        newer_answer = cur is not None and item.requested and cur.requested \
+            and cur.start_t is not None and cur.start_t < now_s and item.rank >= cur.rank
+        if cur is not None and (newer_answer or cuts(item.rank, item.priority, item.requested, cur.rank)):
             self._voice.stop()
             self._current = None
             if cur.start_t == now_s:  # started at this very instant, unheard: it waits again

@@ -1,0 +1,73 @@
+"""Speech-timing figures of a session log (issue 17's done criteria): how soon each route's
+first direction is heard, and how soon the user's own questions are answered.
+
+Pure: takes the log's records as dicts (one per JSON line) and returns numbers.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["ANSWERED_BY", "TimingFigures", "timing_figures"]
+
+#: the command actions whose answers are timed, and the announce keys that answer them
+ANSWERED_BY: Mapping[str, str] = {"where_am_i": "where", "how_far": "how_far",
+                                  "whats_around": "around", "help": "help"}
+
+_DIRECTION = re.compile(r"\b(\d{1,2} o'clock|straight ahead|left|right|around|up|down)\b",
+                        re.IGNORECASE)
+
+
+@dataclass(frozen=True, slots=True)
+class TimingFigures:
+    """Seconds from each route to its first direction heard, and from each question to its
+    answer's start (``None``: never heard)."""
+
+    first_direction_s: tuple[float | None, ...]
+    answer_s: tuple[tuple[str, float, float | None], ...]
+    """(action, time of the key, seconds until the answer started)."""
+
+    @property
+    def worst_first_direction_s(self) -> float | None:
+        """The slowest first direction (``inf`` when one was never heard)."""
+        if not self.first_direction_s:
+            return None
+        return max(float("inf") if v is None else v for v in self.first_direction_s)
+
+    @property
+    def worst_answer_s(self) -> float | None:
+        """The slowest answer (``inf`` when one was never heard)."""
+        if not self.answer_s:
+            return None
+        return max(float("inf") if v is None else v for _, _, v in self.answer_s)
+
+
+def _started(records: list[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    said = [r for r in records if r.get("type") == "announce" and r.get("start_t") is not None]
+    return sorted(said, key=lambda r: float(r["start_t"]))
+
+
+def timing_figures(records: Iterable[Mapping[str, Any]]) -> TimingFigures:
+    """The figures of one log's records (in file order)."""
+    recs = list(records)
+    said = _started(recs)
+    firsts: list[float | None] = []
+    for r in recs:
+        if r.get("type") != "route" or r.get("reason", "start") != "start":
+            continue
+        t0 = float(r["t"])
+        hit = next((float(a["start_t"]) - t0 for a in said if float(a["start_t"]) >= t0 - 1e-9
+                    and a.get("priority") == "guidance" and _DIRECTION.search(str(a["text"]))), None)
+        firsts.append(hit)
+    answers: list[tuple[str, float, float | None]] = []
+    for r in recs:
+        if r.get("type") != "command" or r.get("action") not in ANSWERED_BY:
+            continue
+        t0, key = float(r["t"]), ANSWERED_BY[str(r["action"])]
+        hit = next((float(a["start_t"]) - t0 for a in said
+                    if a.get("key") == key and float(a["queued_t"]) >= t0 - 1e-9), None)
+        answers.append((str(r["action"]), t0, hit))
+    return TimingFigures(tuple(firsts), tuple(answers))
