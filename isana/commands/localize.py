@@ -26,16 +26,18 @@ def register(sub: Any) -> None:
         "eval",
         help="absolute trajectory error of estimates against a reference",
         description=(
-            "Associate poses by time, project onto the ground plane, align each estimate onto the "
-            "reference (least squares, SVD) and report the error per pose and its statistics. "
+            "Associate poses by nearest stamp (within --max-diff-s), align each estimate onto the "
+            "reference in 3-D (Umeyama, as evo_ape -a; a similarity with --scale), optionally "
+            "project onto a plane after the alignment, and report the error per pose and its statistics. "
             "Trajectories are bags (PATH#TOPIC picks a pose topic), CSV files with t,x,y[,z] "
             "columns, or TUM text files."
         ),
     )
     e.add_argument("reference", metavar="REF", help="ground truth: BAG#TOPIC, CSV or TUM file")
     e.add_argument("estimates", nargs="+", metavar="EST", help="estimates: BAG#TOPIC, CSV or TUM file")
-    e.add_argument("--plane", choices=("xy", "xz", "yz"), default="xy",
-                   help="ground plane of the source frame (default xy; camera-style data: xz)")
+    e.add_argument("--plane", choices=("xy", "xz", "yz"), default=None,
+                   help="measure the error in this plane of the reference frame, after the 3-D "
+                   "alignment (default: the 3-D error, as evo_ape)")
     e.add_argument("--max-diff-s", type=float, default=0.01, metavar="S",
                    help="largest stamp difference of an associated pair (default 0.01 s)")
     e.add_argument("--offset-s", type=float, default=0.0, metavar="S",
@@ -87,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(doc)
         return 0
-    print(f"reference {args.reference} ({len(ref)} poses), plane {args.plane}")
+    where = f"plane {args.plane} after 3-D alignment" if args.plane else "3-D"
+    print(f"reference {args.reference} ({len(ref)} poses), error in {where}")
     print(f"{'estimate':<24} {'pairs':>6} {'rmse m':>8} {'mean m':>8} {'median m':>9} {'max m':>8} "
           f"{'final m':>8} {'loop m':>8}")
     for r in results:
@@ -103,13 +106,20 @@ def _write_csv(path: Path, results: list[Any]) -> None:
     try:
         with path.open("w", encoding="utf-8", newline="") as fh:
             w = csv.writer(fh, lineterminator="\n")
-            w.writerow(["estimate", "t_s", "x_ref_m", "y_ref_m", "x_est_m", "y_est_m", "error_m"])
+            axes = _axis_names(results[0])
+            w.writerow(["estimate", "t_s", *(f"{a}_ref_m" for a in axes), *(f"{a}_est_m" for a in axes),
+                        "error_m"])
             for r in results:
-                for t, (xr, yr), (xe, ye), err in zip(r.stamps_s, r.ref_xy, r.est_xy, r.errors_m):
-                    w.writerow([r.name, repr(float(t)), repr(float(xr)), repr(float(yr)), repr(float(xe)),
-                                repr(float(ye)), repr(float(err))])
+                for t, ref, est, err in zip(r.stamps_s, r.ref_xy, r.est_xy, r.errors_m):
+                    w.writerow([r.name, repr(float(t)), *(repr(float(v)) for v in ref),
+                                *(repr(float(v)) for v in est), repr(float(err))])
     except OSError as err:
         raise UsageError(f"{path}: cannot write the CSV ({err.strerror})") from None
+
+
+def _axis_names(result: Any) -> str:
+    """The coordinate names of a result's positions: its plane's two, or x, y, z."""
+    return str(result.plane) if result.plane else "xyz"
 
 
 def _plot(path: Path, results: list[Any]) -> None:
@@ -128,9 +138,10 @@ def _plot(path: Path, results: list[Any]) -> None:
         ax_t.plot(r.stamps_s - r.stamps_s[0], r.errors_m, linewidth=1.0,
                   label=f"{r.name}: RMSE {r.rmse_m:.2f} m")
     ax_xy.set_aspect("equal", adjustable="datalim")
-    ax_xy.set_xlabel(f"{results[0].plane[0]} (m)")
-    ax_xy.set_ylabel(f"{results[0].plane[1]} (m)")
-    ax_xy.set_title("Trajectories on the ground plane")
+    axes = _axis_names(results[0])
+    ax_xy.set_xlabel(f"{axes[0]} (m)")
+    ax_xy.set_ylabel(f"{axes[1]} (m)")
+    ax_xy.set_title(f"Trajectories ({axes[0]}{axes[1]} after alignment)")
     ax_xy.legend(fontsize=8)
     ax_t.set_xlabel("time (s)")
     ax_t.set_ylabel("position error (m)")

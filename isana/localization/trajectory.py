@@ -3,9 +3,11 @@
 The paper compares ISANA's semantic localization with pure visual odometry by their error against
 a ground-truth path over time (Fig. 12, Fig. 13). :func:`evaluate_ape` does that for any two
 stamped trajectories: associate poses by time (nearest stamp within ``max_diff_s``, as evo
-does), project both onto the ground plane, fit the estimate onto the reference with
-:func:`~isana.localization.align.align_points` (rigid, or with scale), and report the
-per-pose error and its statistics. Aligning on the first seconds only (``align_first_s``)
+does), fit the estimate onto the reference in 3-D (Umeyama: rigid, or a similarity with
+``scale``) exactly like evo's ``evo_ape -a [-s]``, optionally project both onto a plane only
+*after* the alignment (evo's ``--project_to_plane``), and report the per-pose error and its
+statistics. (Projecting first cannot compare a z-up ground truth with a camera-frame estimate.)
+Aligning on the first seconds only (``align_first_s``)
 shows drift the way the paper's figure does: a drifting odometry's error grows with time.
 """
 
@@ -18,7 +20,6 @@ from typing import Any, Literal
 import numpy as np
 
 from isana.errors import AlignmentError
-from isana.localization.align import Alignment, align_points
 
 __all__ = [
     "PLANES",
@@ -26,6 +27,7 @@ __all__ = [
     "TrajectoryError",
     "associate",
     "evaluate_ape",
+    "umeyama",
 ]
 
 Plane = Literal["xy", "xz", "yz"]
@@ -83,6 +85,33 @@ class Trajectory:
         return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
 
 
+def umeyama(src: np.ndarray, dst: np.ndarray, *, with_scale: bool = False
+            ) -> tuple[np.ndarray, np.ndarray, float]:
+    """(R, t, s) minimising ``Σ |dst - (s·R·src + t)|²`` over N×3 point pairs (Umeyama 1991).
+
+    The rotation is proper (det +1); ``s`` is 1 unless ``with_scale``. Raises AlignmentError
+    when the points do not determine it (fewer than 2, or all in one spot).
+    """
+    src = np.asarray(src, dtype=float)
+    dst = np.asarray(dst, dtype=float)
+    if len(src) < 2 or src.shape != dst.shape:
+        raise AlignmentError(f"alignment needs at least 2 pose pairs, found {len(src)}")
+    mu_src, mu_dst = src.mean(axis=0), dst.mean(axis=0)
+    a, b = src - mu_src, dst - mu_dst
+    var_src = float(np.mean(np.sum(a * a, axis=1)))
+    if not var_src > 1e-18:
+        raise AlignmentError("the estimate does not move: its poses cannot be aligned")
+    cov = b.T @ a / len(src)
+    u, d, vt = np.linalg.svd(cov)
+    sign = np.eye(src.shape[1])
+    if np.linalg.det(u) * np.linalg.det(vt) < 0:
+        sign[-1, -1] = -1.0
+    rot = u @ sign @ vt
+    scale = float(np.trace(np.diag(d) @ sign) / var_src) if with_scale else 1.0
+    t = mu_dst - scale * rot @ mu_src
+    return rot, t, scale
+
+
 def associate(est: Trajectory, ref: Trajectory, *, max_diff_s: float = 0.01, offset_s: float = 0.0
               ) -> tuple[np.ndarray, np.ndarray]:
     """Index pairs (est, ref) of poses whose stamps differ by at most ``max_diff_s``.
@@ -119,16 +148,18 @@ class TrajectoryError:
 
     name: str
     reference: str
-    plane: str
-    alignment: Alignment
+    plane: str | None
     stamps_s: np.ndarray
     errors_m: np.ndarray
     est_xy: np.ndarray
-    """The estimate's associated positions after alignment (map = reference frame)."""
+    """The estimate's associated positions after alignment (3-D, or in ``plane``)."""
     ref_xy: np.ndarray
     length_m: float
     aligned_on: int
     extra: dict[str, Any] = field(default_factory=dict)
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    translation_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    scale: float = 1.0
 
     @property
     def n(self) -> int:
@@ -172,8 +203,8 @@ class TrajectoryError:
             "final_pct_of_length": 100.0 * float(e[-1]) / self.length_m if self.length_m > 0 else None,
             "duration_s": float(self.stamps_s[-1] - self.stamps_s[0]),
             "aligned_on": self.aligned_on,
-            "alignment": {"theta_rad": self.alignment.theta_rad, "tx_m": self.alignment.tx_m,
-                          "ty_m": self.alignment.ty_m, "scale": self.alignment.scale},
+            "alignment": {"rotation": self.rotation.tolist(), "translation_m": self.translation_m.tolist(),
+                          "scale": self.scale},
             **self.extra,
         }
 
@@ -182,52 +213,59 @@ def evaluate_ape(
     est: Trajectory,
     ref: Trajectory,
     *,
-    plane: str = "xy",
+    plane: str | None = None,
     align: bool = True,
     scale: bool = False,
     max_diff_s: float = 0.01,
     offset_s: float = 0.0,
     align_first_s: float | None = None,
 ) -> TrajectoryError:
-    """Associate, project to ``plane``, align (unless ``align=False``) and measure the error.
+    """Associate, align in 3-D (unless ``align=False``), project to ``plane`` if given, measure.
 
+    As evo's ``evo_ape REF EST -a [-s] [--project_to_plane P]``: the Umeyama fit uses the 3-D
+    positions; the plane only decides in which coordinates the error is taken afterwards.
     ``align_first_s`` fits the alignment on the poses of the first seconds only (the rest is
     then pure dead reckoning), which exposes drift. Raises :class:`AlignmentError` when the
     trajectories share too few stamps or poses to align.
     """
+    if plane is not None and plane not in PLANES:
+        raise ValueError(f"plane {plane!r}: expected one of {', '.join(PLANES)}")
     est_s, ref_s = est.sorted(), ref.sorted()
     i_est, i_ref = associate(est_s, ref_s, max_diff_s=max_diff_s, offset_s=offset_s)
     if len(i_est) < 2:
         raise AlignmentError(
             f"{est.name or 'estimate'} and {ref.name or 'reference'}: only {len(i_est)} poses have "
             f"stamps within {max_diff_s:g} s of each other; raise --max-diff-s or give --offset-s")
-    p_est = est_s.planar(plane)[i_est]
-    p_ref = ref_s.planar(plane)[i_ref]
+    p_est = est_s.positions_m[i_est]
+    p_ref = ref_s.positions_m[i_ref]
     stamps = ref_s.stamps_s[i_ref]
+    rot, t, s = np.eye(3), np.zeros(3), 1.0
+    aligned_on = 0
     if align:
+        use = np.ones(len(stamps), dtype=bool)
         if align_first_s is not None:
             use = stamps <= stamps[0] + align_first_s
             if int(np.sum(use)) < 2:
                 raise AlignmentError(f"only {int(np.sum(use))} associated poses in the first "
                                      f"{align_first_s:g} s; align on a longer start")
-        else:
-            use = np.ones(len(stamps), dtype=bool)
-        alignment = align_points(p_est[use], p_ref[use], allow_scale=scale)
+        rot, t, s = umeyama(p_est[use], p_ref[use], with_scale=scale)
         aligned_on = int(np.sum(use))
-    else:
-        alignment = Alignment.identity()
-        aligned_on = 0
-    moved = alignment.apply_array(p_est)
+    moved = p_est @ (s * rot).T + t
+    if plane is not None:
+        cols = list(PLANES[plane])
+        moved, p_ref = moved[:, cols], p_ref[:, cols]
     errors = np.linalg.norm(moved - p_ref, axis=1)
     return TrajectoryError(
         name=est.name,
         reference=ref.name,
         plane=plane,
-        alignment=alignment,
         stamps_s=stamps,
         errors_m=errors,
         est_xy=moved,
         ref_xy=p_ref,
         length_m=float(np.sum(np.linalg.norm(np.diff(p_ref, axis=0), axis=1))),
         aligned_on=aligned_on,
+        rotation=rot,
+        translation_m=t,
+        scale=s,
     )

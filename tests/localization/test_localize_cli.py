@@ -29,7 +29,7 @@ def test_eval_reports_the_error_of_each_estimate_as_json(bag, tmp_path, isana_cl
                      "--csv", str(out_csv), "--plot", str(out_png))
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    assert doc["plane"] == "xy"
+    assert doc["plane"] is None  # the 3-D error by default, as evo_ape
     odom, est = doc["estimates"]
     assert odom["name"] == "/odom"
     assert odom["n"] == 20

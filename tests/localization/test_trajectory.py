@@ -82,8 +82,9 @@ def test_drift_shows_when_aligning_on_the_start_only():
     assert start.errors_m[-1] > start.errors_m[10]
     assert start.rmse_m > whole.rmse_m
     # the loop ends where it began: the closure error is the drift of the end, in any alignment
-    assert whole.closed_loop_m == pytest.approx(start.closed_loop_m, abs=1e-9)
-    assert whole.closed_loop_m == pytest.approx(0.5, abs=1e-9)
+    # (up to the 3-D alignment tilting the loop slightly out of the x–z plane)
+    assert whole.closed_loop_m == pytest.approx(start.closed_loop_m, abs=1e-3)
+    assert whole.closed_loop_m == pytest.approx(0.5, abs=1e-3)
     assert evaluate_ape(Trajectory(ref.stamps_s, ref.positions_m), ref, plane="xz").closed_loop_m < 1e-12
     d = whole.as_dict()
     assert {"n", "rmse_m", "mean_m", "median_m", "std_m", "min_m", "max_m", "final_m",
@@ -97,7 +98,7 @@ def test_the_similarity_mode_removes_a_scale_error():
     assert evaluate_ape(est, ref, plane="xz").rmse_m > 1.0
     scaled = evaluate_ape(est, ref, plane="xz", scale=True)
     assert scaled.rmse_m < 1e-9
-    assert scaled.alignment.scale == pytest.approx(2.0)
+    assert scaled.scale == pytest.approx(2.0)
 
 
 def test_disjoint_stamps_are_refused():
@@ -192,15 +193,16 @@ def test_pose_topics_are_read_from_a_real_bag(tmp_path):
 
 
 def test_evo_example_bag_gives_evos_figures(shared_data):
-    """ORB-SLAM and S-PTAM against ground truth on the x–z plane; evo 1.38.1 (project, then align)
-    gives RMSE 5.4384 m and 6.1424 m for the same pairs (benchmarks/bench_ate.py)."""
+    """ORB-SLAM and S-PTAM against ground truth, aligned in 3-D, error on the x–z plane:
+    ``evo_ape bag evo_ROS_example.bag groundtruth ORB-SLAM -a --project_to_plane xz`` (evo 1.38.1,
+    which projects after aligning) gives RMSE 5.471946 m, and 6.243755 m for S-PTAM."""
     bag = shared_data / "rosbags" / "evo_ROS_example.bag"
     ref = read_trajectory(bag, "groundtruth")
     orb = evaluate_ape(read_trajectory(bag, "ORB-SLAM"), ref, plane="xz")
     sptam = evaluate_ape(read_trajectory(bag, "S-PTAM"), ref, plane="xz")
     assert (orb.n, sptam.n) == (2550, 1667)
-    assert orb.rmse_m == pytest.approx(5.4384, abs=1e-4)
-    assert sptam.rmse_m == pytest.approx(6.1424, abs=1e-4)
+    assert orb.rmse_m == pytest.approx(5.471946, abs=1e-5)
+    assert sptam.rmse_m == pytest.approx(6.243755, abs=1e-5)
 
 
 def test_nav2_mcap_odometry_against_amcl_gives_evos_figures(shared_data):
