@@ -1,4 +1,5 @@
-"""The review screen in plain lines: the Table-1 row of each session, then its timeline."""
+"""The review screen in plain lines: the sessions (trainee, date, route, result), the Table-1 rows
+with what each column means, then every session's timeline."""
 
 from __future__ import annotations
 
@@ -11,9 +12,9 @@ __all__ = ["run_plain_review"]
 
 
 def run_plain_review(args: argparse.Namespace) -> int:
-    """``isana tui --plain --review LOG...``: metrics and timelines, one fact a line."""
+    """``isana tui --plain --review LOG...``: the same report as ``isana review``, one fact a line."""
     from isana.io.log import default_log_dir
-    from isana.review import format_table, format_timeline, review_log
+    from isana.review import format_table, format_timeline, review_log, summarize
 
     logs = list(args.review or [])
     if not logs:
@@ -30,6 +31,9 @@ def run_plain_review(args: argparse.Namespace) -> int:
             raise IsanaError(f"{path}: cannot review this log ({err})") from None
     out = sys.stdout
     out.write(format_table(reviews).rstrip("\n") + "\n")
+    out.write(f"\nSessions ({len(reviews)}):\n")
+    for review in reviews:
+        out.write(f"{review.name}: {summarize(review).line()}\n")
     for review in reviews:
         out.write(f"\nTimeline of {review.name}:\n")
         out.write(format_timeline(review).rstrip("\n") + "\n")

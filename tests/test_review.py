@@ -26,6 +26,7 @@ from isana.review import (
     review_log,
 )
 from isana.review.plot import plot_reviews
+from tests.review.logs import alert, arrived, command, pose, route, said, tracks
 
 ROUTE_1 = [{"x_m": 0.0, "y_m": 0.0, "level": 1}, {"x_m": 30.0, "y_m": 0.0, "level": 1}]
 ROUTE_2 = [{"x_m": 18.0, "y_m": 0.0, "level": 1}, {"x_m": 18.0, "y_m": 5.0, "level": 1},
@@ -53,28 +54,25 @@ def write_session(path: Path, *, arrive: bool = True, header: dict | None = None
     head = {"map": "building.json", "source": "sim", "started_at": "2026-12-12T08:00:00+00:00"}
     head.update(header or {})
     with SessionLogWriter(path, head) as log:
-        log.write("route", 0.0, waypoints=ROUTE_1, length_m=30.0, reason="start", destination="601")
-        log.write("command", 0.0, source="voice", action="navigate", destination="601")
+        log.write_record(route(0.0, ROUTE_1, length_m=30.0, destination="601"))
+        log.write_record(command(0.0, "navigate", source="voice", destination="601"))
         steps = round(end_t * 10)
         for i in range(steps + 1):
             t = i / 10
             x, y = walker_position(t)
-            log.write("pose", t, x_m=x, y_m=y, yaw_rad=0.0, level=1)
+            log.write_record(pose(t, x, y))
             if i == 60:
-                log.write("alert", t, kind="off_route")
-                log.write("announce", t, text="You are off the route", priority="warning",
-                          end="finished", x_m=x, y_m=y)
+                log.write_record(alert(t, "off_route"))
+                log.write_record(said(t, "You are off the route", priority="warning", x=x, y=y))
             if i == 120:
-                log.write("announce", t, text="Turn left in 5 steps", priority="guidance",
-                          end="interrupted", x_m=x, y_m=y)
-                log.write("alert", t, kind="obstacle")
-                log.write("tracks", t, tracks=[{"id": 3, "confirmed": True, "x_m": x + 1.2, "y_m": y,
-                                                "vx_mps": 0.0, "vy_mps": 0.0}])
+                log.write_record(said(t, "Turn left in 5 steps", end="interrupted", x=x, y=y))
+                log.write_record(alert(t, "obstacle"))
+                log.write_record(tracks(t, (3, x + 1.2, y)))
             if i == 180:
-                log.write("route", t, waypoints=ROUTE_2, length_m=17.0, reason="replan")
-                log.write("command", t, source="key", action="repeat")
+                log.write_record(route(t, ROUTE_2, length_m=17.0, reason="replan"))
+                log.write_record(command(t, "repeat"))
         if arrive:
-            log.write("arrived", end_t, destination="601")
+            log.write_record(arrived(end_t, "601"))
     return path
 
 
@@ -135,7 +133,7 @@ def test_a_replan_that_meets_the_walker_is_not_an_error():
     records = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0, "reason": "start"}]
     for i in range(200):
         t = i / 10
-        records.append({"t": t, "type": "pose", "x_m": 5.0, "y_m": t, "yaw_rad": 0.0, "level": 1})
+        records.append(pose(t, 5.0, t, 1))
         if i == 10:  # 1 s after leaving, the engine re-routes from where the walker is
             records.append({"t": t, "type": "route", "reason": "reroute", "length_m": 30.0,
                             "waypoints": [{"x_m": 5.0, "y_m": 1.0, "level": 1},
@@ -158,7 +156,7 @@ def test_a_truncated_log_still_reviews(tmp_path):
 
 
 def test_no_route_means_no_errors_and_no_travel_time():
-    records = [{"t": i / 10, "type": "pose", "x_m": 100.0, "y_m": 0.0, "level": 0} for i in range(100)]
+    records = [pose(i / 10, 100.0, 0.0, 0) for i in range(100)]
     r = review_log(records)
     assert (r.walking_errors, r.travel_time_s, r.time_walked_s, r.arrived) == (0, None, 0.0, False)
 
@@ -166,7 +164,7 @@ def test_no_route_means_no_errors_and_no_travel_time():
 def test_cancelling_navigation_ends_the_route_in_force():
     records = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0, "reason": "start"},
                {"t": 1.0, "type": "command", "source": "key", "action": "cancel"}]
-    records += [{"t": 1 + i / 10, "type": "pose", "x_m": 3.0, "y_m": 10.0, "level": 1} for i in range(100)]
+    records += [pose(1 + i / 10, 3.0, 10.0, 1) for i in range(100)]
     assert review_log(records).walking_errors == 0
 
 
@@ -320,14 +318,14 @@ def test_walking_errors_are_exactly_the_excursions_longer_than_the_limit(excursi
     expected_off = 0.0
     for duration, gap, off in excursions:
         for _ in range(gap):
-            records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": 0.0, "level": 1})
+            records.append(pose(tick / 10, 1.0, 0.0, 1))
             tick += 1
         for _ in range(duration):
-            records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": off, "level": 1})
+            records.append(pose(tick / 10, 1.0, off, 1))
             tick += 1
         expected_errors += duration > 30  # "more than 3 s", exactly 3.0 s is not an error
         expected_off += duration / 10
-    records.append({"t": tick / 10, "type": "pose", "x_m": 1.0, "y_m": 0.0, "level": 1})
+    records.append(pose(tick / 10, 1.0, 0.0, 1))
     r = review_log(records)
     assert r.walking_errors == expected_errors
     assert len(r.stretches) == len(excursions)
@@ -337,8 +335,8 @@ def test_walking_errors_are_exactly_the_excursions_longer_than_the_limit(excursi
 def test_pipeline_style_records_review_sensibly():
     """Utterances are logged when they end, sometimes without a position; walking keys are many."""
     records = [{"t": 0.0, "type": "route", "waypoints": ROUTE_1, "length_m": 30.0, "reason": "start"},
-               {"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1},
-               {"t": 2.0, "type": "pose", "x_m": 2.0, "y_m": 0.0, "level": 1}]
+               pose(0.0, 0.0, 0.0, 1),
+               pose(2.0, 2.0, 0.0, 1)]
     records += [{"t": 0.1 * i, "type": "command", "source": "key", "action": "step_forward"}
                 for i in range(1, 30)]
     records.append({"t": 2.5, "type": "announce", "text": "Walk ahead", "priority": "guidance",
@@ -352,7 +350,7 @@ def test_pipeline_style_records_review_sensibly():
 
 
 def test_a_flood_of_one_alert_is_one_timeline_entry_per_burst_and_counted_exactly():
-    records = [{"t": 0.0, "type": "pose", "x_m": 0.0, "y_m": 0.0, "level": 1}]
+    records = [pose(0.0, 0.0, 0.0, 1)]
     records += [{"t": i / 30, "type": "alert", "kind": "route_blocked"} for i in range(30)]
     records += [{"t": 0.5, "type": "alert", "kind": "obstacle_warning"}]
     records += [{"t": 5.0 + i / 30, "type": "alert", "kind": "route_blocked"} for i in range(10)]
@@ -370,8 +368,8 @@ def test_a_trip_through_the_elevator_is_plotted_one_panel_per_level(tmp_path):
     route = [{"x_m": 0.0, "y_m": 0.0, "level": 1}, {"x_m": 10.0, "y_m": 0.0, "level": 1},
              {"x_m": 10.0, "y_m": 0.0, "level": 6}, {"x_m": 10.0, "y_m": 8.0, "level": 6}]
     records = [{"t": 0.0, "type": "route", "waypoints": route, "length_m": 18.0, "reason": "start"}]
-    records += [{"t": i / 10, "type": "pose", "x_m": i / 10, "y_m": 0.0, "level": 1} for i in range(101)]
-    records += [{"t": 12 + i / 10, "type": "pose", "x_m": 10.0, "y_m": i / 10, "level": 6} for i in range(81)]
+    records += [pose(i / 10, i / 10, 0.0, 1) for i in range(101)]
+    records += [pose(12 + i / 10, 10.0, i / 10, 6) for i in range(81)]
     r = review_log(records)
     assert r.walking_errors == 0  # the jump between floors is not judged
     assert levels_walked(r) == [1, 6]

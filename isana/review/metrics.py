@@ -34,13 +34,13 @@ from isana.review.model import (
 from isana.review.parse import (
     AlertEvent,
     ArrivedEvent,
-    BadPose,
     CommandEvent,
     Event,
     PoseEvent,
     RouteEvent,
     SaidEvent,
     TracksEvent,
+    Unreadable,
     Waypoint,
     num,
     parse_event,
@@ -58,6 +58,8 @@ _STAMP_EPS_S = 1e-6
 _WALK_ACTIONS = frozenset({"step_forward", "step_back", "turn_left", "turn_right", "turn_left_90",
                            "turn_right_90"})
 _CUT_OFF_ENDS = frozenset({"interrupted", "replaced"})
+#: distinct reasons for skipped records kept in a review
+_MAX_REASONS = 5
 
 
 def _point_segment_m(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
@@ -95,26 +97,12 @@ def distance_to_route_m(x_m: float, y_m: float, level: int,
 
 
 def _obstacle_positions(event: TracksEvent, pose: tuple[float, float, float] | None
-                        ) -> list[tuple[Any, float, float | None, float | None]]:
-    """(id, distance to the walker, map x, map y) of each confirmed track.
-
-    Map-frame tracks carry ``y_m``; user-frame tracks carry ``z_m`` (forward of the walker, with
-    ``x_m`` to the right), whose distance is measured directly.
-    """
-    out: list[tuple[Any, float, float | None, float | None]] = []
-    for tr in event.tracks:
-        if tr.y_m is not None:
-            if pose is None:
-                continue
-            out.append((tr.track_id, math.hypot(tr.x_m - pose[0], tr.y_m - pose[1]), tr.x_m, tr.y_m))
-        elif tr.z_m is not None:
-            rx, fz = tr.x_m, tr.z_m
-            mx = my = None
-            if pose is not None:  # right = (sin yaw, -cos yaw), forward = (cos yaw, sin yaw)
-                c, s = math.cos(pose[2]), math.sin(pose[2])
-                mx, my = pose[0] + fz * c + rx * s, pose[1] + fz * s - rx * c
-            out.append((tr.track_id, math.hypot(rx, fz), mx, my))
-    return out
+                        ) -> list[tuple[Any, float, float, float]]:
+    """(id, distance to the walker, map x, map y) of each confirmed track (none before a pose)."""
+    if pose is None:
+        return []
+    return [(tr.track_id, math.hypot(tr.x_m - pose[0], tr.y_m - pose[1]), tr.x_m, tr.y_m)
+            for tr in event.tracks]
 
 
 class _Walk:
@@ -134,7 +122,8 @@ class _Walk:
         self.open_start: tuple[float, float, float, int] | None = None  # t, x, y, level
         self.open_max = 0.0
         self.open_reason = "start"
-        self.replans = self.reroutes = self.cut_off = self.bad_poses = 0
+        self.replans = self.reroutes = self.cut_off = 0
+        self.unreadable: list[str] = []
         self.alerts: Counter[str] = Counter()
         self.ends: Counter[str] = Counter()
         self.priorities: Counter[str] = Counter()
@@ -198,8 +187,7 @@ class _Walk:
         for tid, dist, mx, my in _obstacle_positions(e, self.pose):
             if self.closest is None or dist < self.closest:
                 self.closest = dist
-            if mx is not None and my is not None:
-                self.obstacles.append((e.t_s, mx, my, self.level))
+            self.obstacles.append((e.t_s, mx, my, self.level))
             if dist <= self.encounter_m and tid not in self.encountered:
                 self.encountered.add(tid)
                 ex, ey, elvl = self.where()
@@ -254,8 +242,8 @@ class _Walk:
     def add(self, event: Event) -> None:
         """Take one event in time order."""
         self.last_t = max(self.last_t, event.t_s)
-        if isinstance(event, BadPose):
-            self.bad_poses += 1  # NaN, text or absurd: not a jump to the origin
+        if isinstance(event, Unreadable):
+            self.unreadable.append(event.reason)  # never read as a zero (a jump to the origin)
             return
         if isinstance(event, PoseEvent):
             self.on_pose(event)
@@ -308,14 +296,20 @@ def review_records(
     truncated: bool = False,
     skipped_lines: int = 0,
     repeat_gap_s: float = DEFAULT_REPEAT_GAP_S,
+    redactor: Redactor | None = None,
 ) -> SessionReview:
     """Review parsed log records (header apart); see the module docstring for the definitions.
 
     In the timeline, an alert repeated within ``repeat_gap_s`` of its previous occurrence is
     folded into one entry ("Alert: route_blocked, 28 times in 1.0 s"); the counts are exact.
+    With a ``redactor``, names, text and clock are taken out of the header and the events
+    before review, and the result's positions are coarsened (:mod:`isana.review.redact`).
     """
     events = [e for e in (parse_event(r) for r in records if isinstance(r, Mapping)) if e is not None]
     events.sort(key=lambda e: e.t_s)
+    if redactor is not None:
+        log, header = redactor.next_log(), redactor.header(header)
+        events = [redactor.event(e) for e in events]
     walk = _Walk(header, error_s, off_course_m, encounter_m)
     for event in events:
         walk.add(event)
@@ -325,7 +319,7 @@ def review_records(
         end_t = walk.arrived_t if walk.arrived_t is not None else walk.last_t
         walked = max(0.0, end_t - walk.first_route_t)
     ends = walk.ends
-    return SessionReview(
+    review = SessionReview(
         log=log,
         header=dict(header),
         travel_time_s=walked if walk.arrived_t is not None else None,
@@ -344,7 +338,8 @@ def review_records(
         closest_obstacle_m=walk.closest,
         arrived=walk.arrived_t is not None,
         truncated=truncated,
-        skipped_lines=skipped_lines + walk.bad_poses,
+        skipped_lines=skipped_lines + len(walk.unreadable),
+        skipped_reasons=tuple(dict.fromkeys(walk.unreadable))[:_MAX_REASONS],
         duration_s=walk.last_t,
         timeline=walk.finished_timeline(repeat_gap_s),
         trajectory=tuple(walk.trajectory),
@@ -353,6 +348,7 @@ def review_records(
         error_s=error_s,
         off_course_m=off_course_m,
     )
+    return coarsen(review) if redactor is not None else review
 
 
 def review_log(
@@ -391,8 +387,6 @@ def review_log(
         header = {}
         if records and isinstance(records[0], Mapping) and records[0].get("type") == "session":
             header, records = records[0], records[1:]
-    if redactor is not None:
-        log, header, records = redactor.session(header, records)  # type: ignore[assignment]
-    review = review_records(header, records, log=log, error_s=error_s, off_course_m=off_course_m,
-                            encounter_m=encounter_m, truncated=truncated, skipped_lines=skipped)
-    return coarsen(review) if redactor is not None else review
+    return review_records(header, records, log=log, error_s=error_s, off_course_m=off_course_m,
+                          encounter_m=encounter_m, truncated=truncated, skipped_lines=skipped,
+                          redactor=redactor)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import PurePath
 from typing import Any
 
-from isana.review.parse import header_text
+from isana.review.parse import parse_header
 
 __all__ = [
     "DEFAULT_ENCOUNTER_M",
@@ -150,6 +150,8 @@ class SessionReview:
     """(t, x, y, level) of confirmed obstacles in the map frame."""
     error_s: float = DEFAULT_ERROR_S
     off_course_m: float = DEFAULT_OFF_COURSE_M
+    skipped_reasons: tuple[str, ...] = ()
+    """Why records were skipped (distinct, the first few): the field the schema refused."""
     redacted: bool = False
     """Reviewed through :class:`isana.review.redact.Redactor`: pseudonyms, cells, no clock."""
 
@@ -176,7 +178,7 @@ class SessionReview:
     @property
     def started_at(self) -> str | None:
         """The header's wall-clock start (ISO 8601), None when absent or redacted."""
-        return header_text(self.header.get("started_at")) or None
+        return parse_header(self.header).started_at
 
     @property
     def started_after_s(self) -> float | None:
@@ -207,17 +209,13 @@ class SessionReview:
     @property
     def trainee(self) -> str:
         """Who walked: the header's ``trainee`` (or ``user``), else ``"unknown"``."""
-        for key in ("trainee", "user", "subject"):
-            value = self.header.get(key)
-            if value:
-                return str(value)
-        return "unknown"
+        return parse_header(self.header).trainee or "unknown"
 
     @property
     def route_name(self) -> str:
         """What was walked, for comparisons: ``"Lobby to 601"`` from the header or the log."""
-        start = self.header.get("from")
-        goal = self.header.get("to") or self.header.get("destination")
+        info = parse_header(self.header)
+        start, goal = info.start_place, info.goal_place
         if goal is None:
             for entry in self.timeline:
                 dest = entry.detail.get("destination")
@@ -258,11 +256,12 @@ class SessionReview:
                           "closest_m": self.closest_obstacle_m},
             "truncated": self.truncated,
             "skipped_lines": self.skipped_lines,
+            "skipped_reasons": list(self.skipped_reasons),
             "duration_s": self.duration_s,
             "trainee": self.trainee,
             "route": self.route_name,
-            "map": None if redact else header_text(self.header.get("map")),
-            "source": None if redact else header_text(self.header.get("source")),
+            "map": None if redact else parse_header(self.header).map_path,
+            "source": None if redact else parse_header(self.header).source,
             "started_at": None if redact else self.started_at,
             "started_after_s": self.started_after_s,
             "settings": {"error_s": self.error_s, "off_course_m": self.off_course_m},

@@ -1,10 +1,10 @@
-"""The one place review reads session-log records: JSON dicts in, small typed events out.
+"""The one place review reads session-log records: through :mod:`isana.records`, into events.
 
-Everything else in :mod:`isana.review` works on these events, never on dict keys, so a change of
-the log schema is met here (and fails the review tests) instead of becoming a silent default
-somewhere in the metrics. A log damaged on disk may hold any JSON value in any field: a pose
-without a usable position is returned as :class:`BadPose` (skipped and counted), other odd
-fields are read as "unknown" or "none" so every output still works.
+Every record is read with :func:`isana.records.parse_record`, the dataclasses that *are* the log
+schema, so a renamed or mistyped field is refused there (the record becomes :class:`Unreadable`,
+skipped, counted and its reason kept) instead of becoming a silent zero in the metrics. The
+events below are what review needs of each record; the rest of :mod:`isana.review` never reads
+a dict key. The header is free-form beyond its schema fields and is read leniently.
 """
 
 from __future__ import annotations
@@ -14,11 +14,26 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from isana.errors import LogError
+from isana.records import (
+    AlertRecord,
+    AnnounceRecord,
+    ArrivedRecord,
+    CommandRecord,
+    LogRecord,
+    OtherRecord,
+    PlaceRecord,
+    PoseRecord,
+    RouteRecord,
+    SessionHeader,
+    TracksRecord,
+    parse_record,
+)
+
 __all__ = [
     "MAX_COORD_M",
     "AlertEvent",
     "ArrivedEvent",
-    "BadPose",
     "CommandEvent",
     "Event",
     "LogHeader",
@@ -28,6 +43,7 @@ __all__ = [
     "SaidEvent",
     "TrackSeen",
     "TracksEvent",
+    "Unreadable",
     "Waypoint",
     "header_text",
     "is_number",
@@ -73,19 +89,6 @@ def _text_or_none(value: Any) -> str | None:
     return header_text(value)
 
 
-def _int_or_none(value: Any) -> int | None:
-    return int(value) if is_number(value) else None
-
-
-def _list_of(record: Mapping[str, Any], key: str) -> list[Any]:
-    value = record.get(key)
-    return value if isinstance(value, list) else []
-
-
-def _is_position(value: Any) -> bool:
-    return is_number(value) and abs(float(value)) <= MAX_COORD_M
-
-
 @dataclass(frozen=True, slots=True)
 class LogHeader:
     """The session header's fields review uses; ``raw`` keeps the whole header."""
@@ -101,18 +104,21 @@ class LogHeader:
 
 
 def parse_header(header: Mapping[str, Any]) -> LogHeader:
-    """Read the header record (``{"type": "session", ...}``)."""
-    trainee = None
+    """Read the header record: its schema fields through :class:`isana.records.SessionHeader`
+    when it is well formed, else leniently (a damaged header still reviews)."""
+    try:
+        typed: SessionHeader | None = SessionHeader.from_json(header)
+    except (LogError, OverflowError, TypeError, ValueError):
+        typed = None
+    trainee = typed.trainee if typed is not None else None
     for key in ("trainee", "user", "subject"):
-        trainee = _text_or_none(header.get(key))
-        if trainee:
-            break
+        trainee = trainee or _text_or_none(header.get(key))
     return LogHeader(
         raw=dict(header),
-        map_path=_text_or_none(header.get("map")),
-        source=_text_or_none(header.get("source")),
-        started_at=_text_or_none(header.get("started_at")),
-        trainee=trainee,
+        map_path=typed.map if typed is not None else _text_or_none(header.get("map")),
+        source=typed.source if typed is not None else _text_or_none(header.get("source")),
+        started_at=typed.started_at if typed is not None else _text_or_none(header.get("started_at")),
+        trainee=trainee or None,
         start_place=_text_or_none(header.get("from")),
         goal_place=_text_or_none(header.get("to")) or _text_or_none(header.get("destination")),
         level=int(num(header.get("level"), 0)),
@@ -131,10 +137,12 @@ class PoseEvent:
 
 
 @dataclass(frozen=True, slots=True)
-class BadPose:
-    """A pose record without a usable position (NaN, text, absurd): skipped and counted."""
+class Unreadable:
+    """A record the schema refuses (a missing or mistyped field, a position out of range):
+    skipped and counted, never read as a zero; ``reason`` names the field."""
 
     t_s: float
+    reason: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,12 +159,11 @@ class RouteEvent:
 
 @dataclass(frozen=True, slots=True)
 class TrackSeen:
-    """One confirmed track: map frame (``y_m`` set) or user frame (``z_m`` forward)."""
+    """One confirmed obstacle track in the map frame."""
 
     track_id: int | str
     x_m: float
-    y_m: float | None
-    z_m: float | None
+    y_m: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,79 +223,60 @@ class OtherEvent:
     text: str | None
 
 
-Event = (PoseEvent | BadPose | RouteEvent | TracksEvent | SaidEvent | AlertEvent | CommandEvent
+Event = (PoseEvent | Unreadable | RouteEvent | TracksEvent | SaidEvent | AlertEvent | CommandEvent
          | ArrivedEvent | OtherEvent)
 
 
-def _waypoints(record: Mapping[str, Any]) -> tuple[Waypoint, ...]:
-    out: list[Waypoint] = []
-    for wp in _list_of(record, "waypoints"):
-        if isinstance(wp, Mapping) and "x_m" in wp and "y_m" in wp:
-            out.append((num(wp["x_m"]), num(wp["y_m"]), _int_or_none(wp.get("level"))))
-        elif isinstance(wp, (list, tuple)) and len(wp) >= 2:
-            out.append((num(wp[0]), num(wp[1]), _int_or_none(wp[2]) if len(wp) > 2 else None))
-    return tuple(out)
+def _record_t(record: Mapping[str, Any]) -> float:
+    return num(record.get("t"))
 
 
-def _tracks(record: Mapping[str, Any]) -> tuple[TrackSeen, ...]:
-    out = []
-    for i, tr in enumerate(_list_of(record, "tracks")):
-        if not isinstance(tr, Mapping) or not tr.get("confirmed", True) or "x_m" not in tr:
-            continue
-        tid = tr.get("id", i)
-        if isinstance(tid, bool) or not isinstance(tid, (int, str)):
-            tid = i  # a damaged id (a list, a dict) cannot be counted
-        if "y_m" in tr:
-            out.append(TrackSeen(tid, num(tr["x_m"]), num(tr["y_m"]), None))
-        elif "z_m" in tr:
-            out.append(TrackSeen(tid, num(tr["x_m"]), None, num(tr["z_m"])))
-    return tuple(out)
-
-
-def _said_at(record: Mapping[str, Any], t: float) -> float | None:
-    for key in ("start_t", "queued_t"):
-        value = record.get(key)
-        if is_number(value) and num(value) <= t:
-            return num(value)
+def _said_at(r: AnnounceRecord) -> float | None:
+    """When an utterance was said: its start, else when it was queued (never after it ended)."""
+    for value in (r.start_t, r.queued_t):
+        if value is not None and math.isfinite(value) and value <= r.t:
+            return value
     return None
 
 
-def _said(record: Mapping[str, Any], t: float) -> SaidEvent:
-    x, y = record.get("x_m"), record.get("y_m")
-    has_xy = is_number(x) and is_number(y)
-    return SaidEvent(t, header_text(record.get("text")) or "", str(record.get("priority", "info")),
-                     str(record.get("end", "unknown")), num(x) if has_xy else None,
-                     num(y) if has_xy else None, _said_at(record, t))
+def _event_of(rec: LogRecord) -> Event | None:
+    """The review event of a typed record."""
+    if isinstance(rec, PoseRecord):
+        if abs(rec.x_m) > MAX_COORD_M or abs(rec.y_m) > MAX_COORD_M:
+            return Unreadable(rec.t, f"pose record: position ({rec.x_m:g}, {rec.y_m:g}) m is out of range")
+        return PoseEvent(rec.t, rec.x_m, rec.y_m, rec.yaw_rad, rec.level)
+    if isinstance(rec, RouteRecord):
+        wps = tuple((w.x_m, w.y_m, w.level) for w in rec.waypoints)
+        return RouteEvent(rec.t, rec.reason, wps, rec.length_m, rec.destination or None, len(wps))
+    if isinstance(rec, TracksRecord):
+        seen = tuple(TrackSeen(k.track_id, k.x_m, k.y_m) for k in rec.tracks if k.confirmed)
+        return TracksEvent(rec.t, seen)
+    if isinstance(rec, AnnounceRecord):
+        return SaidEvent(rec.t, rec.text, rec.priority, rec.end, rec.x_m, rec.y_m, _said_at(rec))
+    if isinstance(rec, AlertRecord):
+        return AlertEvent(rec.t, rec.kind, None)
+    if isinstance(rec, CommandRecord):
+        return CommandEvent(rec.t, rec.source, str(rec.action), rec.destination or None)
+    if isinstance(rec, ArrivedRecord):
+        return ArrivedEvent(rec.t, rec.destination or None)
+    if isinstance(rec, PlaceRecord):
+        return OtherEvent(rec.t, "place", rec.name)
+    if isinstance(rec, OtherRecord):
+        texts = (rec.data.get(k) for k in ("text", "message", "name"))
+        text = next((v for v in texts if isinstance(v, str) and v), None)
+        return OtherEvent(rec.t, rec.type, text)
+    if isinstance(rec, SessionHeader):
+        return None
+    return OtherEvent(getattr(rec, "t", 0.0), rec.TYPE, None)  # verbosity, volume, source_stats
 
 
 def parse_event(record: Mapping[str, Any]) -> Event | None:
-    """The typed event of one record; None for the header and records review ignores."""
-    rtype = header_text(record.get("type")) or ""
-    t = num(record.get("t"))
-    if rtype == "session":
-        return None
-    if rtype == "pose":
-        x, y = record.get("x_m"), record.get("y_m")
-        if not (_is_position(x) and _is_position(y)):
-            return BadPose(t)
-        return PoseEvent(t, num(x), num(y), num(record.get("yaw_rad")), _int_or_none(record.get("level")))
-    if rtype == "route":
-        return RouteEvent(t, str(record.get("reason", "start")), _waypoints(record),
-                          num(record.get("length_m")), _text_or_none(record.get("destination")),
-                          len(_list_of(record, "waypoints")))
-    if rtype == "tracks":
-        return TracksEvent(t, _tracks(record))
-    if rtype == "announce":
-        return _said(record, t)
-    if rtype == "alert":
-        message = _text_or_none(record.get("text")) or _text_or_none(record.get("message"))
-        return AlertEvent(t, str(record.get("kind", "unknown")), message)
-    if rtype == "command":
-        return CommandEvent(t, str(record.get("source", "unknown")), str(record.get("action", "unknown")),
-                            _text_or_none(record.get("destination")))
-    if rtype == "arrived":
-        dest = _text_or_none(record.get("destination")) or _text_or_none(record.get("place"))
-        return ArrivedEvent(t, dest)
-    text = (_text_or_none(record.get("text")) or _text_or_none(record.get("message"))
-            or _text_or_none(record.get("name")))
-    return OtherEvent(t, rtype, text)
+    """The event of one log line's object; :class:`Unreadable` when the schema refuses it."""
+    try:
+        rec = parse_record(record)
+    except (LogError, OverflowError, TypeError, ValueError) as err:  # OverflowError: a 400-digit number
+        return Unreadable(_record_t(record), str(err))
+    event = _event_of(rec)
+    if event is not None and not math.isfinite(event.t_s):
+        return Unreadable(0.0, f"{rec.TYPE} record: field 't' must be a finite number")
+    return event

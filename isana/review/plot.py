@@ -157,7 +157,8 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
     ax.set_title(f"{review.name}{on_level}: {n_err} walking error{'' if n_err == 1 else 's'}, "
                  f"{time}{review.distance_m:.0f} m, {status}", fontsize=10)
     if ax.get_legend_handles_labels()[0]:  # a one-pose log has nothing to label
-        ax.legend(loc="best", fontsize=8, framealpha=0.85)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.85,
+                  borderaxespad=0.0)
 
 
 def plot_reviews(
@@ -239,7 +240,12 @@ def _draw_progress_panel(ax: Any, sessions: Sequence[SessionReview], key: str, t
     ax.set_xticks(xs)
     ax.set_xticklabels([f"{s.date}\n{s.name}" for s in sessions], fontsize=8, rotation=20, ha="right")
     ax.set_xlim(-0.5, len(sessions) - 0.5)
-    ax.set_ylim(bottom=0)
+    values = [v for s in sessions if (v := _progress_value(s, key)) is not None]
+    ax.set_ylim(0, max([1.0, *values]) * 1.15)
+    if unit in ("errors", "requests"):  # counts: whole numbers on the axis
+        from matplotlib.ticker import MaxNLocator
+
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.grid(True, alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="best", fontsize=9, framealpha=0.85)
@@ -260,7 +266,7 @@ def plot_progress(progress: Progress, out_path: str | Path, *, size_px: tuple[in
     for ax, (key, title, unit) in zip(axes.flat, _PROGRESS_PANELS):
         _draw_progress_panel(ax, progress.sessions, key, title, unit)
     n = len(progress.sessions)
-    fig.suptitle(f"Trainee {progress.trainee}: {n} session{'' if n == 1 else 's'}, "
+    fig.suptitle(f"Progress of {progress.trainee}: {n} session{'' if n == 1 else 's'}, "
                  f"{progress.arrived} arrived", fontsize=14)
     fig.tight_layout()
     return _save_private(fig, out_path, dpi)

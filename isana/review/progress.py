@@ -31,7 +31,8 @@ __all__ = [
 #: (title, explanation) of each progress column; the footer and docs/REVIEW.md say the same
 PROGRESS_COLUMNS: tuple[tuple[str, str], ...] = (
     ("Session", "the log file's name without its extension"),
-    ("Date", "the day the session was walked (from the log header)"),
+    ("Date", "the day the session was walked, from the log header (redacted: day 1 is the first "
+             "session's day)"),
     ("Route", "where from and where to"),
     ("Result", "arrived, or did not arrive (such sessions have no travel time)"),
     ("Errors", "walking errors: more than {err} s farther than {off} m from the route in force"),
@@ -157,7 +158,7 @@ def format_progress(progress: Progress, *, footer: bool = True) -> str:
     """Plain text: a heading, one row per session in date order, the change, and a footer."""
     n = len(progress.sessions)
     missing = n - progress.arrived
-    lines = [f"Trainee {progress.trainee}: {plural(n, 'session')}, {progress.arrived} arrived, "
+    lines = [f"Progress of {progress.trainee}: {plural(n, 'session')}, {progress.arrived} arrived, "
              f"{missing} did not arrive"]
     header = [title for title, _ in PROGRESS_COLUMNS]
     rows = [_progress_row(s) for s in progress.sessions]

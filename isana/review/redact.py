@@ -2,12 +2,12 @@
 
 Redaction happens in two steps so the figures stay exact:
 
-1. :meth:`Redactor.session` rewrites a log's header and records *before* review, keeping only
-   the fields review needs: trainee names and place names become stable pseudonyms
-   ("trainee A", "place B"; the same name gets the same pseudonym across every log of one
-   review), spoken text, alert messages, file paths and every other header field are dropped,
-   and the wall-clock start becomes ``started_after_s``, seconds after the earliest session given.
-   The log's own name (often a date) becomes ``session-N``.
+1. Before review, :meth:`Redactor.header` and :meth:`Redactor.event` rewrite a log's header and
+   its typed events: trainee names and place names become stable pseudonyms ("trainee A",
+   "place B"; the same name gets the same pseudonym across every log of one review), spoken
+   text, messages, file paths and every other header field are dropped, and the wall-clock
+   start becomes ``started_after_s``, seconds after the earliest session given. The log's own
+   name (often a date) becomes ``session-N``.
 2. :func:`coarsen` snaps every position of the reviewed session to a :data:`GRID_M` grid
    (cell centres), for the plot; the JSON and the timeline then give cells, never coordinates.
 """
@@ -22,20 +22,18 @@ from dataclasses import replace
 from typing import Any
 
 from isana.review.model import GRID_M, SessionReview, TimelineEntry
+from isana.review.parse import (
+    AlertEvent,
+    ArrivedEvent,
+    CommandEvent,
+    Event,
+    OtherEvent,
+    RouteEvent,
+    SaidEvent,
+    Unreadable,
+)
 
 __all__ = ["GRID_M", "Redactor", "coarsen"]
-#: fields kept per record type (everything else, text above all, is dropped)
-_KEEP = {
-    "pose": ("x_m", "y_m", "yaw_rad", "level"),
-    "route": ("reason", "length_m", "waypoints"),
-    "tracks": ("tracks",),
-    "announce": ("priority", "end", "x_m", "y_m", "start_t", "queued_t"),
-    "alert": ("kind",),
-    "command": ("source", "action"),
-    "arrived": (),
-}
-#: fields holding a place name, replaced by a pseudonym
-_PLACE_FIELDS = ("destination", "place")
 _HEADER_KEEP = ("type", "schema", "t", "level")
 
 
@@ -102,24 +100,28 @@ class Redactor:
             out["started_after_s"] = round((start - self._origin).total_seconds(), 0)
         return out
 
-    def record(self, record: Mapping[str, Any]) -> dict[str, Any]:
-        """A record with only the fields review needs; place names as pseudonyms, no text."""
-        rtype = record.get("type")
-        out: dict[str, Any] = {"t": record.get("t"), "type": rtype}
-        for key in _KEEP.get(rtype if isinstance(rtype, str) else "", ()):
-            if key in record:
-                out[key] = record[key]
-        for key in _PLACE_FIELDS:
-            if record.get(key) and rtype in ("route", "command", "arrived"):
-                out[key] = self.place(record[key])
-        return out
+    def _place_or_none(self, name: str | None) -> str | None:
+        return self.place(name) if name else None
 
-    def session(self, header: Mapping[str, Any], records: Iterable[Mapping[str, Any]]
-                ) -> tuple[str, dict[str, Any], list[dict[str, Any]]]:
-        """(pseudonym of the log, redacted header, redacted records) of one session log."""
+    def event(self, event: Event) -> Event:
+        """The event without spoken text or messages; place names as pseudonyms."""
+        if isinstance(event, SaidEvent):
+            return replace(event, text="")
+        if isinstance(event, AlertEvent):
+            return replace(event, message=None)
+        if isinstance(event, (RouteEvent, CommandEvent, ArrivedEvent)):
+            return replace(event, destination=self._place_or_none(event.destination))
+        if isinstance(event, OtherEvent):
+            return replace(event, text=self.place(event.text) if event.record_type == "place" and event.text
+                           else None)
+        if isinstance(event, Unreadable):
+            return replace(event, reason="unreadable record")  # the reason may quote the record
+        return event
+
+    def next_log(self) -> str:
+        """The pseudonym of the next log: ``session-1``, ``session-2``, ..."""
         self._sessions += 1
-        return (f"session-{self._sessions}", self.header(header),
-                [self.record(r) for r in records if isinstance(r, Mapping)])
+        return f"session-{self._sessions}"
 
 
 def _snap(value: float) -> float:
@@ -142,5 +144,6 @@ def coarsen(review: SessionReview) -> SessionReview:
         routes=tuple((t, reason, tuple((_snap(x), _snap(y), lvl) for x, y, lvl in wps))
                      for t, reason, wps in review.routes),
         obstacles=tuple((t, _snap(x), _snap(y), lvl) for t, x, y, lvl in review.obstacles),
+        skipped_reasons=(),
         redacted=True,
     )

@@ -81,7 +81,7 @@ def table_footer(reviews: Sequence[SessionReview]) -> list[str]:
     n_arrived = sum(r.arrived for r in reviews)
     missing = len(reviews) - n_arrived
     note = (f"Average: the mean over all {len(reviews)} sessions; Time(s) over the {n_arrived} that "
-            f"arrived only ({missing} did not arrive and are counted apart, in Arrived)."
+            f"arrived only ({missing} did not arrive: counted apart, under Arrived, never as a time)."
             if missing else f"Average: the mean over all {len(reviews)} sessions.")
     return [*lines, note]
 
