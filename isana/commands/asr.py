@@ -45,6 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="recognizer (default: vosk when a Vosk model is configured, else pocketsphinx)")
     p.add_argument("--vosk-model", metavar="DIR", default=None,
                    help="Vosk model folder (default: $ISANA_VOSK_MODEL)")
+    p.add_argument("--language", choices=["en", "ko"], default="en",
+                   help="command grammar (voices/LANG/commands.toml; ko needs a Korean Vosk model)")
     p.add_argument("--min-confidence", type=float, default=None, metavar="C",
                    help="reject utterances below this confidence (0..1; backend default when omitted)")
     p.add_argument("--json", action="store_true",
@@ -67,7 +69,14 @@ def run(args: argparse.Namespace) -> int:
     names.extend(args.destination)
     if args.min_confidence is not None and not 0.0 <= args.min_confidence <= 1.0:
         raise UsageError(f"--min-confidence {args.min_confidence}: expected a number from 0 to 1")
-    options = {} if args.min_confidence is None else {"min_confidence": args.min_confidence}
+    options: dict[str, object] = {}
+    if args.min_confidence is not None:
+        options["min_confidence"] = args.min_confidence
+    if args.language != "en":
+        from isana.intent import load_grammar
+        from isana.resources import VOICES_DIR
+
+        options["grammar"] = load_grammar(VOICES_DIR / args.language / "commands.toml")
     model = args.vosk_model or os.environ.get("ISANA_VOSK_MODEL")
     recognizer = open_recognizer(args.backend, names, vosk_model=model, **options)
     try:

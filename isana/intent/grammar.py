@@ -99,7 +99,8 @@ class Optional:
 
 Node = Word | Slot | Sequence_ | Alternatives | Optional
 
-_TOKEN_RE = re.compile(r"\s*(\[|\]|\(|\)|\||<[a-z_]+>|[a-z0-9'][a-z0-9'.-]*)")
+#: Words are letters of any script (Hangul for voices/ko), digits, apostrophes, dots and hyphens.
+_TOKEN_RE = re.compile(r"\s*(\[|\]|\(|\)|\||<[a-z_]+>|[^\W_][\w'.-]*|'[\w'.-]+)")
 
 
 def parse_phrase(text: str) -> Sequence_:
@@ -205,6 +206,10 @@ class Grammar:
     abbreviations: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     letters: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     pronunciations: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    #: Spoken digits 0..9 (``[numbers] digits``), for languages read digit by digit; () = English.
+    digits: tuple[tuple[str, ...], ...] = ()
+    #: Words said after a room number (Korean "호"), optional.
+    room_suffixes: tuple[str, ...] = ()
 
     def sentences(self, action: str) -> list[tuple[str, ...]]:
         """Every word sequence of one action (``<destination>`` left as a slot)."""
@@ -310,6 +315,7 @@ def _load_grammar(path: Path) -> Grammar:
     for word, prons in data.get("pronunciations", {}).items():
         listed = [prons] if isinstance(prons, str) else prons
         pronunciations[word.lower()] = tuple(p.upper() for p in listed)
+    digits = _digit_words(data.get("numbers", {}).get("digits", []), path)
     return Grammar(
         path=path,
         wake=seqs(wake.get("words", ["isana"]), "wake.words"),
@@ -322,4 +328,21 @@ def _load_grammar(path: Path) -> Grammar:
         abbreviations=abbreviations,
         letters=letters,
         pronunciations=pronunciations,
+        digits=digits,
+        room_suffixes=tuple(w.lower() for w in dest.get("room_suffixes", [])),
     )
+
+
+def _digit_words(raw: object, path: Path) -> tuple[tuple[str, ...], ...]:
+    """``[numbers] digits``: ten entries, each a word or a list of words (alternatives)."""
+    if raw == []:
+        return ()
+    if not isinstance(raw, list) or len(raw) != 10:
+        raise InputFileError(f"{path}: numbers.digits must list the words for 0..9 (ten entries)")
+    out = []
+    for entry in raw:
+        words = [entry] if isinstance(entry, str) else entry
+        if not isinstance(words, list) or not words or not all(isinstance(w, str) and w for w in words):
+            raise InputFileError(f"{path}: numbers.digits: each entry is a word or a list of words")
+        out.append(tuple(w.lower() for w in words))
+    return tuple(out)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from isana.intent.grammar import Grammar, load_grammar, unique_sequences
-from isana.intent.numbers import number_forms
+from isana.intent.numbers import digit_forms, number_forms
 
 __all__ = ["DestinationIndex", "MAX_FORMS_PER_NAME", "destination_forms", "destination_index",
            "normalize_text", "spoken_forms"]
@@ -18,8 +18,8 @@ __all__ = ["DestinationIndex", "MAX_FORMS_PER_NAME", "destination_forms", "desti
 MAX_FORMS_PER_NAME = 96
 
 
-_SPLIT_RE = re.compile(r"[^a-z0-9']+")
-_ALNUM_RE = re.compile(r"[a-z']+|[0-9]+")
+_SPLIT_RE = re.compile(r"[^\w']+")
+_ALNUM_RE = re.compile(r"(?:[^\W\d_]|')+|[0-9]+")
 
 
 def normalize_text(text: str) -> tuple[str, ...]:
@@ -50,7 +50,7 @@ def _name_chunks(name: str) -> list[tuple[str, bool]]:
 
 def _token_forms(token: str, acronym: bool, grammar: Grammar) -> list[tuple[str, ...]]:
     if token.isdigit():
-        return number_forms(token)
+        return digit_forms(token, grammar.digits) if grammar.digits else number_forms(token)
     if token in grammar.abbreviations:
         token = " ".join(grammar.abbreviations[token])
         if " " in token:
@@ -78,7 +78,7 @@ def spoken_forms(name: str, grammar: Grammar) -> list[tuple[str, ...]]:
             prefixes = [()]
     elif first.isdigit():
         prefixes = [(), *((w,) for w in grammar.room_words)]
-    elif first.isalpha() and len(first) > 1:
+    elif first.isalpha() and len(first) > 1 and grammar.article:
         prefixes = [(), (grammar.article,)]
     else:  # "E15 344", "B-2": no article
         prefixes = [()]
@@ -88,6 +88,8 @@ def spoken_forms(name: str, grammar: Grammar) -> list[tuple[str, ...]]:
         body = tuple(itertools.chain.from_iterable(combo))
         for prefix in prefixes:
             forms.append((*prefix, *body))
+            if first.isdigit() and not prefix:
+                forms.extend((*body, w) for w in grammar.room_suffixes)
             if len(forms) >= MAX_FORMS_PER_NAME * len(prefixes):
                 break
         if len(forms) >= MAX_FORMS_PER_NAME * len(prefixes):
@@ -116,7 +118,7 @@ def _written_forms(name: str, grammar: Grammar) -> list[tuple[str, ...]]:
             forms.append(tokens[1:])
     elif tokens[0].isdigit():
         forms.extend((w, *tokens) for w in grammar.room_words)
-    elif tokens[0].isalpha() and len(tokens[0]) > 1:
+    elif tokens[0].isalpha() and len(tokens[0]) > 1 and grammar.article:
         forms.append((grammar.article, *tokens))
     return forms
 

@@ -6,7 +6,7 @@ import itertools
 
 from isana.intent.grammar import unique_sequences
 
-__all__ = ["number_forms"]
+__all__ = ["digit_forms", "number_forms"]
 
 _ONES = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
 _TEENS = ("ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen",
@@ -83,3 +83,14 @@ def number_forms(digits: str) -> list[tuple[str, ...]]:
         else:
             forms.append(words)
     return unique_sequences(forms)
+
+
+def digit_forms(digits: str, words: tuple[tuple[str, ...], ...]) -> list[tuple[str, ...]]:
+    """A run of digits read one by one with a language's digit words (``words[d]``: alternatives).
+
+    Korean room numbers: "601" → "육 공 일", "육 영 일". At most 16 combinations.
+    """
+    if not digits.isdigit():
+        raise ValueError(f"not a run of digits: {digits!r}")
+    options = [words[int(d)] for d in digits]
+    return unique_sequences(itertools.islice((tuple(c) for c in itertools.product(*options)), 16))

@@ -176,17 +176,24 @@ def _destination_expression(grammar: Grammar, forms: Sequence[tuple[str, ...]]) 
 
 
 def vosk_phrases(
-    grammar: Grammar, destinations: Sequence[str], wake: bool = True, unknown: bool = True
+    grammar: Grammar,
+    destinations: Sequence[str],
+    wake: bool = True,
+    unknown: bool = True,
+    known: Callable[[str], bool] = lambda _w: True,
 ) -> list[str]:
     """The grammar spelled out as phrases for ``KaldiRecognizer(model, rate, json.dumps(list))``.
 
     Fillers are left out (they would multiply the list); the wake word is an optional prefix;
-    ``"[unk]"`` lets Vosk say "something else" so out-of-grammar speech is rejected.
+    ``"[unk]"`` lets Vosk say "something else" so out-of-grammar speech is rejected. Phrases
+    with a word ``known`` rejects (not in the model's vocabulary) are left out.
     """
-    dest = [" ".join(d) for d in destination_sentences(grammar, destinations)]
+    dest = [" ".join(d) for d in destination_sentences(grammar, destinations, known)]
     base: list[str] = []
     for action in ACTIONS:
         for seq in grammar.sentences(action):
+            if not all(w == _SLOT or known(w) for w in seq):
+                continue
             if _SLOT in seq:
                 i = seq.index(_SLOT)
                 head, tail = " ".join(seq[:i]), " ".join(seq[i + 1 :])

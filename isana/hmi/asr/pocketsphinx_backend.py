@@ -45,9 +45,9 @@ __all__ = ["DEFAULT_MIN_CONFIDENCE", "DEFAULT_STATE_MARGIN", "DEFAULT_SURE_ABOVE
 #: Utterances whose confidence is below this are rejected (tuned on tests/voice/tuning_set.toml).
 DEFAULT_MIN_CONFIDENCE = 0.27
 #: Extra confidence cancel / stop / reset / confirm / rides need (tuned on the tuning set).
-DEFAULT_STATE_MARGIN = 0.1
+DEFAULT_STATE_MARGIN = 0.03
 #: A destination heard with at least this confidence (and no close neighbour) needs no confirmation.
-DEFAULT_SURE_ABOVE = 0.9
+DEFAULT_SURE_ABOVE = 0.6
 
 #: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
 CONFIDENCE_COVER_POWER = 1.0

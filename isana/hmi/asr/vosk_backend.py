@@ -123,7 +123,6 @@ class VoskRecognizer(RecognizerBase):
         self.min_confidence = float(min_confidence)
         self.policy = AcceptPolicy(self.min_confidence, float(state_margin), float(sure_above))
         self.confusability = destination_confusability(self.destinations, self.grammar)
-        self.phrases = vosk_phrases(self.grammar, self.destinations)
         vosk.SetLogLevel(-1)
         try:
             self._model = vosk.Model(str(folder))
@@ -132,12 +131,26 @@ class VoskRecognizer(RecognizerBase):
                 f"{folder}: Vosk could not load this model ({err}); {MODEL_HINT}"
             ) from None
         self._vosk = vosk
+        # Words the model lacks would be dropped from its grammar with a warning: leave those
+        # phrases out, and "[unk]" too when the model has no such word.
+        self.phrases = vosk_phrases(self.grammar, self.destinations, unknown=self._knows("[unk]"),
+                                    known=self._knows)
+        if not self.phrases:
+            raise BackendUnavailable(
+                f"{folder}: this Vosk model knows none of the words of {self.grammar.path} "
+                "(a model of another language?); pass the grammar of the model's language"
+            )
+
+    def _knows(self, word: str) -> bool:
+        find = getattr(self._model, "vosk_model_find_word", None)
+        return True if find is None else find(word) >= 0
 
     def recognize_pcm(self, samples: np.ndarray, rate_hz: int) -> Recognition:
         """Recognize one utterance; "[unk]" or low word confidence rejects it."""
         pcm = to_pcm16(samples, rate_hz, DECODER_RATE_HZ)
         duration_s = len(pcm) / DECODER_RATE_HZ
-        rec = self._vosk.KaldiRecognizer(self._model, DECODER_RATE_HZ, json.dumps(self.phrases))
+        phrases = json.dumps(self.phrases, ensure_ascii=False)  # Vosk reads \uXXXX escapes as words
+        rec = self._vosk.KaldiRecognizer(self._model, DECODER_RATE_HZ, phrases)
         rec.SetWords(True)
         raw = pcm.tobytes()
         step = _CHUNK_SAMPLES * 2

@@ -1,0 +1,228 @@
+"""Voice evaluation sets: TOML lists of phrases → espeak-ng speech in room tone and noise, scored.
+
+``tuning_set.toml`` is where thresholds are chosen; ``heldout_set.toml`` is only ever measured.
+Speech is synthesized at test time (espeak-ng voice, rate, pitch); room tone and the noises
+(babble, HVAC hum, street, pink) are generated from the set's fixed seed, so a run is reproducible.
+"""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import time
+import tomllib
+import wave
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from isana.hmi.asr.audio import DECODER_RATE_HZ, to_pcm16
+from isana.intent import Intent
+
+HERE = Path(__file__).parent
+TUNING = HERE / "tuning_set.toml"
+HELDOUT = HERE / "heldout_set.toml"
+RATE = DECODER_RATE_HZ
+
+#: Long sentences several voices say at once to make babble (none is a command).
+_BABBLE_TEXT = (
+    "the committee will meet again next week to discuss the budget and the schedule",
+    "she told me the shop on the corner sells the best bread in the whole town",
+    "after the rain stopped we walked along the river and watched the boats go by",
+    "most of the students had already left when the lecture finally began",
+)
+_BABBLE_VOICES = ("en-us", "en-gb", "en-us+f2", "en-gb-x-rp")
+
+
+@dataclass(frozen=True)
+class Item:
+    """One utterance: its text, what it means (None: out of grammar) and how it is spoken."""
+
+    text: str
+    expected: Intent | None
+    voice: str
+    rate_wpm: int
+    pitch: int
+    room_tone_dbfs: float
+
+
+@dataclass(frozen=True)
+class EvalSet:
+    name: str
+    seed: int
+    commands: tuple[Item, ...]
+    out_of_grammar: tuple[Item, ...]
+    noises: tuple[str, ...]
+    snrs_db: tuple[float, ...]
+
+    def conditions(self) -> list[tuple[str, float | None]]:
+        """("clean", None) then every (noise, SNR) pair."""
+        return [("clean", None), *((n, s) for s in self.snrs_db for n in self.noises)]
+
+
+def load_set(path: Path = HELDOUT) -> EvalSet:
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    voices, rates, pitches = data["voices"], data["rates_wpm"], data["pitches"]
+    tones = data["room_tone_dbfs"]
+
+    def item(k: int, text: str, expected: Intent | None) -> Item:
+        return Item(text, expected, voices[k % len(voices)], rates[(k // len(voices)) % len(rates)],
+                    pitches[k % len(pitches)], float(tones[k % len(tones)]))
+
+    commands = tuple(item(k, c["text"], Intent(c["action"], c.get("destination")))
+                     for k, c in enumerate(data["commands"]))
+    oog = tuple(item(k + 3, text, None) for k, text in enumerate(data["out_of_grammar"]))
+    return EvalSet(path.stem, int(data["seed"]), commands, oog, tuple(data["noises"]),
+                   tuple(float(s) for s in data["snrs_db"]))
+
+
+@lru_cache(maxsize=512)
+def synthesize(text: str, voice: str, rate_wpm: int, pitch: int = 50) -> np.ndarray:
+    """espeak-ng speech as float32 at 16 kHz (int16 scale)."""
+    raw = subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate_wpm), "-p", str(pitch), "--stdout", text],
+                         capture_output=True, check=True, timeout=60).stdout
+    with wave.open(io.BytesIO(raw)) as w:
+        rate = w.getframerate()
+        frames = w.readframes(w.getnframes())
+    x = np.frombuffer(frames[: len(frames) // 2 * 2], dtype=np.int16)
+    return to_pcm16(x, rate, RATE).astype(np.float32)
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    return (x / (x.std() + 1e-12)).astype(np.float32)
+
+
+def pink(n: int, rng: np.random.Generator) -> np.ndarray:
+    spec = rng.normal(size=n // 2 + 1) + 1j * rng.normal(size=n // 2 + 1)
+    spec /= np.sqrt(np.maximum(np.fft.rfftfreq(n, 1.0 / RATE), 20.0))
+    return _unit(np.fft.irfft(spec, n))
+
+
+def hvac(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Mains hum and its harmonics over a fan's low, broad rumble."""
+    t = np.arange(n) / RATE
+    mains = rng.choice([50.0, 60.0])
+    hum = sum(np.sin(2 * np.pi * mains * k * t + rng.uniform(0, 6.3)) / k for k in (1, 2, 3, 4, 6))
+    spec = rng.normal(size=n // 2 + 1) + 1j * rng.normal(size=n // 2 + 1)
+    f = np.fft.rfftfreq(n, 1.0 / RATE)
+    spec *= 1.0 / (1.0 + (f / 300.0) ** 2)
+    return _unit(0.6 * _unit(hum) + _unit(np.fft.irfft(spec, n)))
+
+
+def street(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Traffic rumble swelling as cars pass, with a horn now and then."""
+    spec = rng.normal(size=n // 2 + 1) + 1j * rng.normal(size=n // 2 + 1)
+    spec /= np.maximum(np.fft.rfftfreq(n, 1.0 / RATE), 20.0)
+    rumble = _unit(np.fft.irfft(spec, n))
+    t = np.arange(n) / RATE
+    swell = 0.6 + 0.4 * np.sin(2 * np.pi * t / rng.uniform(2.0, 5.0) + rng.uniform(0, 6.3))
+    x = rumble * swell
+    start = int(rng.uniform(0, max(n - RATE // 3, 1)))
+    tt = np.arange(min(RATE // 3, n - start)) / RATE
+    x[start : start + tt.size] += 1.5 * (np.sign(np.sin(2 * np.pi * 420 * tt)) + np.sin(2 * np.pi * 520 * tt))
+    return _unit(x)
+
+
+@lru_cache(maxsize=1)
+def _babble_bed() -> np.ndarray:
+    voices = [synthesize(t, v, 165) for t, v in zip(_BABBLE_TEXT, _BABBLE_VOICES)]
+    n = max(v.size for v in voices)
+    bed = np.zeros(n * 2, dtype=np.float32)
+    for k, v in enumerate(voices):
+        for rep in range(2):
+            off = (k * n // 4 + rep * n) % (2 * n - v.size)
+            bed[off : off + v.size] += _unit(v)
+    return _unit(bed)
+
+
+def babble(n: int, rng: np.random.Generator) -> np.ndarray:
+    bed = _babble_bed()
+    start = int(rng.integers(0, bed.size))
+    return _unit(np.resize(np.roll(bed, -start), n))
+
+
+NOISES = {"pink": pink, "hvac": hvac, "street": street, "babble": babble}
+
+
+def render(item: Item, noise: str, snr_db: float | None, rng: np.random.Generator) -> np.ndarray:
+    """The utterance in half a second of room tone each side, mixed with ``noise`` at ``snr_db``."""
+    speech = synthesize(item.text, item.voice, item.rate_wpm, item.pitch)
+    pad = RATE // 2
+    n = speech.size + 2 * pad
+    x = pink(n, rng) * 32768.0 * 10 ** (item.room_tone_dbfs / 20)
+    x[pad : pad + speech.size] += speech
+    if snr_db is not None:
+        power = float(np.mean(speech**2))
+        x += NOISES[noise](n, rng) * np.sqrt(power / 10 ** (snr_db / 10))
+    return np.clip(np.round(x), -32768, 32767).astype(np.int16)
+
+
+@dataclass
+class Tally:
+    """Counts for one condition."""
+
+    right: int = 0
+    commands: int = 0
+    rejected_oog: int = 0
+    oog: int = 0
+    wrong_destination_unconfirmed: int = 0
+    decode_s: float = 0.0
+    audio_s: float = 0.0
+    failures: list[str] = field(default_factory=list)
+
+    @property
+    def accuracy(self) -> float:
+        return self.right / max(self.commands, 1)
+
+    @property
+    def rejection(self) -> float:
+        return self.rejected_oog / max(self.oog, 1)
+
+    @property
+    def rtf(self) -> float:
+        return self.decode_s / max(self.audio_s, 1e-9)
+
+
+def evaluate(recognizer, evalset: EvalSet, conditions=None, limit: int | None = None) -> dict[str, Tally]:
+    """Tallies keyed "clean", "20 dB", "10 dB", "5 dB" (noise types pooled) and "all"."""
+    tallies: dict[str, Tally] = {}
+    rng = np.random.default_rng(evalset.seed)
+    items = [*evalset.commands[:limit], *evalset.out_of_grammar[:limit]]
+    for noise, snr in conditions or evalset.conditions():
+        key = "clean" if snr is None else f"{snr:g} dB"
+        tally = tallies.setdefault(key, Tally())
+        for item in items:
+            pcm = render(item, noise, snr, rng)
+            t0 = time.process_time()
+            rec = recognizer.recognize_pcm(pcm, RATE)
+            tally.decode_s += time.process_time() - t0
+            tally.audio_s += pcm.size / RATE
+            score(tally, item, rec, f"{noise} {snr}")
+    total = Tally()
+    for t in tallies.values():
+        for name in ("right", "commands", "rejected_oog", "oog", "wrong_destination_unconfirmed"):
+            setattr(total, name, getattr(total, name) + getattr(t, name))
+        total.decode_s += t.decode_s
+        total.audio_s += t.audio_s
+        total.failures.extend(t.failures)
+    tallies["all"] = total
+    return tallies
+
+
+def score(tally: Tally, item: Item, rec, where: str) -> None:
+    got = rec.intent
+    if got is not None and got.action == "navigate" and not rec.confirm_first and got != item.expected:
+        tally.wrong_destination_unconfirmed += 1
+    if item.expected is None:
+        tally.oog += 1
+        tally.rejected_oog += got is None
+        ok = got is None
+    else:
+        tally.commands += 1
+        ok = got == item.expected
+        tally.right += ok
+    if not ok:
+        tally.failures.append(f"[{where}] {item.voice} {item.rate_wpm}wpm p{item.pitch}: {item.text!r} "
+                              f"heard {rec.heard!r} ({rec.confidence:.2f}) -> {got}")
