@@ -22,7 +22,8 @@ if TYPE_CHECKING:
     from isana.mapping.model import LevelMap, SemanticMap
     from isana.review.progress import Progress
 
-__all__ = ["default_size_px", "levels_walked", "panels", "plot_progress", "plot_reviews"]
+__all__ = ["default_size_px", "levels_walked", "panels", "plot_progress", "plot_reviews", "progress_figure",
+           "reviews_figure"]
 
 PANEL_PX = (900, 700)
 PROGRESS_PX = (1200, 900)
@@ -161,6 +162,34 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
                   borderaxespad=0.0)
 
 
+def _figure(size_px: tuple[int, int], dpi: int) -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
+
+
+def reviews_figure(reviews: Sequence[SessionReview], *, maps: Mapping[str, SemanticMap | None] | None = None,
+                   size_px: tuple[int, int] | None = None, dpi: int = 100) -> Any:
+    """The matplotlib figure of :func:`plot_reviews` (one panel per session and level walked)."""
+    if not reviews:
+        raise ValueError("no sessions to plot")
+    shown = panels(reviews)
+    cols, rows = _grid(len(shown))
+    fig = _figure(size_px or default_size_px(len(shown)), dpi)
+    axes = fig.subplots(rows, cols, squeeze=False)
+    for i, ax in enumerate(axes.flat):
+        if i < len(shown):
+            review, level = shown[i]
+            _draw_session(ax, review, (maps or {}).get(review.log), level)
+        else:
+            ax.set_axis_off()
+    fig.tight_layout()
+    return fig
+
+
 def plot_reviews(
     reviews: Sequence[SessionReview],
     out_path: str | Path,
@@ -174,26 +203,7 @@ def plot_reviews(
     One panel per session and level walked (see :func:`panels`), in a near-square grid.
     ``maps`` maps a review's ``log`` to its loaded map (None or absent: trajectories alone).
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    from matplotlib.figure import Figure
-
-    if not reviews:
-        raise ValueError("no sessions to plot")
-    shown = panels(reviews)
-    width, height = size_px or default_size_px(len(shown))
-    cols, rows = _grid(len(shown))
-    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
-    axes = fig.subplots(rows, cols, squeeze=False)
-    for i, ax in enumerate(axes.flat):
-        if i < len(shown):
-            review, level = shown[i]
-            _draw_session(ax, review, (maps or {}).get(review.log), level)
-        else:
-            ax.set_axis_off()
-    fig.tight_layout()
-    return _save_private(fig, out_path, dpi)
+    return _save_private(reviews_figure(reviews, maps=maps, size_px=size_px, dpi=dpi), out_path, dpi)
 
 
 def _save_private(fig: Any, out_path: str | Path, dpi: int) -> Path:
@@ -251,17 +261,9 @@ def _draw_progress_panel(ax: Any, sessions: Sequence[SessionReview], key: str, t
         ax.legend(loc="best", fontsize=9, framealpha=0.85)
 
 
-def plot_progress(progress: Progress, out_path: str | Path, *, size_px: tuple[int, int] | None = None,
-                  dpi: int = 100) -> Path:
-    """One trainee's walking errors, travel time, time off course and help requests over the
-    sessions' dates (four panels), written as a PNG of exactly ``size_px`` (default 1200×900)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    from matplotlib.figure import Figure
-
-    width, height = size_px or PROGRESS_PX
-    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+def progress_figure(progress: Progress, *, size_px: tuple[int, int] | None = None, dpi: int = 100) -> Any:
+    """The matplotlib figure of :func:`plot_progress`: four panels over the sessions' dates."""
+    fig = _figure(size_px or PROGRESS_PX, dpi)
     axes = fig.subplots(2, 2, squeeze=False)
     for ax, (key, title, unit) in zip(axes.flat, _PROGRESS_PANELS):
         _draw_progress_panel(ax, progress.sessions, key, title, unit)
@@ -269,4 +271,11 @@ def plot_progress(progress: Progress, out_path: str | Path, *, size_px: tuple[in
     fig.suptitle(f"Progress of {progress.trainee}: {n} session{'' if n == 1 else 's'}, "
                  f"{progress.arrived} arrived", fontsize=14)
     fig.tight_layout()
-    return _save_private(fig, out_path, dpi)
+    return fig
+
+
+def plot_progress(progress: Progress, out_path: str | Path, *, size_px: tuple[int, int] | None = None,
+                  dpi: int = 100) -> Path:
+    """One trainee's walking errors, travel time, time off course and help requests over the
+    sessions' dates (four panels), written as a PNG of exactly ``size_px`` (default 1200×900)."""
+    return _save_private(progress_figure(progress, size_px=size_px, dpi=dpi), out_path, dpi)

@@ -79,3 +79,51 @@ def set_header(path: Path, **fields: Any) -> Path:
     lines[0] = json.dumps(head)
     path.write_text("\n".join(lines), encoding="utf-8")
     return path
+
+
+def written_session(path: Path, head: dict[str, Any], records: Sequence[dict[str, Any]]) -> Path:
+    """A log written by the real SessionLogWriter from typed records."""
+    from isana.io.log import SessionLogWriter
+
+    with SessionLogWriter(path, head) as log:
+        for record in records:
+            log.write_record(record)
+    return path
+
+
+def coached_walk(path: Path, *, goal: str = "101", strays: bool = True, **head: Any) -> Path:
+    """A 20 m walk from the Lobby written with the records, arriving after 20 s; ``strays``: one
+    5 s excursion 2 m off the route (a walking error) and two requests for help (help, where am I)."""
+    line = [(0.0, 0.0, 1), (20.0, 0.0, 1)]
+    records = [command(0.0, "navigate", source="voice", destination=goal),
+               route(0.0, line, length_m=20.0, destination=goal)]
+    for i in range(201):
+        t = i / 10
+        records.append(pose(t, t, 2.0 if strays and 5.0 <= t < 10.0 else 0.0))
+        if strays and i == 60:
+            records.append(command(t, "help"))
+            records.append(said(t, "Say where to go, or press h for help.", priority="info"))
+        if strays and i == 70:
+            records.append(command(t, "where_am_i", source="voice"))
+    records.append(arrived(20.0, goal))
+    return written_session(path, header(**{"from": "Lobby", "to": goal, **head}), records)
+
+
+def instructor_logs(folder: Path) -> dict[str, Path]:
+    """Four sessions of trainee Ana Lopez on four dates and one of Bob: real sim walks Lobby to
+    101 (ana-1) and the same stopped after 8 s before arriving (ana-3); walks written with the
+    records to 601 (ana-2, on course) and to 101 (ana-4, one walking error, two help requests;
+    bob-1 likewise). The trainee and the day are set in each header."""
+    folder.mkdir(parents=True, exist_ok=True)
+    return {
+        "ana-1": set_header(sim_log(folder / "ana-1.jsonl", "Lobby", "101"), trainee="Ana Lopez",
+                            started_at="2026-12-01T09:00:00+00:00"),
+        "ana-2": coached_walk(folder / "ana-2.jsonl", goal="601", strays=False, trainee="Ana Lopez",
+                              started_at="2026-12-08T09:30:00+00:00"),
+        "ana-3": set_header(sim_log(folder / "ana-3.jsonl", "Lobby", "101", "--max-s", "8"),
+                            trainee="Ana Lopez", started_at="2026-12-15T10:00:00+00:00"),
+        "ana-4": coached_walk(folder / "ana-4.jsonl", trainee="Ana Lopez",
+                              started_at="2026-12-22T10:00:00+00:00"),
+        "bob-1": coached_walk(folder / "bob-1.jsonl", goal="102", trainee="Bob",
+                              started_at="2026-12-02T09:00:00+00:00"),
+    }
