@@ -21,6 +21,9 @@ from isana.errors import IsanaError, UsageError
 __all__ = ["register", "run"]
 
 NAME = "detect"
+_MIN_FOCAL_PX = 10.0  # a 170° lens on a 224-pixel image
+_MAX_FOCAL_PX = 20000.0  # a 10° lens on a 3500-pixel image
+_MAX_SIDE_PX = 16384
 
 
 def register(sub: Any) -> None:
@@ -40,15 +43,20 @@ def register(sub: Any) -> None:
     p.add_argument("--fy", type=float, required=True, help="focal length y, pixels")
     p.add_argument("--cx", type=float, required=True, help="principal point x, pixels")
     p.add_argument("--cy", type=float, required=True, help="principal point y, pixels")
-    p.add_argument("--depth-scale", type=float, default=0.001, metavar="M",
-                   help="metres per unit of 16-bit depth (default 0.001 = millimetres); "
-                   "float images are metres")
+    p.add_argument("--depth-scale", type=float, default=None, metavar="M",
+                   help="metres per unit of 16-bit depth, taken as given (default: millimetres, "
+                   "checked: disparity or bit-rotated values are converted, an implausible range "
+                   "refused); float images are metres")
+    p.add_argument("--depth-format", choices=("tum", "7scenes", "nyu-raw", "sunrgbd", "mm", "m"),
+                   default=None, help="how the dataset stores depth: tum (5000 per metre), 7scenes "
+                   "(mm, 65535 = none), nyu-raw (Kinect disparity), sunrgbd (mm rotated by 3 bits), mm, m")
     p.add_argument("--camera-height-m", type=float, default=1.2, metavar="M",
-                   help="camera height above the floor (default 1.2)")
+                   help="prior camera height above the floor (default 1.2); the floor seen in the "
+                   "depth corrects it")
     p.add_argument("--tilt-down-deg", type=float, default=0.0, metavar="DEG",
-                   help="camera pitched toward the floor by this much (default 0)")
+                   help="prior: camera pitched toward the floor by this much (default 0)")
     p.add_argument("--roll-deg", type=float, default=0.0, metavar="DEG",
-                   help="camera turned clockwise about its axis, as the wearer sees it (default 0)")
+                   help="prior: camera turned clockwise about its axis, as the wearer sees it (default 0)")
     p.add_argument("--max-range-m", type=float, default=5.0, metavar="M",
                    help="ignore obstacles farther than this (default 5)")
     p.add_argument("--voxel-m", type=float, default=0.1, metavar="M",
@@ -56,7 +64,7 @@ def register(sub: Any) -> None:
     p.add_argument("--min-points-per-voxel", type=int, default=None, metavar="N",
                    help="voxels with fewer points are noise (default 4)")
     p.add_argument("--no-floor-refine", action="store_true",
-                   help="trust the height and tilt as given; do not fit the floor")
+                   help="trust the height, tilt and roll as given; do not look for the floor")
     p.add_argument("--save-maps", metavar="DIR",
                    help="write each frame's top and front views as DIR/<name>.top.png, .front.png")
     p.add_argument("--json", action="store_true", help="print JSON lines on stdout")
@@ -66,14 +74,27 @@ def register(sub: Any) -> None:
 def _settings_from(args: argparse.Namespace) -> Any:
     from isana.perception.detector import DetectionSettings
 
-    for name, value in (("--fx", args.fx), ("--fy", args.fy), ("--depth-scale", args.depth_scale),
-                        ("--camera-height-m", args.camera_height_m), ("--max-range-m", args.max_range_m),
+    for name, value in (("--fx", args.fx), ("--fy", args.fy)):
+        if not (math.isfinite(value) and _MIN_FOCAL_PX <= value <= _MAX_FOCAL_PX):
+            raise UsageError(f"isana detect: {name} {value:g} is not a focal length; a depth camera's "
+                             f"lies between {_MIN_FOCAL_PX:g} and {_MAX_FOCAL_PX:g} pixels")
+    if not 0.5 <= args.fx / args.fy <= 2.0:
+        raise UsageError(f"isana detect: --fx {args.fx:g} and --fy {args.fy:g} differ more than twofold; "
+                         "pixels of a depth camera are about square: check the intrinsics")
+    scale = args.depth_scale
+    if scale is not None and not (math.isfinite(scale) and 1e-6 <= scale <= 10):
+        raise UsageError(f"isana detect: --depth-scale {args.depth_scale:g} must be metres per unit "
+                         "between 1e-06 and 10 (0.001 = millimetres, 0.0002 = TUM)")
+    if args.depth_scale is not None and args.depth_format is not None:
+        raise UsageError("isana detect: give --depth-format or --depth-scale, not both")
+    for name, value in (("--camera-height-m", args.camera_height_m), ("--max-range-m", args.max_range_m),
                         ("--voxel-m", args.voxel_m)):
         if not (math.isfinite(value) and value > 0):
             raise UsageError(f"isana detect: {name} {value:g} must be a positive number")
     for name, value in (("--cx", args.cx), ("--cy", args.cy)):
-        if not math.isfinite(value):
-            raise UsageError(f"isana detect: {name} {value:g} must be a finite number")
+        if not (math.isfinite(value) and 0 <= value <= _MAX_SIDE_PX):
+            raise UsageError(f"isana detect: {name} {value:g} must be a pixel position between 0 and "
+                             f"{_MAX_SIDE_PX}")
     for name, value in (("--tilt-down-deg", args.tilt_down_deg), ("--roll-deg", args.roll_deg)):
         if not (math.isfinite(value) and -90.0 < value < 90.0):
             raise UsageError(f"isana detect: {name} {value:g} must lie between -90 and 90 degrees")
@@ -86,6 +107,7 @@ def _settings_from(args: argparse.Namespace) -> Any:
         min_range_m=min(0.2, args.max_range_m / 2),
         voxel_m=args.voxel_m,
         refine_floor=not args.no_floor_refine,
+        estimate_floor=not args.no_floor_refine,
         **extra,
     )
 
@@ -125,24 +147,13 @@ def _map_paths(folder: Path, frame: str, used: set[str]) -> tuple[Path, Path]:
     return folder / f"{name}.top.png", folder / f"{name}.front.png"
 
 
-def _nearest_range_only(depth: object, depth_scale: float, min_range_m: float) -> bool:
-    """True when an integer depth image holds depth, all of it closer than ``min_range_m``
-    (the mark of a converter that wrote metres into a millimetre PNG)."""
-    import numpy as np
-
-    arr = np.asarray(depth)
-    if not np.issubdtype(arr.dtype, np.integer):
-        return False
-    top = int(arr.max(initial=0))
-    return top > 0 and top * depth_scale < min_range_m
-
-
 def run(args: argparse.Namespace) -> int:
     """Detect obstacles in every frame; 0 when all frames were usable, else 2."""
     import cv2
 
     from isana.errors import DepthError
     from isana.io.depth_png import intrinsics_for_image, iter_depth_images
+    from isana.perception.depth_format import interpret_depth
     from isana.perception.detector import ObstacleDetector
     from isana.perception.render import render_front_view, render_top_view
 
@@ -163,8 +174,11 @@ def run(args: argparse.Namespace) -> int:
             if isinstance(depth, DepthError):
                 raise depth
             intrinsics = intrinsics_for_image(frame, depth, fx=args.fx, fy=args.fy, cx=args.cx, cy=args.cy)
+            seen = interpret_depth(depth, source=frame, fmt=args.depth_format, scale_m=args.depth_scale)
+            if seen.note:
+                print(f"isana: note: {seen.note}", file=sys.stderr)
             detection = detector.detect(
-                depth, intrinsics, depth_scale_m=args.depth_scale,
+                seen.depth, intrinsics, depth_scale_m=seen.scale_m,
                 roll_rad=math.radians(args.roll_deg), pitch_rad=math.radians(args.tilt_down_deg),
                 stamp_ns=0)
         except IsanaError as err:
@@ -177,10 +191,6 @@ def run(args: argparse.Namespace) -> int:
         if detection.blank:
             print(f"isana: warning: {frame}: no valid depth (every pixel is 0 or invalid); "
                   "nothing detected, no direction known to be free", file=sys.stderr)
-        elif _nearest_range_only(depth, args.depth_scale, settings.min_range_m):
-            print(f"isana: warning: {frame}: every depth is under {settings.min_range_m:g} m "
-                  f"(at --depth-scale {args.depth_scale:g}); are the pixels in metres or another "
-                  "unit? nothing detected", file=sys.stderr)
         if maps_dir is not None:
             top_path, front_path = _map_paths(maps_dir, frame, used_names)
             views = ((top_path, render_top_view(detection)), (front_path, render_front_view(detection)))

@@ -35,6 +35,9 @@ _PNG_COLOUR = {0: "greyscale", 2: "RGB colour", 3: "palette colour", 4: "greysca
                6: "RGBA colour"}
 _WANT = "a single-channel depth image (16-bit PNG in millimetres, or 32-bit float metres)"
 _PRINCIPAL_POINT_SLACK = 0.2  # the principal point must lie within 20 % of the image centre
+MAX_FILE_BYTES = 256 * 1024 * 1024
+MAX_SIDE_PX = 16384
+MAX_PIXELS = 40_000_000  # 16-bit: 80 MB decoded; the largest depth sensors give ~1 million
 
 
 _sink: list = []  # one scratch file per process for native stderr
@@ -82,6 +85,10 @@ def _png_header(path: Path, data: bytes) -> tuple[int, int, int, int] | None:
 
 def _check_png(path: Path, header: tuple[int, int, int, int]) -> None:
     width, height, bit_depth, colour = header
+    if width > MAX_SIDE_PX or height > MAX_SIDE_PX or width * height > MAX_PIXELS:
+        raise DepthError(f"{path}: PNG header says {width}×{height} pixels, more than a depth camera gives "
+                         f"(at most {MAX_SIDE_PX} a side and {MAX_PIXELS // 1_000_000} million pixels); "
+                         "not decoded; pass a depth frame")
     if colour != 0:
         kind = _PNG_COLOUR.get(colour, f"colour type {colour}")
         article = "an" if kind[0] in "AERaeiou" else "a"
@@ -122,15 +129,13 @@ def read_depth_image(path: str | Path) -> np.ndarray:
         DepthError: missing, empty, truncated or undecodable file; colour, multi-channel or
             8-bit image; pixels that are not numbers.
     """
+    from isana.io.safe_files import read_regular_bytes
+
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise DepthError(f"{p}: no such file; check the path") from None
-    except IsADirectoryError:
-        raise DepthError(f"{p}: is a folder, not a depth image") from None
-    except OSError as err:
-        raise DepthError(f"{p}: cannot be read ({err.strerror or err}); check its permissions") from None
+    if not p.exists():
+        raise DepthError(f"{p}: no such file; check the path")
+    # Regular files only (/dev/zero, a FIFO), and no file bigger than a depth image can be.
+    data = read_regular_bytes(p, "depth image", max_bytes=MAX_FILE_BYTES, error=DepthError)
     if not data:
         raise DepthError(f"{p}: is empty (0 bytes); expected {_WANT}")
     if p.suffix.lower() == ".npy":

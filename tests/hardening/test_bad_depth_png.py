@@ -96,10 +96,10 @@ def test_an_image_with_no_valid_depth_is_a_warning_and_an_empty_result(tmp_path:
     assert '"obstacles":[]' in result.stdout
 
 
-def test_depth_in_metres_saved_as_16_bit_is_a_warning_not_silence(tmp_path: Path) -> None:
+def test_depth_in_metres_saved_as_16_bit_is_refused_not_silence(tmp_path: Path) -> None:
     # a user's converter wrote metres (1, 2, 3) into a millimetre PNG: everything is 1-3 mm away
     p = _write(tmp_path, "metres.png", np.full((48, 64), 2, np.uint16))
     result = run_cli("detect", p, *INTRINSICS, "--json")
-    assert result.code == 0, result.stderr
+    assert result.code == 2
     assert len(result.stderr_lines) == 1, "wrong units must be said, not silently give an empty result"
     assert "under 0.2 m" in result.stderr and "metres" in result.stderr

@@ -52,6 +52,17 @@ def _planar_pose(world_from_optical: np.ndarray, position: np.ndarray, stamp_ns:
     return Pose(float(position[0]), float(position[1]), yaw, 0, stamp_ns, roll, pitch)
 
 
+_MAX_STAMP_S = 1e11  # seconds: Unix time for the next thousand years
+_MAX_LIST_BYTES = 64 * 1024 * 1024
+
+
+def _read_listing(path: Path, what: str) -> str:
+    """A dataset's text file: a regular UTF-8 file of bounded size, else one clear error."""
+    from isana.io.safe_files import read_regular_text
+
+    return read_regular_text(path, what, max_bytes=_MAX_LIST_BYTES, error=InputFileError)
+
+
 def _read_png(path: Path) -> np.ndarray:
     import cv2
 
@@ -149,18 +160,22 @@ class DatasetSource:
         intr = Intrinsics(640, 480, fx, fy, cx, cy)
         truth = self._read_tum_groundtruth(self.folder / "groundtruth.txt")
         items: list[_Item] = []
-        for lineno, line in enumerate(listing.read_text(encoding="utf-8").splitlines(), 1):
+        for lineno, line in enumerate(_read_listing(listing, "TUM depth list").splitlines(), 1):
             text = line.strip()
             if not text or text.startswith("#"):
                 continue
             parts = text.split()
             try:
-                stamp_ns = round(float(parts[0]) * 1e9)
+                stamp_s = float(parts[0])
                 rel = parts[1]
             except (ValueError, IndexError):
                 raise InputFileError(
-                    f"{listing}:{lineno}: expected 'timestamp path', found {text!r}"
+                    f"{listing}:{lineno}: expected 'timestamp path', found {text[:80]!r}"
                 ) from None
+            if not (math.isfinite(stamp_s) and 0 <= stamp_s < _MAX_STAMP_S):
+                raise InputFileError(f"{listing}:{lineno}: time stamp {parts[0][:40]!r} is not a finite "
+                                     f"number of seconds between 0 and {_MAX_STAMP_S:g}; fix the line")
+            stamp_ns = round(stamp_s * 1e9)
             items.append(_Item(stamp_ns, self.folder / rel, self._tum_pose_at(truth, stamp_ns)))
         if not items:
             raise InputFileError(f"{listing}: lists no depth images")
@@ -171,7 +186,7 @@ class DatasetSource:
         if not path.is_file():
             raise InputFileError(f"{path}: missing; TUM import needs groundtruth.txt for the poses")
         rows = []
-        for lineno, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        for lineno, line in enumerate(_read_listing(path, "TUM ground truth").splitlines(), 1):
             text = line.strip()
             if not text or text.startswith("#"):
                 continue
