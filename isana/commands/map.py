@@ -30,7 +30,11 @@ def register(sub: Any) -> None:
     )
     b.add_argument("plans", nargs="+", metavar="PLAN.dxf", help="DXF floor plans, one per level")
     b.add_argument("--levels", help="level numbers, one per plan, e.g. 1,6 (default 1,2,...)")
-    b.add_argument("--units", choices=["m", "cm", "mm", "in", "ft"], help="drawing unit (default: $INSUNITS)")
+    b.add_argument(
+        "--units",
+        choices=["m", "cm", "mm", "in", "ft"],
+        help="drawing unit (default: the unit the geometry shows, $INSUNITS as a hint)",
+    )
     b.add_argument(
         "--layers",
         action="append",
@@ -57,6 +61,22 @@ def register(sub: Any) -> None:
     i.add_argument("map", metavar="MAP.json")
     i.add_argument("--json", action="store_true", help="one JSON object (CONTRACT.md)")
     i.set_defaults(map_func=_run_info)
+
+    w = msub.add_parser(
+        "where",
+        help="which region holds a point",
+        description="The region (room, hallway, unknown area), wall, furniture or outside at a point.",
+    )
+    w.add_argument("map", metavar="MAP.json")
+    w.add_argument("--at", required=True, metavar="X,Y", help="map coordinates in metres")
+    w.add_argument("--level", type=int, help="level (default: the level whose drawing holds the point)")
+    w.add_argument(
+        "--drawing",
+        action="store_true",
+        help="X,Y are the source drawing's own coordinates times its unit (before floors were aligned)",
+    )
+    w.add_argument("--json", action="store_true", help="one JSON object (CONTRACT.md)")
+    w.set_defaults(map_func=_run_where)
 
     r = msub.add_parser(
         "render", help="draw a map to PNG", description="Draw the map's layers to a PNG image."
@@ -143,7 +163,10 @@ def _run_build(args: argparse.Namespace) -> int:
     smap = map_cache.load_cached(key) if key else None
     cached = smap is not None
     if smap is None:
-        plans = [read_floorplan(p, units=args.units, layers=rules, recover=args.recover) for p in paths]
+        plans = [
+            read_floorplan(p, units=args.units, layers=rules, recover=args.recover, strict_extent=True)
+            for p in paths
+        ]
         smap = build_semantic_map(
             plans,
             levels,
@@ -155,6 +178,8 @@ def _run_build(args: argparse.Namespace) -> int:
         if key:
             map_cache.store_cached(key, smap)
     save_map(smap, args.output)
+    for line in unit_lines(smap):
+        print(line, file=sys.stderr)
     if args.json:
         print_json(map_summary(smap))
     else:
@@ -215,7 +240,35 @@ def map_summary(smap: Any) -> dict[str, Any]:
             {"name": c.name, "kind": c.kind, "x_m": c.x_m, "y_m": c.y_m, "levels": list(c.levels)}
             for c in smap.connectors
         ],
+        "sources": map_sources(smap),
     }
+
+
+def map_sources(smap: Any) -> list[dict[str, Any]]:
+    """Each source drawing's file, unit, metres per unit and why that unit (plus its offset and
+    how it was matched when floors had to be moved to align them)."""
+    out = []
+    for src in smap.meta.get("sources", []) or []:
+        if not isinstance(src, dict):
+            continue
+        entry: dict[str, Any] = {
+            "file": src.get("file"),
+            "unit": src.get("units"),
+            "unit_to_m": src.get("metres_per_unit"),
+            "unit_reason": src.get("unit_reason") or "recorded by an older build (no reason kept)",
+        }
+        if "level" in src:
+            entry["level"] = src["level"]
+        for key in ("offset_m", "aligned_by"):
+            if key in src:
+                entry[key] = src[key]
+        out.append(entry)
+    return out
+
+
+def unit_lines(smap: Any) -> list[str]:
+    """One line per source: the unit used and why."""
+    return [f"{s['file']}: unit {s['unit']}: {s['unit_reason']}" for s in map_sources(smap)]
 
 
 def _run_info(args: argparse.Namespace) -> int:
@@ -245,6 +298,33 @@ def _run_info(args: argparse.Namespace) -> int:
     for c in summary["connectors"]:
         levels = ", ".join(str(v) for v in c["levels"])
         out.write(f"{c['kind']} {c['name']} at {c['x_m']:g}, {c['y_m']:g} joins levels {levels}\n")
+    for src in summary["sources"]:
+        if "aligned_by" in src:
+            dx, dy = src.get("offset_m") or (0.0, 0.0)
+            out.write(f"{src['file']}: moved by {dx:g}, {dy:g} m to align floors ({src['aligned_by']})\n")
+    for line in unit_lines(smap):
+        print(line, file=sys.stderr)
+    return 0
+
+
+# where ---------------------------------------------------------------------------------------
+
+
+def _run_where(args: argparse.Namespace) -> int:
+    from isana.io.mapfile import load_map
+    from isana.mapping.where import locate
+
+    x, y = _point(args.at)
+    w = locate(load_map(args.map), x, y, args.level, drawing=args.drawing)
+    if args.json:
+        print_json(w.to_json())
+        return 0
+    what = {"room": "room", "hallway": "hallway", "unknown": "unknown area"}.get(w.kind, w.kind)
+    if w.region is None:
+        print(f"level {w.level}: {what}")
+    else:
+        name = w.label or "(unnamed)"
+        print(f"level {w.level}: {what} {name} (region {w.region}, {w.area_m2:g} m²)")
     return 0
 
 

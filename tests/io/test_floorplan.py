@@ -52,12 +52,14 @@ def test_insunits_set_the_scale_and_units_override_it(
     tmp_path: Path, code: int, name: str, scale: float
 ) -> None:
     doc = _doc(code)
-    doc.modelspace().add_line((0, 0), (100, 0))
+    doc.modelspace().add_line((0, 0), (1500, 0))  # a plausible building in each of these units
     p = _save(doc, tmp_path)
     plan = read_floorplan(p)
     assert (plan.units, plan.metres_per_unit) == (name, scale)
-    assert plan.shapes[0].points_m[1, 0] == pytest.approx(100 * scale)
-    assert read_floorplan(p, units="mm").shapes[0].points_m[1, 0] == pytest.approx(0.1)
+    assert plan.shapes[0].points_m[1, 0] == pytest.approx(1500 * scale)
+    forced = read_floorplan(p, units="mm")  # 1.5 m across: kept, since the user says so, and reported
+    assert forced.shapes[0].points_m[1, 0] == pytest.approx(1.5)
+    assert "implausible_extent" in [i.code for i in forced.issues]
 
 
 def test_a_unitless_drawing_gets_its_unit_guessed_and_says_so(tmp_path: Path) -> None:
@@ -237,7 +239,7 @@ def test_geometry_values_are_finite(tmp_path: Path) -> None:
     by=st.floats(-50, 50),
 )
 def test_block_matrices_equal_ezdxf_matrix44(rotation, sx, sy, ix, iy, bx, by) -> None:  # type: ignore[no-untyped-def]  # noqa: PLR0917
-    from isana.io.floorplan import insert_matrix
+    from isana.io.dxf_shapes import insert_matrix
 
     doc = ezdxf.new()
     blk = doc.blocks.new("B", base_point=(bx, by))

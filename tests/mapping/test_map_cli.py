@@ -22,7 +22,10 @@ def test_map_info_json_has_the_contract_shape(isana_cli, demo_copy: Path) -> Non
     res = isana_cli("map", "info", str(demo_copy), "--json")
     assert res.returncode == 0, res.stderr
     info = json.loads(res.stdout)
-    assert set(info) == {"levels", "connectors"}
+    assert set(info) == {"levels", "connectors", "sources"}
+    for src in info["sources"]:
+        assert {"file", "unit", "unit_to_m", "unit_reason"} <= set(src)
+        assert isinstance(src["unit_to_m"], float) and src["unit_reason"]
     lvl = info["levels"][1]
     assert set(lvl) == {"level", "rooms", "hallways", "unknown_areas", "doors", "pois", "issues"}
     assert lvl["level"] == 6

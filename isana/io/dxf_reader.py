@@ -1,0 +1,278 @@
+"""Walk a DXF layout into PlanShapes and PlanTexts in metres (blocks exploded, OCS resolved)."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from isana.errors import MapError
+from isana.io.dxf_shapes import (
+    Local,
+    LocalText,
+    apply_matrix,
+    arc_like,
+    bulged,
+    hatch,
+    insert_matrix,
+    is_grid,
+    mtext_entity,
+    spline,
+    sweep_deg,
+    text_entity,
+    via_path,
+)
+from isana.mapping.model import MapIssue
+from isana.mapping.plan import PlanArc, PlanShape, PlanText
+
+__all__ = ["MAX_BLOCK_DEPTH", "EntityReader", "short_error"]
+
+MAX_BLOCK_DEPTH = 16
+FLATTEN_TOL_M = 0.02  # metres of sagitta when flattening curves
+
+
+def short_error(err: BaseException) -> str:
+    """An exception as one line of at most 160 characters."""
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+@dataclass
+class EntityReader:
+    doc: Any
+    scale: float
+    shapes: list[PlanShape] = field(default_factory=list)
+    texts: list[PlanText] = field(default_factory=list)
+    issues: list[MapIssue] = field(default_factory=list)
+    counts: Counter[str] = field(default_factory=Counter)
+    layers_used: set[str] = field(default_factory=set)
+    _blocks: dict[str, tuple[list[Local], list[LocalText]]] = field(default_factory=dict)
+    _hidden_layers: set[str] = field(default_factory=set)
+    _in_progress: set[str] = field(default_factory=set)
+    _skipped: Counter[str] = field(default_factory=Counter)
+    _bases: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for layer in self.doc.layers:
+            try:
+                if layer.is_frozen() or not layer.is_on():
+                    self._hidden_layers.add(layer.dxf.name)
+            except Exception:  # noqa: BLE001 - a damaged layer table entry: treat as visible
+                continue
+
+    # top level ---------------------------------------------------------------------------
+    def read_layout(self, layout: Iterable[Any]) -> None:
+        tol = FLATTEN_TOL_M / max(self.scale, 1e-9)
+        for entity in layout:
+            dxftype = entity.dxftype()
+            self.counts[dxftype] += 1
+            handle = str(getattr(entity.dxf, "handle", "") or "")
+            try:
+                locals_, texts = self._read_entity(entity, tol, depth=0)
+            except MapError:
+                raise
+            except Exception as err:  # noqa: BLE001 - one broken entity must not sink the plan
+                self.issues.append(
+                    MapIssue("bad_entity", f"{dxftype} {handle}: skipped, unreadable ({short_error(err)})")
+                )
+                continue
+            for loc in locals_:
+                self._emit_shape(loc, handle)
+            for t in texts:
+                self._emit_text(t, handle)
+        if self._skipped:
+            names = ", ".join(f"{k} ×{v}" for k, v in sorted(self._skipped.items()))
+            self.issues.append(MapIssue("entities_skipped", f"entities not used for the map: {names}"))
+
+    def _emit_shape(self, loc: Local, handle: str) -> None:
+        if loc.layer in self._hidden_layers:
+            self._skipped["on hidden layers"] += 1
+            return
+        pts = loc.pts[:, :2] * self.scale  # a new contiguous (N, 2) array
+        if len(pts) == 0 or not math.isfinite(float(pts.sum())):
+            self._skipped["non-finite geometry"] += 1
+            return
+        arc = None
+        if loc.arc is not None:
+            (cx, cy), (sx, sy), (ex, ey), (mx, my) = (loc.arc[:, :2] * self.scale).tolist()
+            arc = PlanArc(
+                centre_x_m=cx,
+                centre_y_m=cy,
+                radius_m=math.hypot(sx - cx, sy - cy),
+                start_x_m=sx,
+                start_y_m=sy,
+                end_x_m=ex,
+                end_y_m=ey,
+                sweep_deg=360.0 if loc.arc_full else sweep_deg((cx, cy), (sx, sy), (mx, my), (ex, ey)),
+                full=loc.arc_full,
+                ratio=loc.ratio,
+            )
+        self.layers_used.add(loc.layer)
+        self.shapes.append(PlanShape(pts, loc.closed, loc.layer, loc.dxftype, handle, loc.block, arc))
+
+    def _emit_text(self, t: LocalText, handle: str) -> None:
+        if t.layer in self._hidden_layers:
+            return
+        text = " ".join(t.text.split())
+        if not text:
+            return
+        pos = t.pos[:2] * self.scale
+        if not np.all(np.isfinite(pos)):
+            return
+        self.layers_used.add(t.layer)
+        self.texts.append(
+            PlanText(
+                text=text,
+                x_m=float(pos[0]),
+                y_m=float(pos[1]),
+                height_m=float(np.hypot(*t.height_vec[:2])) * self.scale,
+                layer=t.layer,
+                dxftype=t.dxftype,
+                handle=handle,
+                block=t.block,
+            )
+        )
+
+    # one entity, in its own coordinates ------------------------------------------------------
+    def _read_entity(self, e: Any, tol: float, depth: int) -> tuple[list[Local], list[LocalText]]:
+        t = e.dxftype()
+        layer = str(e.dxf.get("layer", "0") or "0")
+        if t == "LINE":
+            s, en = e.dxf.start, e.dxf.end
+            return [Local(np.array([[s.x, s.y, s.z], [en.x, en.y, en.z]]), False, layer, t)], []
+        if t == "LWPOLYLINE":
+            return self._lwpolyline(e, layer, tol), []
+        if t == "POLYLINE":
+            return self._polyline(e, layer, tol), []
+        if t in ("ARC", "CIRCLE", "ELLIPSE"):
+            return [arc_like(e, layer, tol)], []
+        if t == "SPLINE":
+            return [spline(e, layer, tol)], []
+        if t in ("SOLID", "TRACE", "3DFACE"):
+            pts = [e.dxf.get(f"vtx{i}") for i in range(4)]
+            pts = [p for p in pts if p is not None]
+            if t != "3DFACE" and len(pts) == 4:
+                pts = [pts[0], pts[1], pts[3], pts[2]]  # SOLID vertex order is zig-zag
+                ocs = e.ocs()
+                pts = [ocs.to_wcs(p) for p in pts]
+            return [Local(np.array([[p[0], p[1], p[2]] for p in pts]), True, layer, t)], []
+        if t == "HATCH":
+            return hatch(e, layer, tol), []
+        if t in ("INSERT", "MINSERT"):
+            return self._insert(e, layer, tol, depth)
+        if t in ("TEXT", "ATTRIB", "ATTDEF"):
+            if t == "ATTDEF":
+                return [], []
+            return [], [text_entity(e, layer)]
+        if t == "MTEXT":
+            return [], [mtext_entity(e, layer)]
+        self._skipped[t] += 1
+        return [], []
+
+    def _lwpolyline(self, e: Any, layer: str, tol: float) -> list[Local]:
+        pts = np.array(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)[:, (0, 1, 4)]
+        closed = bool(e.closed)
+        extrusion = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
+        if len(pts) and not np.any(pts[:, 2]) and tuple(extrusion) == (0.0, 0.0, 1.0):
+            pts[:, 2] = float(e.dxf.get("elevation", 0.0) or 0.0)  # the bulge column becomes z
+            return [Local(pts, closed, layer, "LWPOLYLINE")]
+        return bulged(e, pts, closed, layer, tol)
+
+    def _polyline(self, e: Any, layer: str, tol: float) -> list[Local]:
+        if e.is_polygon_mesh or e.is_poly_face_mesh:
+            self._skipped["POLYLINE mesh"] += 1
+            return []
+        return via_path(e, layer, tol, bool(e.is_closed), "POLYLINE")
+
+    # blocks ---------------------------------------------------------------------------------
+    def _insert(self, e: Any, layer: str, tol: float, depth: int) -> tuple[list[Local], list[LocalText]]:
+        name = str(e.dxf.name)
+        if depth >= MAX_BLOCK_DEPTH:
+            self.issues.append(
+                MapIssue("deep_blocks", f"block {name!r}: nested deeper than {MAX_BLOCK_DEPTH}; cut")
+            )
+            return [], []
+        block = self.doc.blocks.get(name)
+        if block is None:
+            self.issues.append(MapIssue("missing_block", f"INSERT of undefined block {name!r}: skipped"))
+            return [], []
+        if block.block is not None and (block.block.is_xref or block.block.is_xref_overlay):
+            self._skipped["external reference"] += 1
+            return [], []
+        prims, texts = self._block_contents(name, tol, depth)
+        out: list[Local] = []
+        out_t: list[LocalText] = []
+        inserts = list(e.multi_insert()) if e.dxftype() == "MINSERT" or is_grid(e) else [e]
+        base = self._base_point(name, block)
+        for ins in inserts:
+            m = insert_matrix(ins, base)
+            for loc in prims:
+                out.append(
+                    Local(
+                        apply_matrix(m, loc.pts),
+                        loc.closed,
+                        layer if loc.layer == "0" else loc.layer,
+                        loc.dxftype,
+                        None if loc.arc is None else apply_matrix(m, loc.arc),
+                        loc.arc_full,
+                        loc.ratio,
+                        name if not loc.block else f"{name}/{loc.block}",
+                    )
+                )
+            for t in texts:
+                out_t.append(
+                    LocalText(
+                        t.text,
+                        apply_matrix(m, t.pos[None, :])[0],
+                        apply_matrix(m, t.height_vec[None, :], translate=False)[0],
+                        layer if t.layer == "0" else t.layer,
+                        t.dxftype,
+                        name if not t.block else f"{name}/{t.block}",
+                    )
+                )
+        for attrib in getattr(e, "attribs", []):
+            if not attrib.is_invisible:
+                out_t.append(text_entity(attrib, str(attrib.dxf.get("layer", layer) or layer)))
+        return out, out_t
+
+    def _base_point(self, name: str, block: Any) -> tuple[float, float, float]:
+        cached = self._bases.get(name)
+        if cached is None:
+            bp = block.block.dxf.get("base_point", (0.0, 0.0, 0.0)) if block.block is not None else (0, 0, 0)
+            cached = self._bases[name] = (float(bp[0]), float(bp[1]), float(bp[2]))
+        return cached
+
+    def _block_contents(self, name: str, tol: float, depth: int) -> tuple[list[Local], list[LocalText]]:
+        cached = self._blocks.get(name)
+        if cached is not None:
+            return cached
+        if name in self._in_progress:
+            self.issues.append(
+                MapIssue("block_cycle", f"block {name!r} contains itself; the inner copy is skipped")
+            )
+            return [], []
+        self._in_progress.add(name)
+        prims: list[Local] = []
+        texts: list[LocalText] = []
+        for sub in self.doc.blocks.get(name):
+            t = sub.dxftype()
+            if t in ("ATTDEF",):
+                continue
+            try:
+                p, tx = self._read_entity(sub, tol, depth + 1)
+            except MapError:
+                raise
+            except Exception as err:  # noqa: BLE001 - a broken entity inside a block: skip it
+                self.issues.append(
+                    MapIssue("bad_entity", f"{t} in block {name!r}: skipped ({short_error(err)})")
+                )
+                continue
+            prims += p
+            texts += tx
+        self._in_progress.discard(name)
+        self._blocks[name] = (prims, texts)
+        return prims, texts

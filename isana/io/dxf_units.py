@@ -1,0 +1,272 @@
+"""Judge a drawing's unit from its geometry, with ``$INSUNITS`` as a hint.
+
+About half of the real plans tried carry a header unit that disagrees with what is drawn. What
+is drawn votes instead: door swings (quarter arcs, door blocks, bulges) are 0.55–1.5 m wide,
+double wall lines 0.06–0.6 m apart, room labels 0.08–1.2 m high, dimensions 0.3–60 m long,
+and a floor between 5 m and 1 km across. The unit that explains the most evidence wins; the
+header adds a bonus, so it decides only when the geometry does not speak against it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "INSUNITS",
+    "PLAUSIBLE_EXTENT_M",
+    "UNIT_SCALES",
+    "UnitEvidence",
+    "UnitJudgement",
+    "gather_evidence",
+    "judge_units",
+]
+
+#: drawing unit name -> metres per unit
+UNIT_SCALES: dict[str, float] = {"mm": 0.001, "cm": 0.01, "dm": 0.1, "m": 1.0, "in": 0.0254, "ft": 0.3048}
+#: $INSUNITS code -> unit name (codes from the DXF reference)
+INSUNITS: dict[int, str] = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m", 14: "dm"}
+#: a building's plan spans at least this and at most that (metres)
+PLAUSIBLE_EXTENT_M = (3.0, 2000.0)
+
+_CANDIDATES = ("mm", "cm", "m", "in", "ft")
+_DOOR_M = (0.55, 1.5)
+_WALL_GAP_M = (0.06, 0.6)
+_TEXT_M = (0.08, 1.2)
+_DIM_M = (0.3, 60.0)
+_EXTENT_GOOD_M = (5.0, 1000.0)
+_HEADER_BONUS = 1.5
+_MIN_MARGIN = 0.5  # the geometry overrules the header only when one unit clearly explains it best
+_MAX_SAMPLES = 20_000
+
+
+@dataclass(frozen=True, slots=True)
+class UnitEvidence:
+    """What the drawing shows, in drawing units (no scale applied)."""
+
+    door_radii: tuple[float, ...] = ()
+    wall_gaps: tuple[float, ...] = ()
+    text_heights: tuple[float, ...] = ()
+    dim_lengths: tuple[float, ...] = ()
+    extent: float = 0.0  # the bulk's larger side (1st..99th percentile of vertices)
+
+
+@dataclass(frozen=True, slots=True)
+class UnitJudgement:
+    """The unit used, its scale, and one line saying why."""
+
+    unit: str
+    metres_per_unit: float
+    reason: str
+    header_unit: str | None
+    extent_m: float
+    disagrees: bool = False
+
+
+def _frac(values: tuple[float, ...], scale: float, lo_hi: tuple[float, float]) -> float:
+    if not values:
+        return 0.0
+    arr = np.asarray(values) * scale
+    return float(np.count_nonzero((arr >= lo_hi[0]) & (arr <= lo_hi[1]))) / len(arr)
+
+
+def _score(ev: UnitEvidence, unit: str, header: str | None) -> float:
+    s = UNIT_SCALES[unit]
+    score = 3.0 * _frac(ev.door_radii, s, _DOOR_M) * min(1.0, len(ev.door_radii) / 4)
+    score += 0.5 * _frac(ev.wall_gaps, s, _WALL_GAP_M) * min(1.0, len(ev.wall_gaps) / 10)
+    score += 1.0 * _frac(ev.text_heights, s, _TEXT_M) * min(1.0, len(ev.text_heights) / 3)
+    score += 1.0 * _frac(ev.dim_lengths, s, _DIM_M) * min(1.0, len(ev.dim_lengths) / 3)
+    ext = ev.extent * s
+    if _EXTENT_GOOD_M[0] <= ext <= _EXTENT_GOOD_M[1]:
+        score += 2.0
+    elif PLAUSIBLE_EXTENT_M[0] <= ext <= PLAUSIBLE_EXTENT_M[1]:
+        score += 1.0
+    else:
+        score -= 5.0
+    if unit == header:
+        score += _HEADER_BONUS
+    return score
+
+
+def judge_units(ev: UnitEvidence, header: str | None, forced: str | None = None) -> UnitJudgement:
+    """The drawing unit: ``forced`` (``--units``) if given, else the best-explained candidate."""
+    if forced is not None:
+        s = UNIT_SCALES[forced]
+        return UnitJudgement(forced, s, f"{forced} as --units says", header, ev.extent * s, False)
+    candidates = list(_CANDIDATES) + ([header] if header and header not in _CANDIDATES else [])
+    scores = {u: _score(ev, u, header) for u in candidates}
+    best = max(candidates, key=lambda u: (scores[u], u == header, u == "m"))
+    runner_up = max((scores[u] for u in candidates if u != best), default=-math.inf)
+    if header is not None and best != header and scores[best] - runner_up < _MIN_MARGIN:
+        best = header  # the geometry cannot tell two units apart: too weak to overrule the header
+    s = UNIT_SCALES[best]
+    facts = _facts(ev, s)
+    if header is None:
+        why = f"{best} from the geometry ({facts}); $INSUNITS names no unit"
+    elif best == header:
+        why = f"{best} as $INSUNITS says, and the geometry agrees ({facts})"
+    else:
+        hs = UNIT_SCALES[header]
+        why = (
+            f"{best} from the geometry ({facts}); $INSUNITS says {header}, "
+            f"which would make the plan {ev.extent * hs:.3g} m across"
+        )
+    return UnitJudgement(best, s, why, header, ev.extent * s, header is not None and best != header)
+
+
+def _facts(ev: UnitEvidence, s: float) -> str:
+    parts = []
+    if ev.door_radii:
+        n_ok = round(_frac(ev.door_radii, s, _DOOR_M) * len(ev.door_radii))
+        med = float(np.median(ev.door_radii)) * s
+        parts.append(f"{n_ok} of {len(ev.door_radii)} door swings door-sized, median {med:.2f} m")
+    if ev.wall_gaps and _frac(ev.wall_gaps, s, _WALL_GAP_M) > 0.3:
+        parts.append(f"walls about {float(np.median(ev.wall_gaps)) * s:.2f} m thick")
+    if ev.text_heights:
+        parts.append(f"text {float(np.median(ev.text_heights)) * s:.2g} m high")
+    if ev.dim_lengths:
+        parts.append(f"dimensions {float(np.median(ev.dim_lengths)) * s:.3g} m")
+    parts.append(f"{ev.extent * s:.3g} m across")
+    return ", ".join(parts)
+
+
+# ------------------------------------------------------------------------------------------
+# gathering (one cheap pass over modelspace: dxf attributes only, nothing flattened)
+
+
+def gather_evidence(doc: Any) -> UnitEvidence:
+    """Door radii, wall-line gaps, text heights, dimension lengths and extent from modelspace."""
+    doors: list[float] = []
+    texts: list[float] = []
+    dims: list[float] = []
+    pts: list[tuple[float, float]] = []
+    segs: list[tuple[float, float, float, float]] = []
+    block_radii: dict[str, list[float]] = {}
+    for n, e in enumerate(doc.modelspace()):
+        if n > 4 * _MAX_SAMPLES:
+            break
+        try:
+            _gather_one(doc, e, doors, texts, dims, pts, segs, block_radii)
+        except Exception:  # noqa: BLE001 - evidence is a heuristic; an odd entity adds none
+            continue
+    return UnitEvidence(
+        tuple(doors[:_MAX_SAMPLES]),
+        tuple(_wall_gaps(segs)),
+        tuple(texts[:_MAX_SAMPLES]),
+        tuple(dims[:_MAX_SAMPLES]),
+        _extent(pts),
+    )
+
+
+def _gather_one(  # noqa: PLR0917 - the collectors of one pass
+    doc: Any,
+    e: Any,
+    doors: list[float],
+    texts: list[float],
+    dims: list[float],
+    pts: list[tuple[float, float]],
+    segs: list[tuple[float, float, float, float]],
+    block_radii: dict[str, list[float]],
+) -> None:
+    t = e.dxftype()
+    if t == "LINE":
+        s, en = e.dxf.start, e.dxf.end
+        pts += [(s[0], s[1]), (en[0], en[1])]
+        segs.append((s[0], s[1], en[0], en[1]))
+    elif t == "LWPOLYLINE":
+        vs = list(e.get_points("xyb"))
+        pts += [(v[0], v[1]) for v in vs]
+        for a, b in zip(vs, vs[1:] + (vs[:1] if e.closed else []), strict=False):
+            if abs(a[2]) < 1e-9:
+                segs.append((a[0], a[1], b[0], b[1]))
+            elif len(vs) <= 4 and 0.27 < abs(a[2]) < 0.58:
+                # a 60°..120° bulge in a small symbol (leaf and swing); a bulge in a room's
+                # outline is a rounded corner, not a door
+                theta = 4 * math.atan(abs(a[2]))
+                chord = math.hypot(b[0] - a[0], b[1] - a[1])
+                if chord > 0:
+                    doors.append(chord / (2 * math.sin(theta / 2)))
+    elif t == "ARC":
+        sweep = (float(e.dxf.end_angle) - float(e.dxf.start_angle)) % 360
+        c = e.dxf.center
+        pts.append((c[0], c[1]))
+        if 60 <= sweep <= 120:
+            doors.append(float(e.dxf.radius))
+    elif t in ("TEXT", "MTEXT"):
+        h = float(e.dxf.get("height" if t == "TEXT" else "char_height", 0.0) or 0.0)
+        if h > 0:
+            texts.append(h)
+    elif t == "DIMENSION":
+        m = float(e.get_measurement())
+        if math.isfinite(m) and m > 0:
+            dims.append(m)
+    elif t == "INSERT":
+        # a block's swings count once per block and scale: 40 copies of one chair block
+        # are one piece of evidence, not forty
+        ip = e.dxf.insert
+        pts.append((ip[0], ip[1]))
+        scale = abs(float(e.dxf.get("xscale", 1.0)))
+        key = f"{e.dxf.name}@{scale:.4g}"
+        if key not in block_radii:
+            block_radii[key] = _block_door_radii(doc, str(e.dxf.name))
+            doors += [r * scale for r in block_radii[key]]
+    elif t == "POLYLINE":
+        pts += [(v.dxf.location[0], v.dxf.location[1]) for v in e.vertices]
+
+
+def _block_door_radii(doc: Any, name: str) -> list[float]:
+    block = doc.blocks.get(name)
+    if block is None or (block.block is not None and block.block.is_xref):
+        return []
+    out = []
+    for i, e in enumerate(block):
+        if i > 200:
+            break
+        if e.dxftype() == "ARC":
+            sweep = (float(e.dxf.end_angle) - float(e.dxf.start_angle)) % 360
+            if 60 <= sweep <= 120:
+                out.append(float(e.dxf.radius))
+    return out[:2]  # a double door has two leaves; more is a pattern, not doors
+
+
+def _extent(pts: list[tuple[float, float]]) -> float:
+    if not pts:
+        return 0.0
+    arr = np.asarray(pts[: 4 * _MAX_SAMPLES], dtype=np.float64)
+    arr = arr[np.isfinite(arr).all(axis=1)]
+    if not len(arr):
+        return 0.0
+    # the bulk: points further than the 10..90 % range's own width beyond it are strays
+    # (a title block, a slip at 1e7) and do not widen it
+    widths = []
+    for axis in (0, 1):
+        v = arr[:, axis]
+        q10, q90 = np.percentile(v, [10, 90])
+        r = q90 - q10
+        kept = v[(v >= q10 - r) & (v <= q90 + r)]
+        widths.append(float(kept.max() - kept.min()) if len(kept) else 0.0)
+    return max(widths)
+
+
+def _wall_gaps(segs: list[tuple[float, float, float, float]]) -> list[float]:
+    """Distances between nearby parallel axis-aligned segments that overlap (double wall lines)."""
+    out: list[float] = []
+    for axis in (0, 1):
+        rows = []
+        for x0, y0, x1, y1 in segs[:_MAX_SAMPLES]:
+            a0, b0, a1, b1 = (x0, y0, x1, y1) if axis == 0 else (y0, x0, y1, x1)
+            length = abs(a1 - a0)
+            if length > 0 and abs(b1 - b0) <= 1e-6 * max(length, 1.0):
+                rows.append((b0, min(a0, a1), max(a0, a1)))
+        rows.sort()
+        for i, (b, lo, hi) in enumerate(rows):
+            for b2, lo2, hi2 in rows[i + 1 : i + 12]:
+                gap = b2 - b
+                overlap = min(hi, hi2) - max(lo, lo2)
+                if gap > 0 and overlap > 0.5 * min(hi - lo, hi2 - lo2) and overlap > 2 * gap:
+                    out.append(gap)
+                    break
+    return out[:_MAX_SAMPLES]
