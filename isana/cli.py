@@ -34,6 +34,7 @@ COMMAND_MODULES: dict[str, str] = {
     "replay": "isana.commands.replay",
     "sim": "isana.commands.sim",
     "import": "isana.commands.import_",
+    "record": "isana.commands.record",
     "review": "isana.commands.review",
 }
 

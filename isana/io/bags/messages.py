@@ -339,6 +339,15 @@ class CdrDecoder:
         except Exception as err:  # noqa: BLE001 - rosbags' TypesysError and parser errors
             raise BagError(f"cannot parse the message definition of {msgtype}: {err}") from None
 
+    @property
+    def typestore(self) -> Any:
+        """The rosbags typestore holding the standard and the registered types."""
+        return self._store
+
+    def rihs01(self, msgtype: str) -> str:
+        """The ROS 2 type hash of a known or registered type (what a ROS 2 bag's metadata names)."""
+        return str(self._store.hash_rihs01(msgtype))
+
     def decode(self, raw: bytes | memoryview, msgtype: str) -> Any:
         """The message object; ValueError when the bytes do not match the type."""
         try:

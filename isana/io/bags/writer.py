@@ -17,6 +17,9 @@ from isana.errors import BagError
 from isana.io.bags.messages import CAMERA_INFO, COMPRESSED_IMAGE, IMAGE, POSE_STAMPED, _quat_from_euler
 from isana.types import DepthFrame, Frame, Pose
 
+#: a ROS1 chunk is written (and flushed) once it holds this much: about one 640×480 depth frame
+_CHUNK_BYTES = 256 * 1024
+
 
 def _make_private(path: Path) -> None:
     """Owner-only modes for a recording: 0600 files, 0700 folders (best effort)."""
@@ -27,6 +30,45 @@ def _make_private(path: Path) -> None:
                 child.chmod(0o600)
         elif path.exists():
             path.chmod(0o600)
+
+
+def _flushing_ros1_writer_class() -> type:
+    """rosbags' ROS1 writer, made crash-safe and constant-memory.
+
+    Every chunk is flushed to the OS as soon as it is written (a SIGKILL loses at most the open
+    chunk, under a frame), and a written chunk keeps only its per-connection message counts, not
+    one (time, offset) pair per message: the index at close needs no more.
+    """
+    from rosbags.rosbag1 import Writer
+
+    class FlushingWriter(Writer):  # type: ignore[misc]
+        def __init__(self, path: Path) -> None:
+            super().__init__(path)
+            self.chunk_threshold = _CHUNK_BYTES
+
+        def write_chunk(self, chunk: Any) -> None:
+            super().write_chunk(chunk)
+            for cid, items in list(chunk.connections.items()):
+                chunk.connections[cid] = _Count(len(items))
+            assert self.bio is not None
+            self.bio.flush()
+
+    return FlushingWriter
+
+
+class _Count(list):  # type: ignore[type-arg]
+    """Stands for a written chunk's message list: only its length is used again."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__()
+        self._n = n
+
+    def __len__(self) -> int:
+        return self._n
+
+
+def _FlushingRos1Writer(path: Path) -> Any:  # noqa: N802 - a class made on first use
+    return _flushing_ros1_writer_class()(path)
 
 
 class BagRecorder:
@@ -93,14 +135,34 @@ class BagRecorder:
     def __exit__(
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
+        if exc_type is not None and self.frames_written == 0:
+            self.abort()  # a refused import or session leaves no empty bag behind
+            return
         self.close()
+
+    def abort(self) -> None:
+        """Stop and remove the bag this recorder created (nothing else); safe to call twice."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        with contextlib.suppress(Exception):
+            writer.close()
+        with contextlib.suppress(OSError):
+            if self._target.is_dir():
+                shutil.rmtree(self._target)
+            else:
+                self._target.unlink()
 
     def open(self) -> None:
         """Create the bag; BagError when it exists already or cannot be created."""
         from rosbags.typesys import Stores, get_typestore
 
-        if self.path.exists():
-            raise BagError(f"{self.path}: exists already; choose a new name for the recording")
+        if self.path.exists() or self.path.is_symlink():
+            raise BagError(f"{self.path}: exists already; choose a new name for the recording "
+                           f"(if it was cut off, 'isana record recover {self.path}' makes it replayable)")
+        if self._single_mcap and self._target.exists():
+            raise BagError(f"{self._target}: a recording to {self.path.name} was cut off and is kept; "
+                           f"run 'isana record recover {self.path}' or remove it, then record again")
         if not self.path.parent.is_dir():
             raise BagError(f"{self.path}: the folder {self.path.parent} does not exist")
         try:
@@ -108,7 +170,7 @@ class BagRecorder:
                 from rosbags.rosbag1 import Writer as Writer1
 
                 self._store = get_typestore(Stores.ROS1_NOETIC)
-                self._writer = Writer1(self.path)
+                self._writer = _FlushingRos1Writer(self.path)
                 if self.compression != "none":
                     self._writer.set_compression(Writer1.CompressionFormat[self.compression.upper()])
             else:
@@ -116,8 +178,6 @@ class BagRecorder:
                 from rosbags.rosbag2 import Writer as Writer2
 
                 self._store = get_typestore(Stores.ROS2_HUMBLE)
-                if self._target.exists():
-                    shutil.rmtree(self._target)
                 self._writer = Writer2(self._target, version=8, storage_plugin=StoragePlugin.MCAP)
                 if self.compression == "zstd":
                     from rosbags.rosbag2 import CompressionFormat, CompressionMode
@@ -163,10 +223,29 @@ class BagRecorder:
                 self._write_depth(frame.depth, stamp)
             if frame.pose is not None:
                 self._write_pose(frame.pose, stamp)
+            if frame.depth is not None:
+                self._flush()
         except OSError as err:
             raise BagError(f"{self.path}: cannot write the recording ({err})") from None
         self.frames_written += 1
         self._last_ns = max(self._last_ns, stamp)
+
+    def _flush(self) -> None:
+        """End the open chunk and hand it to the OS, so a SIGKILL loses at most one frame.
+
+        rosbags' writers only write a chunk once it holds 1 MB and keep the file buffered;
+        the chunk and buffer attributes used here are theirs (rosbags 0.11).
+        """
+        if self._ros1:
+            chunk = self._writer.chunks[-1]
+            if chunk.data.tell():
+                self._writer.write_chunk(chunk)
+            return
+        storage: Any = getattr(self._writer, "storage", None)
+        pending: Any = getattr(storage, "chunk", None)
+        if pending is not None and pending.bio.tell():
+            storage.close_chunk()
+            storage.bio.flush()
 
     def _write_depth(self, depth: DepthFrame, bag_ns: int) -> None:
         types = self._store.types
