@@ -16,6 +16,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from isana.errors import AlignmentError, InputFileError
+from isana.io.limits import LIMITS
+from isana.io.safe_files import open_private, read_regular_bytes, write_private_text
 from isana.localization.align import Alignment, ControlPoint, align_control_points
 from isana.localization.place import locate_spoken_place
 
@@ -47,21 +49,21 @@ def read_control_points(path: str | Path) -> list[ControlPoint]:
     Blank lines and lines starting with ``#`` are skipped; extra columns are ignored.
     """
     p = Path(path)
-    if not p.is_file():
-        raise InputFileError(f"{p}: no such control-point file; expected a CSV with header "
-                             f"{','.join(COLUMNS)}")
+    expected = f"expected a CSV with header {','.join(COLUMNS)}"
+    if not p.exists():
+        raise InputFileError(f"{p}: no such control-point file; {expected}")
+    data = read_regular_bytes(p, "control-point CSV", max_bytes=LIMITS.text_file_bytes_max)
     try:
-        text = p.read_text(encoding="utf-8-sig")
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise InputFileError(f"{p}: not UTF-8 text; expected a CSV with header {','.join(COLUMNS)}") \
-            from None
+        raise InputFileError(f"{p}: not UTF-8 text; {expected}") from None
     lines = [(n, line) for n, line in enumerate(text.splitlines(), 1)
              if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise InputFileError(f"{p}: empty control-point file; expected a header {','.join(COLUMNS)} "
                              "and one line per point")
     header_no, header_line = lines[0]
-    header = [h.strip().lower() for h in next(csv.reader([header_line]))]
+    header = [h.strip().lower() for h in _fields(p, header_no, header_line)]
     missing = [c for c in COLUMNS if c not in header]
     if missing:
         raise InputFileError(f"{p}:{header_no}: header {','.join(header)!s} lacks column(s) "
@@ -69,7 +71,11 @@ def read_control_points(path: str | Path) -> list[ControlPoint]:
     index = {name: header.index(name) for name in (*COLUMNS, *_OPTIONAL) if name in header}
     points: list[ControlPoint] = []
     for lineno, line in lines[1:]:
-        row = next(csv.reader([line]))
+        row = _fields(p, lineno, line)
+        if len(row) > len(header) and any(cell.strip() for cell in row[len(header):]):
+            raise InputFileError(
+                f"{p}:{lineno}: {len(row)} fields but the header names {len(header)}; a decimal "
+                "comma ('1,5')? write numbers with a point (1.5)")
         if len(row) < len(header):
             row = row + [""] * (len(header) - len(row))
         values: list[float] = []
@@ -78,8 +84,9 @@ def read_control_points(path: str | Path) -> list[ControlPoint]:
             try:
                 value = float(cell)
             except ValueError:
-                raise InputFileError(f"{p}:{lineno}: {name} {cell!r} is not a number; expected "
-                                     f"{','.join(COLUMNS)} in metres") from None
+                hint = " (a decimal comma? write 1.5, not 1,5)" if "," in cell else ""
+                raise InputFileError(f"{p}:{lineno}: {name} {cell[:40]!r} is not a number{hint}; "
+                                     f"expected {','.join(COLUMNS)} in metres") from None
             if not math.isfinite(value):
                 raise InputFileError(f"{p}:{lineno}: {name} must be finite, found {cell!r}")
             if abs(value) > MAX_ABS_M:
@@ -98,6 +105,22 @@ def read_control_points(path: str | Path) -> list[ControlPoint]:
     return points
 
 
+def _fields(p: Path, lineno: int, line: str) -> list[str]:
+    """One CSV line's fields; InputFileError for an overlong field or broken quoting."""
+    limit = LIMITS.text_field_chars_max
+    if len(line) > LIMITS.text_line_chars_max:
+        raise InputFileError(f"{p}:{lineno}: a line of {len(line):,} characters; is this a "
+                             "control-point CSV?")
+    try:
+        row = next(csv.reader([line]))
+    except csv.Error as err:
+        raise InputFileError(f"{p}:{lineno}: not a CSV line ({err})") from None
+    if any(len(cell) > limit for cell in row):
+        raise InputFileError(f"{p}:{lineno}: a field of more than {limit:,} characters; "
+                             "is this a control-point CSV?")
+    return row
+
+
 def _format_rows(points: Iterable[ControlPoint], with_header: bool) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -112,10 +135,8 @@ def _format_rows(points: Iterable[ControlPoint], with_header: bool) -> str:
 def write_control_points(path: str | Path, points: Iterable[ControlPoint]) -> Path:
     """Write a control-point CSV (header + one line per point), replacing the file atomically."""
     p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
-    try:
-        tmp.write_text(_format_rows(points, True), encoding="utf-8")
-        os.replace(tmp, p)
+    try:  # a tempfile temp + os.replace (never a predictable CP.csv.tmp), 0600: positions
+        write_private_text(p, _format_rows(points, True), error=InputFileError)
     except OSError as err:
         raise InputFileError(f"{p}: cannot write control points ({err.strerror})") from None
     return p
@@ -136,7 +157,8 @@ def append_control_point(path: str | Path, point: ControlPoint) -> Path:
             if missing:
                 raise InputFileError(f"{p}: not a control-point file (header {first!r} lacks "
                                      f"{', '.join(missing)}); choose another file")
-        with p.open("a", encoding="utf-8", newline="") as fh:
+        fd = open_private(p, append=True, error=InputFileError)  # no symlink followed, 0600
+        with os.fdopen(fd, "a", encoding="utf-8", newline="") as fh:
             fh.write(_format_rows([point], new))
             fh.flush()
             os.fsync(fh.fileno())

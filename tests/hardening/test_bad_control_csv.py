@@ -25,6 +25,11 @@ CASES: dict[str, tuple[str | bytes, str]] = {
     "one point": (HEADER + "1,2,3,4\n", "fewer than 2 distinct"),
     "the same point twice": (HEADER + "1,2,3,4\n1,2.0004,3,4\n", "fewer than 2 distinct"),
     "huge values": (HEADER + "1e308,1e308,1e308,1e308\n-1e308,-1e308,3,4\n", "out of range"),
+    "decimal commas (issue 22)": (HEADER + "1,5,2,5,3,5,4,5\n0,0,1,1\n", "decimal comma"),
+    "a quoted decimal comma": (HEADER + '"1,5",2,3,4\n0,0,1,1\n', "decimal comma"),
+    "a field over 131,072 characters (issue 22)": (HEADER + "1,2,3," + "4" * 140_000 + "\n0,0,1,1\n",
+                                                   r":2: .*field"),
+    "a broken quote in a huge field": (HEADER + '"' + "x" * 140_000 + "\n", r":2: "),
 }
 
 
@@ -45,3 +50,16 @@ def test_a_byte_order_mark_from_a_spreadsheet_is_accepted(tmp_path: Path) -> Non
     result = run_cli("align", p, "--json")
     assert result.code == 0, result.stderr
     assert '"n":3' in result.stdout
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "fifo"])
+def test_a_device_or_fifo_as_control_points_is_refused_without_hanging(device: str,
+                                                                        tmp_path: Path) -> None:
+    import os
+
+    p = tmp_path / "control.csv"
+    if device == "fifo":
+        os.mkfifo(p)
+    else:
+        p.symlink_to(device)
+    assert_bad_input(run_cli("align", p, "--json", timeout_s=10), p.name, match="not a (regular )?file")
