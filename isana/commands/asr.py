@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 from isana.commands._common import existing_file, print_json
 from isana.errors import UsageError
@@ -82,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         for wav in wavs:
             rec = recognizer.recognize_file(wav)
+            if rec.note:
+                print(f"isana asr: warning: {rec.note}", file=sys.stderr, flush=True)
             intent = None
             if rec.intent is not None:
                 intent = {"action": rec.intent.action}

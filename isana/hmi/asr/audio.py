@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
-import struct
-import wave
 from pathlib import Path
 
 import numpy as np
 
 from isana.errors import InputFileError
+from isana.hmi.asr.wavfile import read_wav_file
 
-__all__ = ["DECODER_RATE_HZ", "read_wav", "to_pcm16"]
+__all__ = ["DECODER_RATE_HZ", "LOWEST_VOICE_F0_HZ", "median_f0_hz", "read_wav", "to_pcm16"]
+
+#: A voice whose median pitch is below this is no human voice at the declared rate: the file's
+#: header most likely states a rate lower than the recording's (16 kHz speech labelled 8 kHz
+#: sounds an octave down, a man at about 50 Hz). Bass voices speak at 65 Hz and up.
+LOWEST_VOICE_F0_HZ = 62.0
 
 #: The rate both bundled acoustic models expect.
 DECODER_RATE_HZ = 16_000
@@ -20,61 +24,20 @@ DECODER_RATE_HZ = 16_000
 def read_wav(path: str | Path) -> tuple[np.ndarray, int]:
     """(float32 samples in [-1, 1], mono, rate in Hz) of a WAV file.
 
-    Reads 8/16/24/32-bit integer PCM and 32/64-bit float WAV, any channel count (averaged).
+    Reads 8/16/24/32-bit integer PCM and 32/64-bit float WAV, up to 8 channels (averaged); the
+    header is checked against :data:`~isana.hmi.asr.wavfile.WAV_LIMITS` (rate, channels,
+    duration, size) before anything is read into memory or resampled.
 
     Raises:
-        InputFileError: the file is missing, not a WAV file, or holds no samples.
+        InputFileError: the file is missing, not a WAV file, outside the limits, or holds no samples.
     """
     p = Path(path)
     if not p.is_file():
         raise InputFileError(f"{p}: no such audio file; expected a WAV recording")
     try:
-        from scipy.io import wavfile
-
-        rate_hz, data = wavfile.read(p, mmap=False)
-    except (ValueError, OSError, EOFError, struct.error) as err:  # struct.error: cut-off header
-        samples = _read_with_wave_module(p)
-        if samples is None:
-            raise InputFileError(
-                f"{p}: not a readable WAV file ({_one_line(err)}); "
-                "expected PCM or float WAV (convert with: sox IN.ext -r 16000 -c 1 OUT.wav)"
-            ) from None
-        data, rate_hz = samples
-    return _to_float_mono(np.asarray(data), p), int(rate_hz)
-
-
-def _read_with_wave_module(path: Path) -> tuple[np.ndarray, int] | None:
-    """Fallback for WAV headers scipy refuses (e.g. espeak-ng's streamed length 0xFFFFFFFF)."""
-    try:
-        with wave.open(str(path), "rb") as w:
-            width = w.getsampwidth()
-            channels = w.getnchannels()
-            rate_hz = w.getframerate()
-            raw = w.readframes(w.getnframes())
-    except (wave.Error, EOFError, OSError):
-        return None
-    dtype = {1: np.uint8, 2: np.int16, 4: np.int32}.get(width)
-    if dtype is None:
-        return None
-    usable = len(raw) - len(raw) % (width * channels)
-    data = np.frombuffer(raw[:usable], dtype=dtype).reshape(-1, channels)
-    return data, rate_hz
-
-
-def _to_float_mono(data: np.ndarray, path: Path) -> np.ndarray:
-    if data.size == 0:
-        raise InputFileError(f"{path}: the WAV file holds no samples")
-    if data.dtype == np.uint8:
-        x = (data.astype(np.float32) - 128.0) / 128.0
-    elif np.issubdtype(data.dtype, np.integer):
-        x = data.astype(np.float32) / float(np.iinfo(data.dtype).max + 1)
-    else:
-        x = data.astype(np.float32)
-    if x.ndim == 2:
-        x = x.mean(axis=1)
-    if not np.all(np.isfinite(x)):
-        raise InputFileError(f"{path}: the WAV file holds non-finite samples")
-    return np.ascontiguousarray(x, dtype=np.float32)
+        return read_wav_file(p)
+    except OSError as err:
+        raise InputFileError(f"{p}: cannot read the WAV file ({_one_line(err)})") from None
 
 
 def to_pcm16(samples: np.ndarray, rate_hz: int, target_hz: int = DECODER_RATE_HZ) -> np.ndarray:
@@ -100,6 +63,35 @@ def to_pcm16(samples: np.ndarray, rate_hz: int, target_hz: int = DECODER_RATE_HZ
         g = math.gcd(int(rate_hz), int(target_hz))
         x = resample_poly(x, target_hz // g, int(rate_hz) // g).astype(np.float32)
     return np.clip(np.round(x * 32768.0), -32768, 32767).astype(np.int16)
+
+
+def median_f0_hz(samples: np.ndarray, rate_hz: int) -> float | None:
+    """The median pitch of the voiced, loudest 30 % of 80 ms frames; None when too little is voiced.
+
+    Autocorrelation normalized by the overlap (so the true period is not beaten by its
+    harmonics), searched between 40 and 400 Hz.
+    """
+    x = np.asarray(samples, dtype=np.float64)
+    win, hop = int(0.08 * rate_hz), int(0.01 * rate_hz)
+    lo, hi = int(rate_hz / 400), int(rate_hz / 40)
+    if x.size < win or hi >= win or lo < 1:
+        return None
+    n = min((x.size - win) // hop + 1, 6000)
+    frames = x[np.arange(win)[None, :] + hop * np.arange(n)[:, None]] * np.hanning(win)
+    energy = (frames**2).mean(axis=1)
+    loud = frames[energy > max(np.percentile(energy, 70), 1e-12)]
+    if len(loud) < 5:
+        return None
+    loud = loud - loud.mean(axis=1, keepdims=True)
+    ac = np.fft.irfft(np.abs(np.fft.rfft(loud, 2 * win, axis=1)) ** 2, axis=1)[:, :win]
+    ac = ac / (win - np.arange(win))[None, :]
+    ok = ac[:, 0] > 0
+    ac = ac[ok] / ac[ok, :1]
+    lags = lo + np.argmax(ac[:, lo:hi], axis=1)
+    voiced = ac[np.arange(len(lags)), lags] > 0.5
+    if voiced.sum() < 5:
+        return None
+    return float(np.median(rate_hz / lags[voiced]))
 
 
 def _one_line(err: BaseException) -> str:

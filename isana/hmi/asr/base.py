@@ -8,7 +8,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from isana.hmi.asr.audio import read_wav
+from isana.hmi.asr.audio import LOWEST_VOICE_F0_HZ, median_f0_hz, read_wav
 from isana.intent import Intent
 
 __all__ = ["Recognition", "Recognizer", "RecognizerBase"]
@@ -31,6 +31,8 @@ class Recognition:
     heard: str = ""
     duration_s: float = 0.0
     confirm_first: bool = False
+    #: why the audio itself was refused ("" normally), for a warning line
+    note: str = ""
 
     @property
     def rejected(self) -> bool:
@@ -72,6 +74,12 @@ class RecognizerBase:
             InputFileError: the file is missing or not a readable WAV file.
         """
         samples, rate_hz = read_wav(path)
+        f0 = median_f0_hz(samples, rate_hz)
+        if f0 is not None and f0 < LOWEST_VOICE_F0_HZ:
+            # no voice is that low: the header's rate is wrong, and nothing heard can be trusted
+            note = (f"{path}: the voice is at {f0:.0f} Hz, lower than any speaker's, so the header's "
+                    f"{rate_hz} Hz is likely wrong; rejected (fix the header: sox -r RATE IN.wav OUT.wav)")
+            return Recognition("", None, 0.0, duration_s=len(samples) / rate_hz, note=note)
         return self.recognize_pcm(samples, rate_hz)
 
     def close(self) -> None:
