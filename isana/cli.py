@@ -13,6 +13,7 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 from isana.errors import IsanaError
@@ -79,11 +80,46 @@ def build_parser() -> IsanaArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    The one error boundary of every entry point: a known error is one line and exit 2, anything
+    else one line and exit 1 (the traceback only under ``ISANA_DEBUG=1``). Warnings raised by
+    third-party code (scipy, OpenCV, matplotlib, ...) while the command runs are caught and said
+    in that one line, or as one ``isana: warning:`` line each when the command succeeds.
+    """
     args_list = list(sys.argv[1:] if argv is None else argv)
     if not args_list or (args_list[0] not in COMMAND_MODULES
                          and args_list[0] not in ("-h", "--help", "--version")):
         args_list = ["tui", *args_list]  # `isana [tui options]` is `isana tui [...]`
+    os.environ.setdefault("OPENCV_LOG_LEVEL", "ERROR")  # OpenCV's own WARN lines on stderr
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        code, message = _run(args_list)
+    notes = _third_party(caught)
+    if message is not None:
+        print(message + (f" (warnings: {'; '.join(notes)})" if notes else ""), file=sys.stderr)
+    else:
+        for note in notes:
+            print(f"isana: warning: {note}", file=sys.stderr)
+    return code
+
+
+def _third_party(caught: list[warnings.WarningMessage]) -> list[str]:
+    """Third-party warnings as short texts; ISANA's own are shown again as they were."""
+    notes: list[str] = []
+    for w in caught:
+        filename = str(w.filename)
+        if ("/isana/" in filename or "/isana_tui/" in filename) and "site-packages" not in filename:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            continue
+        text = f"{w.category.__name__}: {_one_line(str(w.message))}"
+        if text not in notes:
+            notes.append(text)
+    return notes[:5]
+
+
+def _run(args_list: list[str]) -> tuple[int, str | None]:
+    """(exit status, the one stderr line to print or None)."""
     try:
         parser = build_parser()
         args = parser.parse_args(args_list)
@@ -91,32 +127,28 @@ def main(argv: Sequence[str] | None = None) -> int:
             from isana import __version__
 
             print(__version__)
-            return EXIT_OK
-        return int(args.func(args) or 0)
+            return EXIT_OK, None
+        return int(args.func(args) or 0), None
     except _UsageExit as err:
-        print(err.message, file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return EXIT_BAD_INPUT, _one_line(err.message)
     except IsanaError as err:
-        print(f"isana: {_one_line(str(err))}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return EXIT_BAD_INPUT, f"isana: {_one_line(str(err))}"
     except KeyboardInterrupt:
-        print("isana: interrupted", file=sys.stderr)
-        return 130
+        return 130, "isana: interrupted"
     except BrokenPipeError:
         _silence_stdout()
-        return EXIT_OK
+        return EXIT_OK, None
     except SystemExit as err:  # argparse --help and friends
         code = err.code
-        return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
-    except Exception as err:  # last resort: a traceback is a bug, say so in one line
-        if os.environ.get("ISANA_DEBUG"):
-            raise
-        print(
-            f"isana: internal error: {type(err).__name__}: {_one_line(str(err))} "
-            "(this is a bug; rerun with ISANA_DEBUG=1 for the traceback)",
-            file=sys.stderr,
-        )
-        return EXIT_INTERNAL
+        return (code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)), None
+    except Exception as err:  # noqa: BLE001 - last resort: a traceback is a bug, say so in one line
+        if os.environ.get("ISANA_DEBUG", "0") not in ("", "0"):
+            import traceback
+
+            traceback.print_exc()
+        return EXIT_INTERNAL, (
+            f"isana: internal error: {type(err).__name__}: {_one_line(str(err))[:500]} "
+            "(this is a bug; rerun with ISANA_DEBUG=1 for the traceback)")
 
 
 def _one_line(text: str) -> str:
