@@ -128,7 +128,11 @@ class Frame:
 
 @dataclass(frozen=True, slots=True)
 class Obstacle:
-    """An obstacle box in the user frame; ``map_x_m``/``map_y_m`` once the pose is known."""
+    """An obstacle box in the user frame; ``map_x_m``/``map_y_m`` once the pose is known.
+
+    ``truncated``: the box touches the edge of the camera's view, so only part of the object
+    was seen and its centre is not known (a tracker must not read motion into it).
+    """
 
     x_m: float
     z_m: float
@@ -140,6 +144,7 @@ class Obstacle:
     stamp_ns: int = 0
     map_x_m: float | None = None
     map_y_m: float | None = None
+    truncated: bool = False
 
     @property
     def range_m(self) -> float:

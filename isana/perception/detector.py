@@ -31,6 +31,7 @@ from isana.perception.occupancy import OccupancyMap, VoxelGrid
 from isana.perception.rays import FLOOR_STRIDE as _FLOOR_STRIDE
 from isana.perception.rays import Rays as _Rays
 from isana.perception.rays import rays_for as _rays_for
+from isana.perception.truncation import mark_truncated
 from isana.perception.vfh import PolarHistogram, VfhModel
 from isana.types import Intrinsics, Obstacle, Pose
 
@@ -446,6 +447,10 @@ class ObstacleDetector:
         ray_x = rot[0, 0] * rays.border_a + rot[0, 1] * rays.border_b + rot[0, 2]
         ray_z = rot[2, 0] * rays.border_a + rot[2, 1] * rays.border_b + rot[2, 2]
         fov = self._vfh.field_of_view_deg(ray_x, ray_z)
+        height_m = s.camera_height_m if camera_height_m is None else float(camera_height_m)
+        ray_y = rot[1, 0] * rays.border_a + rot[1, 1] * rays.border_b + rot[1, 2]
+        obstacles = mark_truncated(obstacles, fov, (ray_x, ray_y, ray_z), height_m=height_m,
+                                   sector_deg=s.vfh_sector_deg, cell_m=s.voxel_m)
         vfh_map = horizontal
         if walls is not None:
             vfh_map = replace(horizontal, occupied=horizontal.occupied | walls.reshape(g.nz, g.nx))
@@ -461,7 +466,7 @@ class ObstacleDetector:
             vertical=vertical,
             floor=floor,
             valid_fraction=valid_fraction,
-            camera_height_m=s.camera_height_m if camera_height_m is None else float(camera_height_m),
+            camera_height_m=height_m,
             roll_rad=roll_rad,
             pitch_rad=pitch_rad,
             floor_plane=plane,

@@ -41,5 +41,13 @@ def detections_in_map(
 def update_tracks(
     tracker: Tracker, obstacles: Iterable[Obstacle], pose: Pose, stamp_ns: int
 ) -> tuple[Track, ...]:
-    """The pipeline's tracking step: user-frame obstacles + pose → map-frame tracks at ``stamp_ns``."""
-    return tracker.update(detections_in_map(obstacles, pose), stamp_ns)
+    """The pipeline's tracking step: user-frame obstacles + pose → map-frame tracks at ``stamp_ns``.
+
+    Each detection's noise follows its range and whether the view cut it
+    (:func:`isana.tracking.noise.measurement_sigma_m`).
+    """
+    from isana.tracking.noise import measurement_sigmas_m
+
+    obstacles = tuple(obstacles)
+    return tracker.update(detections_in_map(obstacles, pose), stamp_ns,
+                          noise_m=measurement_sigmas_m(obstacles, tracker.settings.kalman))

@@ -263,15 +263,19 @@ def _pair_measurement(s: KalmanSettings) -> np.ndarray:
     return r
 
 
-def bank_initial(z: np.ndarray, settings: KalmanSettings | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Bank form of :func:`initial_state` for observations ``z`` of shape (N, 4): ``(X, V)``."""
+def bank_initial(z: np.ndarray, settings: KalmanSettings | None = None, r: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Bank form of :func:`initial_state` for observations ``z`` of shape (N, 4): ``(X, V)``.
+
+    ``r``: optional per-observation variances (N, 4) instead of the settings' R.
+    """
     s = settings or _DEFAULT
     z = np.asarray(z, dtype=float).reshape(-1, MEASUREMENT_SIZE)
     n = len(z)
     X = np.zeros((n, 2, 4))
     X[:, 0] = z
     V = np.zeros((n, 3, 4))
-    V[:, 0] = _pair_measurement(s)
+    V[:, 0] = _pair_measurement(s) if r is None else r
     V[:, 2] = [s.initial_speed_mps**2] * 2 + [s.initial_size_rate_mps**2] * 2
     return X, V
 
@@ -300,15 +304,20 @@ def bank_predict(
 
 
 def bank_correct(
-    X: np.ndarray, V: np.ndarray, z: np.ndarray, settings: KalmanSettings | None = None
+    X: np.ndarray, V: np.ndarray, z: np.ndarray, settings: KalmanSettings | None = None,
+    r: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Gain (13) and correction (16) in bank form, with observations ``z`` of shape (N, 4).
+
+    ``r``: optional per-observation variances (N, 4) of [px, py, sx, sy] (R_k varying with
+    the detection: range, a view cut by the image edge); the settings' R otherwise.
 
     Per pair: ``s = var(value) + r``, gains ``var(value)/s`` and ``cov/s``; the covariance update
     ``Σ − K S Kᵀ`` equals the Joseph form for this gain and keeps each 2×2 block's determinant
     at ``(r/s)·det`` ≥ 0 (the rate variance is clamped at 0 against rounding).
     """
-    r = _pair_measurement(settings or _DEFAULT)
+    if r is None:
+        r = _pair_measurement(settings or _DEFAULT)
     p_vv, p_vr, p_rr = V[:, 0], V[:, 1], V[:, 2]
     inv_s = 1.0 / (p_vv + r)
     innovation = z - X[:, 0]

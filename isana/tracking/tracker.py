@@ -122,14 +122,20 @@ class Tracker:
         return other
 
     def update(
-        self, detections: Sequence[tuple[float, float, float, float]], stamp_ns: int
+        self, detections: Sequence[tuple[float, float, float, float]], stamp_ns: int, *,
+        noise_m: Sequence[float] | None = None,
     ) -> tuple[Track, ...]:
         """Advance to ``stamp_ns`` with one frame's detections ``(x_m, y_m, width_m, length_m)``.
 
-        Returns every live track after the update, ordered by id. Raises UsageError for
-        non-finite values, negative sizes or a stamp earlier than the previous one.
+        ``noise_m``: optional per-detection standard deviation (metres) of the centre and size,
+        e.g. from :func:`isana.tracking.noise.measurement_sigma_m` (depth noise grows with the
+        square of the range; a box cut by the image edge has an unknown centre); the settings'
+        ``position_m``/``size_m`` otherwise. Returns every live track after the update, ordered
+        by id. Raises UsageError for non-finite values, negative sizes or a stamp earlier than
+        the previous one.
         """
         Z = self._validated(detections)
+        R = self._variances(noise_m, len(Z))
         stamp_ns = int(stamp_ns)
         if self._stamp_ns is not None and stamp_ns < self._stamp_ns:
             raise UsageError(
@@ -142,9 +148,11 @@ class Tracker:
             self._X, self._V = self._propagated(self._X, self._V, dt_s)
         self._stamp_ns = stamp_ns
 
-        rows, cols = self._associate(Z)
-        if rows.size:
-            self._X[rows], self._V[rows] = kalman.bank_correct(self._X[rows], self._V[rows], Z[cols], ks)
+        rows, cols = self._associate(Z, R)
+        informative = np.isfinite(R[cols, 0])  # an infinite R (a box cut by the view) moves nothing
+        if informative.any():
+            r_, c_ = rows[informative], cols[informative]
+            self._X[r_], self._V[r_] = kalman.bank_correct(self._X[r_], self._V[r_], Z[c_], ks, R[c_])
         self._hits[rows] += 1
         self._misses += 1
         self._misses[rows] = 0
@@ -157,7 +165,7 @@ class Tracker:
         if len(cols) < len(Z):
             unmatched = np.ones(len(Z), dtype=bool)
             unmatched[cols] = False
-            self._give_birth(Z[unmatched])
+            self._give_birth(Z[unmatched], R[unmatched])
         self._tracks = self._snapshot()
         return self._tracks
 
@@ -242,15 +250,29 @@ class Tracker:
             raise UsageError("a detection has a negative width_m or length_m; sizes must be >= 0")
         return Z
 
-    def _associate(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _variances(self, noise_m: Sequence[float] | None, n: int) -> np.ndarray:
+        """Per-detection R diagonals (n, 4): the settings', or from ``noise_m`` (never below them)."""
+        ks = self.settings.kalman
+        base = np.array([ks.position_m ** 2] * 2 + [ks.size_m ** 2] * 2)
+        if noise_m is None:
+            return np.broadcast_to(base, (n, 4)).copy()
+        sigma = np.asarray(noise_m, dtype=float).reshape(-1)
+        if sigma.shape != (n,) or np.isnan(sigma).any() or (sigma < 0).any():
+            raise UsageError(f"noise_m: expected {n} standard deviations >= 0 (inf = no position), "
+                             "one per detection")
+        return np.maximum(base[None, :], (sigma * sigma)[:, None])
+
+    def _associate(self, Z: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(track rows, detection columns) of the accepted pairs."""
         if not self._ids.size or not len(Z):
             return _EMPTY, _EMPTY
         # innovation covariance of (px, py): Σ̂ has no x–y cross term in this model (see kalman)
-        S = self._V[:, 0, :2] + self.settings.kalman.position_m ** 2  # (N, 2)
+        # A detection without a known centre (infinite R) is gated as if it had the settings' R.
+        R_gate = np.where(np.isfinite(R[:, :2]), R[:, :2], self.settings.kalman.position_m ** 2)
+        S = self._V[:, None, 0, :2] + R_gate[None, :, :]  # (N, M, 2)
         d = Z[None, :, :2] - self._X[:, None, 0, :2]  # (N, M, 2)
         dd = d * d
-        d2 = (dd / S[:, None, :]).sum(axis=2)
+        d2 = (dd / S).sum(axis=2)
         ok = (d2 <= self.settings.gate_chi2) & (dd.sum(axis=2) <= self.settings.gate_distance_m ** 2)
         rows, cols = np.nonzero(ok)
         n = len(rows)
@@ -261,7 +283,7 @@ class Tracker:
             return rows, cols  # unambiguous: every gated pair is the other's only candidate
         rr = np.array(sorted(row_set))
         cc = np.array(sorted(col_set))
-        cost = np.where(ok, d2 + np.log(S[:, 0] * S[:, 1])[:, None], _FORBIDDEN)[rr][:, cc]
+        cost = np.where(ok, d2 + np.log(S[..., 0] * S[..., 1]), _FORBIDDEN)[rr][:, cc]
         from scipy.optimize import linear_sum_assignment  # ~0.14 s to import: only when needed
 
         sr, sc = linear_sum_assignment(cost)
@@ -275,7 +297,7 @@ class Tracker:
         self._ids, self._hits = self._ids[keep], self._hits[keep]
         self._misses, self._confirmed = self._misses[keep], self._confirmed[keep]
 
-    def _give_birth(self, Z: np.ndarray) -> None:
+    def _give_birth(self, Z: np.ndarray, R: np.ndarray) -> None:
         if not len(Z):
             return
         room = self.settings.max_tracks - self._ids.size
@@ -289,10 +311,14 @@ class Tracker:
                 keep[evict] = False
                 self._keep(keep)
                 room = self.settings.max_tracks - self._ids.size
-            Z = Z[:room]
+            Z, R = Z[:room], R[:room]
             if not len(Z):
                 return
-        X0, V0 = kalman.bank_initial(Z, self.settings.kalman)
+        # A track born of a box without a known centre starts with its half size as the spread.
+        half2 = (np.maximum(Z[:, 2:4], 0.0) / 2) ** 2
+        spread = np.maximum(np.column_stack([half2, half2]), self.settings.kalman.position_m ** 2)
+        R = np.where(np.isfinite(R), R, spread)
+        X0, V0 = kalman.bank_initial(Z, self.settings.kalman, R)
         n = len(Z)
         self._X = np.concatenate([self._X, X0])
         self._V = np.concatenate([self._V, V0])

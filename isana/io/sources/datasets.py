@@ -4,8 +4,12 @@
   millimetres, 65535 = invalid), ``frame-NNNNNN.pose.txt`` (4×4 camera-to-world, metres), an
   optional ``camera-intrinsics.txt`` (3×3 K; 7-Scenes' nominal 585/585/320/240 otherwise), either
   in the folder itself or in ``seq-XX`` sub-folders. Frames are 30 Hz; stamps are frame number / 30 s.
-  The world frame is KinectFusion's (the first camera's optical frame: y down), so it is turned
-  z-up (x forward, y left, as ROS) before the camera pose becomes a planar :class:`Pose`.
+  The world frame is KinectFusion's (the first camera's optical frame), which is not level: a
+  camera looking down 27° at a counter makes a world tilted 27°. So the world's up is found
+  from the frames themselves (floor and table normals, :func:`~isana.perception.floor.level_sequence`
+  on up to 40 frames spread over the sequence) and the world turned z-up (x along the first
+  camera's heading, y left, as ROS) before each camera pose becomes a :class:`Pose` with its
+  true roll and pitch; when no level surface is seen, the first camera is taken as level.
 * **TUM RGB-D**: ``depth.txt`` (``stamp path`` lines), ``depth/*.png`` (16-bit, 5000 per metre),
   ``groundtruth.txt`` (``stamp tx ty tz qx qy qz qw``, the optical centre in the motion-capture
   world, z up); the ground truth is interpolated at each depth stamp. Intrinsics are TUM's
@@ -79,6 +83,21 @@ class _Item:
     stamp_ns: int
     depth_path: Path
     pose: Pose | None
+    world_from_camera: np.ndarray | None = None
+
+
+_LEVEL_FRAMES = 40  # frames used to find a 7-Scenes world's up
+
+
+def _level_world(up: np.ndarray, first_forward: np.ndarray) -> np.ndarray:
+    """Rotation taking world vectors to a z-up frame whose x is ``first_forward`` made level."""
+    z = up / np.linalg.norm(up)
+    x = first_forward - (first_forward @ z) * z
+    if np.linalg.norm(x) < 1e-6:  # looking straight down: any heading
+        x = np.cross(z, [1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.cross(z, [0.0, 1.0, 0.0])
+    x = x / np.linalg.norm(x)
+    y = np.cross(z, x)
+    return np.vstack([x, y, z])
 
 
 class DatasetSource:
@@ -121,15 +140,20 @@ class DatasetSource:
                 numbers.append(number)
                 stamp = round((offset + number) * 1e9 / 30.0)
                 pose_path = depth_path.with_name(depth_path.name.replace(".depth.png", ".pose.txt"))
-                items.append(_Item(stamp, depth_path, self._pose_7scenes(pose_path, stamp)))
+                items.append(_Item(stamp, depth_path, None, self._matrix_7scenes(pose_path)))
             offset += (max(numbers) + 31) if numbers else 0  # a one-second gap between sequences
         if not items:
             raise InputFileError(
                 f"{self.folder}: no frame-NNNNNN.depth.png files (7-Scenes layout); check the folder"
             )
+        level = self._levelling(items, intr)
+        for item in items:
+            m = item.world_from_camera
+            if m is not None:
+                item.pose = _planar_pose(level @ m[:3, :3], level @ m[:3, 3], item.stamp_ns)
         return intr, items
 
-    def _pose_7scenes(self, path: Path, stamp_ns: int) -> Pose | None:
+    def _matrix_7scenes(self, path: Path) -> np.ndarray | None:
         if not path.is_file():
             self.stats.skip("frame without a pose file", path.name)
             return None
@@ -141,10 +165,39 @@ class DatasetSource:
         if m.shape != (4, 4) or not np.all(np.isfinite(m)):
             self.stats.skip("pose file is not a 4×4 matrix", path.name)
             return None
-        # KinectFusion world (x right, y down, z forward) -> z-up world (x forward, y left, z up)
-        w = _OPTICAL_FROM_BODY.T
-        rot = w @ m[:3, :3]
-        return _planar_pose(rot, w @ m[:3, 3], stamp_ns)
+        return m
+
+    def _levelling(self, items: list[_Item], intr: Intrinsics) -> np.ndarray:
+        """The rotation turning the KinectFusion world z-up, from the frames' level surfaces."""
+        from isana.perception.floor import level_sequence
+
+        posed = [it for it in items if it.world_from_camera is not None]
+        # Fallback: the first camera level (x right, y down, z forward -> x forward, y left, z up).
+        fallback = _OPTICAL_FROM_BODY.T
+        if not posed:
+            return fallback
+        step = max(1, len(posed) // _LEVEL_FRAMES)
+        chosen = posed[::step][:_LEVEL_FRAMES]
+        depths, poses = [], []
+        for it in chosen:
+            try:
+                raw = _read_png(it.depth_path)
+            except (ValueError, OSError):
+                continue
+            if (raw.shape[1], raw.shape[0]) != (intr.width_px, intr.height_px):
+                continue
+            depths.append(np.where(raw == 65535, 0, raw).astype(np.float64) / 1000.0)
+            poses.append(it.world_from_camera)
+        if not depths:
+            return fallback
+        try:
+            up, _ = level_sequence(depths, poses, intr)  # type: ignore[arg-type]
+        except ValueError:
+            self.stats.skip("no level surface seen: first camera taken as level", self.folder.name)
+            return fallback
+        first = posed[0].world_from_camera
+        assert first is not None
+        return _level_world(up, first[:3, :3] @ np.array([0.0, 0.0, 1.0]))
 
     # ---------------------------------------------------------------- TUM
 
