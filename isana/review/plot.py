@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from isana.review.model import SessionReview
+from isana.review.model import GRID_M, SessionReview
 
 if TYPE_CHECKING:
     from isana.mapping.model import LevelMap, SemanticMap
@@ -155,8 +155,9 @@ def _draw_session(ax: Any, review: SessionReview, smap: SemanticMap | None, leve
     n_err = review.walking_errors
     on_level = f" (level {level})" if level is not None and len(levels_walked(review)) > 1 else ""
     time = f"{review.travel_time_s:.0f} s, " if review.travel_time_s is not None else ""
+    grid = f"\npositions on a {GRID_M:g} m grid (redacted)" if review.redacted else ""
     ax.set_title(f"{review.name}{on_level}: {n_err} walking error{'' if n_err == 1 else 's'}, "
-                 f"{time}{review.distance_m:.0f} m, {status}", fontsize=10)
+                 f"{time}{review.distance_m:.0f} m, {status}{grid}", fontsize=10)
     if ax.get_legend_handles_labels()[0]:  # a one-pose log has nothing to label
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.85,
                   borderaxespad=0.0)
