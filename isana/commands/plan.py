@@ -62,13 +62,20 @@ def _run_benchmark(args: argparse.Namespace) -> int:
 
     grid_path = existing_file(args.grid, "MovingAI .map file")
     scen_path = existing_file(args.scen, "MovingAI .scen file")
-    try:
-        grid = parse_map(grid_path.read_text(encoding="latin-1"), str(grid_path))
-        scenarios = parse_scen(scen_path.read_text(encoding="utf-8"), str(scen_path))
-    except UnicodeDecodeError:
-        raise InputFileError(f"{scen_path}: not UTF-8 text; expected a MovingAI .scen file") from None
+    from isana.io.limits import LIMITS
+    from isana.io.safe_files import read_regular_bytes, read_regular_text
+
+    limit = LIMITS.text_file_bytes_max
+    grid = parse_map(read_regular_bytes(grid_path, "MovingAI .map file", max_bytes=limit)
+                     .decode("latin-1"), str(grid_path))
+    scenarios = parse_scen(read_regular_text(scen_path, "MovingAI .scen file", max_bytes=limit),
+                           str(scen_path))
     rows, cols = grid.shape
     for k, sc in enumerate(scenarios):
+        if sc.map_shape is not None and sc.map_shape != grid.shape:
+            raise InputFileError(f"{scen_path}: scenario {k} is for a {sc.map_shape[1]}×"
+                                 f"{sc.map_shape[0]} map but {grid_path.name} is {cols}×{rows}; "
+                                 "is this the map's own .scen file?")
         for what, (r, c) in (("start", sc.start), ("goal", sc.goal)):
             if not (0 <= r < rows and 0 <= c < cols):
                 raise InputFileError(f"{scen_path}: scenario {k} {what} (x={c}, y={r}) lies outside "
