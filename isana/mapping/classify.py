@@ -13,10 +13,11 @@ import fnmatch
 import math
 import re
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from isana.mapping.labels import NOTE_LAYER_RX, room_label
 from isana.mapping.plan import FloorPlan, PlanArc, PlanShape, PlanText
 
 __all__ = [
@@ -335,12 +336,17 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             out.rejected_texts.append((t, "not on a --layers label layer"))
             out.count("rejected_text", "not on a --layers label layer")
             continue
-        ok, why = is_label_text(t.text)
-        if not ok:
-            out.rejected_texts.append((t, why))
-            out.count("rejected_text", why)
+        if NOTE_LAYER_RX.search(t.layer):
+            out.rejected_texts.append((t, f"on notes layer {t.layer!r} (staff, axes, levels)"))
+            out.count("rejected_text", "text on a notes layer")
             continue
-        out.labels.append(t)
+        label, why = room_label(t.text)
+        ok, why2 = is_label_text(label) if label is not None else (False, why)
+        if not ok:
+            out.rejected_texts.append((t, why2))
+            out.count("rejected_text", why2)
+            continue
+        out.labels.append(t if label == t.text else replace(t, text=label or t.text))
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
     return out
 

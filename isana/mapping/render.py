@@ -14,7 +14,7 @@ import numpy as np
 from isana.errors import MapError
 from isana.mapping.model import LevelMap, Region, SemanticMap
 
-__all__ = ["render_level_rgb", "render_map_png"]
+__all__ = ["FONT_CHAIN", "font_families", "render_level_rgb", "render_map_png"]
 
 _ROOM_COLOURS = np.array(
     [
@@ -70,8 +70,72 @@ def _text_point(lvl: LevelMap, r: Region) -> tuple[float, float]:
     return lvl.centre_of(int(cells[k, 0]), int(cells[k, 1]))
 
 
+#: font families tried glyph by glyph: Latin, Greek and Cyrillic first, then CJK (fonts-wqy-zenhei,
+#: installed by scripts/setup.sh; Noto CJK if present), then wide-coverage fallbacks
+FONT_CHAIN = (
+    "DejaVu Sans",
+    "WenQuanYi Zen Hei",
+    "Noto Sans CJK SC",
+    "Noto Sans CJK JP",
+    "Noto Sans",
+    "Noto Sans Arabic",
+    "Noto Sans Devanagari",
+    "FreeSans",
+    "Unifont",
+)
+
+
+def font_families() -> list[str]:
+    """The installed families of FONT_CHAIN, in order (matplotlib falls back along the list).
+
+    Matplotlib's font cache may predate a font package installed later (fonts-wqy-zenhei by
+    scripts/setup.sh); system fonts it does not know are added to it once.
+    """
+    from matplotlib import font_manager
+
+    fm = font_manager.fontManager
+    have = {f.name for f in fm.ttflist}
+    if not _FONTS_SCANNED and not set(FONT_CHAIN[:2]) <= have:
+        _FONTS_SCANNED.append(True)
+        known = {f.fname for f in fm.ttflist}
+        for path in font_manager.findSystemFonts():
+            if path not in known:
+                try:
+                    fm.addfont(path)
+                except (OSError, RuntimeError, ValueError):  # an unreadable font file: skip it
+                    continue
+        have = {f.name for f in fm.ttflist}
+    chain = [f for f in FONT_CHAIN if f in have]
+    return chain or ["sans-serif"]
+
+
+_FONTS_SCANNED: list[bool] = []
+
+
 def render_map_png(smap: SemanticMap, level: int | None = None, dpi: int = 110) -> bytes:
-    """PNG bytes of one level, or of every level side by side."""
+    """PNG bytes of one level, or of every level side by side.
+
+    Labels in any script are drawn through a font fallback chain (:data:`FONT_CHAIN`); a glyph
+    no installed font has is drawn as a box rather than failing the render.
+    """
+    import logging
+    import warnings
+
+    import matplotlib
+
+    fm_log = logging.getLogger("matplotlib.font_manager")
+    old_level = fm_log.level
+    fm_log.setLevel(logging.ERROR)  # "findfont: ... now using 500" is not the user's concern
+    try:
+        with matplotlib.rc_context({"font.family": font_families()}), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r"Glyph .* missing from", category=UserWarning)
+            warnings.filterwarnings("ignore", message=r"Matplotlib currently does not", category=UserWarning)
+            return _render(smap, level, dpi)
+    finally:
+        fm_log.setLevel(old_level)
+
+
+def _render(smap: SemanticMap, level: int | None, dpi: int) -> bytes:
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
