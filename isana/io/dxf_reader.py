@@ -29,10 +29,27 @@ from isana.io.dxf_shapes import (
 from isana.mapping.model import MapIssue
 from isana.mapping.plan import PlanArc, PlanShape, PlanText
 
-__all__ = ["MAX_BLOCK_DEPTH", "EntityReader", "short_error"]
+__all__ = ["MAX_BLOCK_DEPTH", "EntityReader", "repair_text", "short_error"]
 
 MAX_BLOCK_DEPTH = 16
 FLATTEN_TOL_M = 0.02  # metres of sagitta when flattening curves
+
+
+def repair_text(text: str, encodings: tuple[str, ...] = ("gb18030", "cp1252")) -> str:
+    """A name read in the wrong code page (its bad bytes kept as surrogates) decoded again.
+
+    The raw bytes are tried in the drawing's declared code page and then common ones; what
+    none decodes becomes U+FFFD, so every name can be written as UTF-8.
+    """
+    if not any("\udc80" <= ch <= "\udcff" for ch in text):
+        return text
+    raw = text.encode("utf-8", "surrogateescape")
+    for enc in ("utf-8", *encodings):
+        try:
+            return raw.decode(enc)
+        except (UnicodeDecodeError, LookupError):
+            continue
+    return raw.decode("utf-8", "replace")
 
 
 def short_error(err: BaseException) -> str:
@@ -55,8 +72,16 @@ class EntityReader:
     _in_progress: set[str] = field(default_factory=set)
     _skipped: Counter[str] = field(default_factory=Counter)
     _bases: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    _encodings: tuple[str, ...] = ("gb18030", "cp1252")
 
     def __post_init__(self) -> None:
+        try:  # the code page the header declares is the first guess for undecodable names
+            from ezdxf.tools.codepage import toencoding
+
+            declared = toencoding(str(self.doc.header.get("$DWGCODEPAGE", "ANSI_1252")))
+            self._encodings = tuple(dict.fromkeys((declared, "gb18030", "cp1252")))
+        except Exception:  # noqa: BLE001 - an odd header keeps the defaults
+            pass
         for layer in self.doc.layers:
             try:
                 if layer.is_frozen() or not layer.is_on():
@@ -111,8 +136,12 @@ class EntityReader:
                 full=loc.arc_full,
                 ratio=loc.ratio,
             )
-        self.layers_used.add(loc.layer)
-        self.shapes.append(PlanShape(pts, loc.closed, loc.layer, loc.dxftype, handle, loc.block, arc))
+        layer = self._fix(loc.layer)
+        self.layers_used.add(layer)
+        self.shapes.append(PlanShape(pts, loc.closed, layer, loc.dxftype, handle, self._fix(loc.block), arc))
+
+    def _fix(self, name: str) -> str:
+        return repair_text(name, self._encodings) if name else name
 
     def _emit_text(self, t: LocalText, handle: str) -> None:
         if t.layer in self._hidden_layers:
@@ -123,17 +152,18 @@ class EntityReader:
         pos = t.pos[:2] * self.scale
         if not np.all(np.isfinite(pos)):
             return
-        self.layers_used.add(t.layer)
+        layer = self._fix(t.layer)
+        self.layers_used.add(layer)
         self.texts.append(
             PlanText(
-                text=text,
+                text=self._fix(text),
                 x_m=float(pos[0]),
                 y_m=float(pos[1]),
                 height_m=float(np.hypot(*t.height_vec[:2])) * self.scale,
-                layer=t.layer,
+                layer=layer,
                 dxftype=t.dxftype,
                 handle=handle,
-                block=t.block,
+                block=self._fix(t.block),
             )
         )
 

@@ -143,7 +143,11 @@ def save_map(smap: SemanticMap, path: str | Path) -> None:
     p = Path(path)
     try:
         text = json.dumps(
-            map_to_dict(smap), indent=1, ensure_ascii=False, allow_nan=False, default=_json_default
+            _clean_strings(map_to_dict(smap)),
+            indent=1,
+            ensure_ascii=False,
+            allow_nan=False,
+            default=_json_default,
         )
     except ValueError as err:
         raise MapError(f"{p}: the map holds a value JSON cannot store ({err})") from None
@@ -158,6 +162,29 @@ def save_map(smap: SemanticMap, path: str | Path) -> None:
         os.replace(tmp, p)
     except OSError as err:
         raise MapError(f"{p}: cannot write the map ({err.strerror or err})") from None
+
+
+def _clean_strings(obj: Any) -> Any:
+    """Every string as valid UTF-8: names read in a wrong code page carry surrogate escapes,
+    which are decoded again (the drawing's bytes as GB18030 or CP1252) or replaced."""
+    if isinstance(obj, str):
+        if not any("\ud800" <= ch <= "\udfff" for ch in obj):
+            return obj
+        try:
+            raw = obj.encode("utf-8", "surrogateescape")
+        except UnicodeEncodeError:  # a lone surrogate that no byte made: replace it
+            return obj.encode("utf-8", "replace").decode("utf-8")
+        for enc in ("utf-8", "gb18030", "cp1252"):
+            try:
+                return raw.decode(enc)
+            except UnicodeDecodeError:
+                continue
+        return raw.decode("utf-8", "replace")
+    if isinstance(obj, dict):
+        return {_clean_strings(k): _clean_strings(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean_strings(v) for v in obj]
+    return obj
 
 
 def _file_mode(p: Path) -> int:
