@@ -52,11 +52,17 @@ class Stillness:
         self.turn_rad = turn_rad
         self._anchor: Pose | None = None
         self._wait_s = 0.0
+        self._talk_until_s = -math.inf
 
-    def reset(self, pose: Pose) -> None:
-        """Start a new still spell at ``pose`` (the user was just told what to do)."""
+    def reset(self, pose: Pose, grace_s: float = 0.0, *, keep_wait: bool = False) -> None:
+        """Start a new still spell at ``pose``; ``grace_s``: the user is hearing what to do for
+        this long, and standing still meanwhile is not being stuck."""
         self._anchor = pose
-        self._wait_s = 0.0
+        # words queue behind each other: the user is busy listening until all of them are said
+        start_s = max(pose.stamp_ns / NS_PER_S, self._talk_until_s)
+        self._talk_until_s = start_s + grace_s
+        if not keep_wait:
+            self._wait_s = 0.0
 
     def stuck(self, pose: Pose, after_s: float) -> bool:
         """True when the user has been still for ``after_s`` (then for 2x, 4x ... as long)."""
@@ -67,7 +73,8 @@ class Stillness:
             return False
         if self._wait_s == 0.0:
             self._wait_s = after_s
-        if (pose.stamp_ns - a.stamp_ns) / NS_PER_S < self._wait_s:
+        since_s = pose.stamp_ns / NS_PER_S - max(a.stamp_ns / NS_PER_S, self._talk_until_s)
+        if since_s < self._wait_s:
             return False
         self._wait_s *= 2.0
         return True

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import Any, Literal
 
 from isana.geometry import heading_error_rad as _heading_error
 from isana.guidance.pace import Pace as _Pace
@@ -98,6 +98,8 @@ class RouteGuide:
         self._wrong_level: int | None = None
         self._pace = _Pace(self.settings.walk_speed_mps)
         self._still = _Stillness()
+        self._planner: Any = None
+        self._blocked_ns = -(10**18)
 
     # ----------------------------------------------------------------- state
     @property
@@ -211,6 +213,8 @@ class RouteGuide:
         # the next action first (docs/SPEECH.md): the overview follows it
         action = self._say(self._leg_instruction(0, pose, first=True), stamp)
         self._last_text = action.text
+        if pose is not None:  # still while hearing it, and while the overview is said after it
+            self._still.reset(pose, self._length_s(action.text) + sum(self._length_s(a.text) for a in out))
         return [action, *out]
 
     # -------------------------------------------------------------- updates
@@ -235,10 +239,12 @@ class RouteGuide:
             self._next = here + 1
             text = w.text("step.on_floor", floor=w.floor(pose.level))
             out.append(self._say(text + " " + self._leg_instruction(here, pose), stamp))
+            self._still.reset(pose, self._length_s(out[-1].text))
             return out
         self._pace.update(pose)
         if self._still.stuck(pose, self.settings.stuck_s):
             out.append(self._reorient(pose))
+            self._still.reset(pose, self._length_s(out[-1].text), keep_wait=True)
         for _ in range(len(wps)):  # several waypoints may be reached at once
             wp = wps[self._next]
             if wp.level != pose.level:
@@ -263,14 +269,53 @@ class RouteGuide:
                                             way=way(w, wp.level, after.level),
                                             floor=w.floor(after.level)), stamp, key="connector",
                                      supersedes=("approach", "guidance")))
+                self._still.reset(pose, self._length_s(out[-1].text))
                 return out
             self._next += 1
             self._reminded.clear()
             out = [a for a in out if a.key != "guidance"]
             out.append(self._say(self._leg_instruction(self._next - 1, pose), stamp))
-            self._still.reset(pose)
+            self._still.reset(pose, self._length_s(out[-1].text))
         out.extend(self._reminders(pose))
         return out
+
+    def blocked(self, pose: Pose, *, obstacle: bool = False) -> Announcement | None:
+        """A step the walls stopped: a short word and the way on ("Wall. Door at 2 o'clock, 3
+        steps."), at most once a second; ``None`` when arrived, riding or said a moment ago."""
+        if self.arrived or self._riding is not None or self.next_waypoint is None:
+            return None
+        if pose.stamp_ns - self._blocked_ns < 1_000_000_000:
+            return None
+        self._blocked_ns = pose.stamp_ns
+        w, s = self.words, self.settings
+        wp = self.route.waypoints[self._next]
+        if wp.level != pose.level:
+            return None
+        x, y = self._way_point(pose, wp)
+        d = pose.distance_to(x, y)
+        bearing = -_heading_error(pose, x, y)
+        dist = w.distance(d, s.units, s.step_m)
+        word = w.text("blocked.obstacle" if obstacle else "blocked.wall")
+        if self._near_door(pose.level, x, y):
+            way_text = w.text("blocked.door", where=w.where(bearing, s.direction_style), distance=dist)
+        elif abs(bearing) < _STRAIGHT_RAD:
+            way_text = w.text("blocked.way_ahead", distance=dist)
+        else:
+            way_text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style),
+                              distance=dist)
+        self._still.reset(pose, self._length_s(word + " " + way_text))
+        return Announcement(f"{word} {way_text}", Priority.WARNING, key="blocked", ttl_s=1.0,
+                            stamp_ns=pose.stamp_ns, kind="action",
+                            supersedes=("approach", "guidance"))
+
+    def _near_door(self, level: int, x_m: float, y_m: float) -> bool:
+        if self.smap is None:
+            return False
+        try:
+            doors = self.smap.level(level).doors
+        except KeyError:
+            return False
+        return any(math.hypot(d.x_m - x_m, d.y_m - y_m) <= max(0.8, d.width_m) for d in doors)
 
     def obstacle_alert(self, x_m: float, y_m: float, radius_m: float, pose: Pose, *,
                        kind: Literal["on_route", "beside", "predicted"] = "on_route") -> Announcement:
@@ -311,12 +356,29 @@ class RouteGuide:
             else self.words.text("step.arrived_unnamed")
         return self._say(text, stamp_ns, key="arrived", supersedes=("approach", "guidance", "overview"))
 
+    def _way_point(self, pose: Pose, wp: Waypoint) -> tuple[float, float]:
+        """The waypoint, or the point to walk to first when walls stand between."""
+        if self.smap is None:
+            return wp.x_m, wp.y_m
+        from isana.guidance.way_out import way_point
+        from isana.planning.planner import RoutePlanner
+
+        if self._planner is None:
+            self._planner = RoutePlanner(self.smap)
+        return way_point(self._planner, pose.level, (pose.x_m, pose.y_m), (wp.x_m, wp.y_m)) \
+            or (wp.x_m, wp.y_m)
+
+    def _length_s(self, text: str) -> float:
+        return estimate_duration_s(text, self.settings.words_per_minute)
+
     def _reorient(self, pose: Pose) -> Announcement:
-        """For a user who has stood still too long: where the next waypoint is, from here."""
+        """For a user who has stood still too long: which way to walk from here, around a wall
+        or a jamb in the way when the waypoint is not in clear sight."""
         w, s = self.words, self.settings
         wp = self.route.waypoints[self._next]
-        dist = w.distance(pose.distance_to(wp.x_m, wp.y_m), s.units, s.step_m)
-        bearing = -self.heading_error_rad(pose)
+        x, y = self._way_point(pose, wp)
+        dist = w.distance(pose.distance_to(x, y), s.units, s.step_m)
+        bearing = -_heading_error(pose, x, y)
         if abs(bearing) < _STRAIGHT_RAD:
             text = w.text("step.ahead_walk", distance=dist)
         else:
@@ -360,9 +422,12 @@ class RouteGuide:
         wps = self.route.waypoints
         a, b = wps[index], wps[index + 1]
         if pose is not None and pose.level == a.level:
-            # the next leg's direction from its start, relative to where the user faces now
+            # from where the user stands to the leg's end, relative to where the user faces now:
+            # walking the words (this direction, this distance) ends at the waypoint
             dist_m = pose.distance_to(b.x_m, b.y_m)
-            if math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) > 1e-6:
+            if dist_m > 1e-6:
+                leg_yaw = math.atan2(b.y_m - pose.y_m, b.x_m - pose.x_m)
+            elif math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) > 1e-6:
                 leg_yaw = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
             else:
                 leg_yaw = pose.yaw_rad

@@ -92,9 +92,9 @@ def test_without_json_speak_prints_a_readable_table(isana_cli, tmp_path) -> None
 
 @pytest.mark.parametrize(("line", "message"), [
     ({"t": 0, "text": "x", "priority": "urgent"}, r"script.jsonl:1: unknown priority 'urgent'"),
-    ({"t": -1, "text": "x", "priority": "info"}, r"script.jsonl:1: 't' must be seconds >= 0"),
+    ({"t": -1, "text": "x", "priority": "info"}, r"script.jsonl:1: 't' must be seconds (>= 0|from 0)"),
     ({"t": 0, "text": "", "priority": "info"}, r"script.jsonl:1: 'text' must be a non-empty string"),
-    ({"t": 0, "text": "x", "priority": "info", "ttl_s": "soon"}, r"'ttl_s' must be seconds >= 0"),
+    ({"t": 0, "text": "x", "priority": "info", "ttl_s": "soon"}, r"'ttl_s' must be seconds (>= 0|from 0)"),
     ({"t": 0, "text": "x"}, r"'priority' must be one of critical, warning"),
 ])
 def test_a_bad_script_line_exits_2_naming_the_file_and_line(isana_cli, tmp_path, line, message) -> None:

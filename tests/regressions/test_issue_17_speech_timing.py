@@ -7,18 +7,20 @@ from pathlib import Path
 
 import pytest
 
-from isana.commands._session import run_sim_session
+from isana.cli import main
 from isana.sim.metrics import timing_figures
 
 
 def _walk(tmp_path: Path, to: str, keys: list[tuple[float, str]] | None = None) -> list[dict]:
+    """``isana sim --from Lobby --to TO --headless --log L [--keys K]``, the log read back."""
     log = tmp_path / "walk.jsonl"
-    keys_path = None
+    argv = ["sim", "--from", "Lobby", "--to", to, "--headless", "--quiet", "--log", str(log),
+            "--depth-size", "160x120", "--max-s", "120"]
     if keys:
         keys_path = tmp_path / "keys.jsonl"
         keys_path.write_text("".join(json.dumps({"t": t, "key": k}) + "\n" for t, k in keys))
-    run_sim_session(map_path=None, from_place="Lobby", to_place=to, scene_path=None,
-                    keys_path=keys_path, log_path=log, speed="max", echo=False, max_s=120.0)
+        argv += ["--keys", str(keys_path)]
+    assert main(argv) == 0
     return [json.loads(line) for line in log.read_text().splitlines()]
 
 
