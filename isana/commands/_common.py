@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Iterator
@@ -35,24 +34,33 @@ def existing_file(path: str | Path, what: str = "file") -> Path:
     if not p.exists():
         raise UsageError(f"{p}: no such {what}; check the path")
     if not p.is_file():
-        raise UsageError(f"{p}: is not a file (expected a {what})")
+        kind = "a folder" if p.is_dir() else "a device, pipe or socket"
+        raise UsageError(f"{p}: is not a file but {kind} (expected a {what})")
     return p
 
 
 def read_jsonl(path: str | Path, what: str = "JSON-lines file") -> Iterator[tuple[int, dict[str, Any]]]:
-    """(line number, object) for each non-blank line; InputFileError names the bad line."""
+    """(line number, object) for each non-blank line; InputFileError names the bad line.
+
+    Each line goes through :func:`isana.io.limits.load_json` (no deep nesting, huge integers,
+    ``1e400`` or ``NaN``) and may be at most ``LIMITS.text_line_chars_max`` characters long.
+    """
+    from isana.io.limits import LIMITS, load_json
+
     p = existing_file(path, what)
+    limit = LIMITS.text_line_chars_max
     try:
         with p.open("r", encoding="utf-8") as fh:
-            for lineno, line in enumerate(fh, 1):
+            lineno = 0
+            while line := fh.readline(limit + 1):
+                lineno += 1
+                if len(line) > limit and not line.endswith("\n"):
+                    raise InputFileError(f"{p}:{lineno}: a line of more than {limit:,} characters; "
+                                         f"expected a {what}")
                 if not line.strip():
                     continue
-                try:
-                    obj = json.loads(line)
-                except json.JSONDecodeError as err:
-                    raise InputFileError(
-                        f"{p}:{lineno}: not valid JSON ({err.msg}); expected one JSON object per line"
-                    ) from None
+                obj = load_json(line, f"{p}:{lineno}", what=f"JSON object (one per line of a {what})",
+                                allow_constants=True)  # NaN: each reader names the bad field
                 if not isinstance(obj, dict):
                     raise InputFileError(
                         f"{p}:{lineno}: expected a JSON object, found {type(obj).__name__}"

@@ -21,6 +21,8 @@ from isana.errors import InputFileError, UsageError
 NAME = "speak"
 BACKEND_NAMES = ("silent", "text", "espeak", "speechd", "pyttsx3")
 _POLL_S = 0.01
+#: a script's times (t, ttl_s) beyond this are no speech script (LIMITS.speech_time_max_s)
+_MAX_T_S = 24 * 3600.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,7 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="voice profile from voices/profiles (rate, volume, voice); default: default")
     p.add_argument("--clock", choices=("auto", "sim", "wall"), default="auto",
                    help="sim: simulated clock; wall: play the script in real time "
-                        "(default: sim for silent, wall otherwise)")
+                        "(default: sim for silent and text, wall otherwise)")
     p.set_defaults(func=run)
 
 
@@ -86,8 +88,9 @@ def read_script(path: str) -> list[ScriptLine]:
     for lineno, obj in read_jsonl(path, "speech script"):
         where = f"{path}:{lineno}"
         t = obj.get("t")
-        if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
-            raise InputFileError(f"{where}: 't' must be seconds >= 0, found {t!r}")
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 <= t <= _MAX_T_S:
+            raise InputFileError(f"{where}: 't' must be seconds >= 0 and at most {_MAX_T_S:g} "
+                                 f"(a day), found {str(t)[:40]}")
         text = obj.get("text")
         if not isinstance(text, str) or not text.strip():
             raise InputFileError(f"{where}: 'text' must be a non-empty string, found {text!r}")
@@ -106,8 +109,9 @@ def read_script(path: str) -> list[ScriptLine]:
             raise InputFileError(f"{where}: 'key' must be a string, found {key!r}")
         ttl = obj.get("ttl_s")
         if ttl is not None and (isinstance(ttl, bool) or not isinstance(ttl, (int, float))
-                                or not math.isfinite(ttl) or ttl < 0):
-            raise InputFileError(f"{where}: 'ttl_s' must be seconds >= 0, found {ttl!r}")
+                                or not 0 <= ttl <= _MAX_T_S):
+            raise InputFileError(f"{where}: 'ttl_s' must be seconds >= 0 and at most {_MAX_T_S:g}, "
+                                 f"found {str(ttl)[:40]}")
         lines.append(ScriptLine(len(lines), float(t), text, priority, key,
                                 None if ttl is None else float(ttl)))
     return lines
@@ -132,7 +136,10 @@ def run(args: argparse.Namespace) -> int:
                 backend, TextSpeech(profile, stream=sys.stderr),
                 on_fallback=lambda message: print(f"isana: {message}", file=sys.stderr),
             )
-    clock = args.clock if args.clock != "auto" else ("sim" if args.backend == "silent" else "wall")
+    # text lines take no time to "say", so the simulated clock gives the same records at once
+    # (a script line at t=1e5 must not keep the command waiting for a day)
+    clock = args.clock if args.clock != "auto" else (
+        "sim" if args.backend in ("silent", "text") else "wall")
     if clock == "sim" and args.backend not in ("silent", "text"):
         raise UsageError(f"--clock sim needs the silent or text backend, not {args.backend}")
 

@@ -81,14 +81,19 @@ def _depth_ok(value: Any, depth_max: int) -> bool:
 
 
 def load_json(text: str | bytes, where: str, *, what: str = "JSON",
-              error: type[IsanaError] = InputFileError, limits: InputLimits = LIMITS) -> Any:
-    """Parse JSON text; ``error`` naming ``where`` (a file, or ``file:line``) on any refusal."""
+              error: type[IsanaError] = InputFileError, limits: InputLimits = LIMITS,
+              allow_constants: bool = False) -> Any:
+    """Parse JSON text; ``error`` naming ``where`` (a file, or ``file:line``) on any refusal.
+
+    ``allow_constants`` lets ``NaN``/``Infinity`` through (Python's json writes them) for a
+    caller that checks every number's range itself and names the field.
+    """
     try:
         value = json.loads(
             text,
             parse_int=lambda s: _parse_int(s, limits),
             parse_float=_parse_float,
-            parse_constant=_parse_constant,
+            parse_constant=float if allow_constants else _parse_constant,
         )
     except _Refused as err:
         raise error(f"{where}: {err.why}; expected a valid {what}") from None

@@ -21,6 +21,13 @@ CASES: dict[str, tuple[str | bytes, str]] = {
     "text is a number": ('{"t": 0, "text": 5, "priority": "info"}\n', "'text' must be a non-empty string"),
     "unknown priority": ('{"t": 0, "text": "hi", "priority": "urgent"}\n', "unknown priority 'urgent'"),
     "NaN time": ('{"t": NaN, "text": "hi", "priority": "info"}\n', "'t' must be seconds"),
+    "1e400 time (issue 22)": ('{"t": 1e400, "text": "hi", "priority": "info"}\n', ":1: the number 1e400"),
+    "a 5000-digit time (issue 22)": ('{"t": ' + "9" * 5000 + ', "text": "hi", "priority": "info"}\n',
+                                     "5000 digits"),
+    "deeply nested (issue 22)": ('{"t": 0, "text": "hi", "priority": "info", "key": '
+                                 + "[" * 50000 + "]" * 50000 + "}\n", "nested too deeply"),
+    "t = 1e9 (issue 22)": ('{"t": 1e9, "text": "hi", "priority": "info"}\n', "at most 86400"),
+    "ttl = 1e300": ('{"t": 0, "text": "hi", "priority": "info", "ttl_s": 1e300}\n', "'ttl_s' must be"),
     "negative time": ('{"t": -1, "text": "hi", "priority": "info"}\n', "'t' must be seconds"),
     "minus infinite ttl": ('{"t": 0, "text": "hi", "priority": "info", "ttl_s": -Infinity}\n',
                            "'ttl_s' must be seconds"),
@@ -56,3 +63,25 @@ def test_an_unknown_backend_is_refused_in_one_line(tmp_path: Path) -> None:
     p = tmp_path / "script.jsonl"
     p.write_text(OK, encoding="utf-8")
     assert_bad_input(run_cli("speak", "--script", p, "--backend", "morse"), match="invalid choice")
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "fifo"])
+def test_a_device_or_fifo_as_a_script_is_refused_without_hanging(device: str, tmp_path: Path) -> None:
+    import os
+
+    p = tmp_path / "script.jsonl"
+    if device == "fifo":
+        os.mkfifo(p)
+    else:
+        p.symlink_to(device)
+    assert_bad_input(run_cli("speak", "--script", p, timeout_s=10), p.name, match="not a file")
+
+
+def test_the_text_backend_does_not_wait_for_late_script_lines(tmp_path: Path) -> None:
+    """Issue 22: ``speak --backend text`` with a late ``t`` slept until then (t=1e9: decades)."""
+    p = tmp_path / "script.jsonl"
+    p.write_text(OK + '{"t": 80000, "text": "Much later", "priority": "info"}\n', encoding="utf-8")
+    result = run_cli("speak", "--script", p, "--backend", "text", "--json", timeout_s=20)
+    assert result.code == 0, result.stderr
+    recs = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [r["end"] for r in recs] == ["finished", "finished"] and recs[1]["start_t"] == 80000
