@@ -36,6 +36,7 @@ __all__ = [
 
 _BIN_M = 0.02
 _CELL_M = 0.25
+_VOTE_DEG = 2.0  # bin width of the normal-direction vote
 _WIDE_CELLS = 40  # a floor patch this many 0.25 m cells wide is weighed fully
 
 
@@ -84,8 +85,14 @@ def _grid_normals(points: np.ndarray, k: int = 2) -> np.ndarray:
     z = points[k:-k, k:-k, 2]
     ok = (z > 0) & (points[k:-k, 2 * k:, 2] > 0) & (points[k:-k, :-2 * k, 2] > 0)
     ok &= (points[2 * k:, k:-k, 2] > 0) & (points[:-2 * k, k:-k, 2] > 0)
-    # No normal across a depth edge (a step of more than a fifth of the depth over the baseline).
-    ok &= (np.abs(right[..., 2]) < 0.2 * z) & (np.abs(down[..., 2]) < 0.2 * z)
+    # No normal across a depth edge. On a plane the inverse depth is affine in the pixel, so the
+    # centre's is the mean of its two neighbours' (however steeply a floor recedes); an edge
+    # between them breaks that.
+    with np.errstate(divide="ignore"):
+        inv = np.where(points[..., 2] > 0, 1.0 / points[..., 2], 0.0)
+    centre = inv[k:-k, k:-k]
+    ok &= np.abs(inv[k:-k, 2 * k:] + inv[k:-k, :-2 * k] - 2 * centre) < 0.1 * centre
+    ok &= np.abs(inv[2 * k:, k:-k] + inv[:-2 * k, k:-k] - 2 * centre) < 0.1 * centre
     n = np.cross(right, down)
     norm = np.linalg.norm(n, axis=-1)
     ok &= norm > 1e-12
@@ -98,13 +105,36 @@ def _grid_normals(points: np.ndarray, k: int = 2) -> np.ndarray:
 
 
 def _dominant_up(normals: np.ndarray, prior_up: np.ndarray, search_deg: float) -> np.ndarray | None:
-    """The dominant normal direction within ``search_deg`` of the prior, refined in shrinking cones."""
-    up = prior_up
-    for limit in (search_deg, max(search_deg / 2, 12.0), 8.0):
-        near = normals[normals @ up > math.cos(math.radians(limit))]
-        if len(near) < 12:
+    """The most common normal direction within ``search_deg`` of the prior (a 2° Hough vote).
+
+    The mode, not the mean: normals straddling the foot of a wall lean toward the wall, and a
+    mean over the cone would tilt the floor toward them; the floor's own normals agree to a
+    degree or two. The peak is refined on the normals within 6° and then 3° of it.
+    """
+    near = normals[normals @ prior_up > math.cos(math.radians(search_deg))]
+    if len(near) < 12:
+        return None
+    e1 = np.cross(prior_up, [0.0, 0.0, 1.0] if abs(prior_up[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(prior_up, e1)
+    reach = math.sin(math.radians(search_deg))
+    bins = max(4, round(2 * math.degrees(reach) / _VOTE_DEG))
+    votes, edges_a, edges_b = np.histogram2d(near @ e1, near @ e2, bins=bins, range=[[-reach, reach]] * 2)
+    smooth = votes.copy()  # a 3×3 box sum, so a peak split over two bins still wins
+    smooth[1:] += votes[:-1]
+    smooth[:-1] += votes[1:]
+    both = smooth.copy()
+    both[:, 1:] += smooth[:, :-1]
+    both[:, :-1] += smooth[:, 1:]
+    i, j = np.unravel_index(int(np.argmax(both)), both.shape)
+    a = 0.5 * (edges_a[i] + edges_a[i + 1])
+    b = 0.5 * (edges_b[j] + edges_b[j + 1])
+    up = prior_up * math.sqrt(max(0.0, 1.0 - a * a - b * b)) + a * e1 + b * e2
+    for limit in (6.0, 3.0):
+        close = near[near @ up > math.cos(math.radians(limit))]
+        if len(close) < 12:
             return None
-        _, vectors = np.linalg.eigh(near.T @ near)
+        _, vectors = np.linalg.eigh(close.T @ close)
         up = vectors[:, -1] if vectors[:, -1] @ up > 0 else -vectors[:, -1]
     return up
 
