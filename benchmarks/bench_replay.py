@@ -43,13 +43,13 @@ def record_tour(name: str, start: str, stops: tuple[str, ...]) -> Path:
     if bag.exists():
         return bag
     OUT.mkdir(parents=True, exist_ok=True)
-    from isana.commands._session import load_map_or_demo, open_log, open_speech
     from isana.io.bags import BagRecorder
     from isana.io.sources.scene_file import load_scene
     from isana.io.sources.simulator import SimulatorSource
     from isana.mapping.places import resolve_place
     from isana.pipeline import Engine
     from isana.runner import SessionRunner, TimedCommand
+    from isana.session import load_map_or_demo, open_log, open_speech
     from isana.sim.settings import SimSettings
     from isana.sim.walker import Walker
     from isana.types import Command
@@ -86,12 +86,14 @@ def bag_duration_s(log: Path) -> float:
 
 
 def _replay(bag: Path) -> int:
-    from isana.commands._session import run_replay_session
+    import argparse
 
-    result = run_replay_session(bag_path=bag, map_path=REPO / "maps/demo/building.json",
-                                align_path=None, to_place=None, depth_topic=None, pose_topic=None,
-                                pose_frames=None, speed="max", log_path=OUT / "replay.jsonl",
-                                echo=False)
+    from isana.commands.replay import replay
+
+    result = replay(argparse.Namespace(
+        bag=str(bag), map=str(REPO / "maps/demo/building.json"), align=None, to_place=None,
+        depth_topic=None, pose_topic=None, pose_frames=None, speed="max",
+        log=str(OUT / "replay.jsonl"), trainee=None, quiet=True))
     return result.frames
 
 

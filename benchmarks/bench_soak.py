@@ -117,7 +117,7 @@ def rss_kb() -> int:
 
 def soak_scene(people: bool = True) -> Any:
     """The demo scene plus :data:`EXTRA_PEOPLE` (or an empty building)."""
-    from isana.commands._session import DEMO_SCENE
+    from isana.session import DEMO_SCENE
     from isana.sim.scene import Scene, scene_from_dict
 
     if not people:
@@ -133,13 +133,13 @@ def soak(sim_s: float = 3600.0, *, people: bool = True, seed: int = 13, sample_e
          warmup_s: float | None = None, log_path: Path | None = None,
          progress: bool = False) -> SoakResult:
     """Walk random legs for ``sim_s`` seconds of session time in one session; sample as it goes."""
-    from isana.commands._session import DEMO_MAP, open_speech
     from isana.io.log import SessionLogWriter
     from isana.io.mapfile import load_map
     from isana.io.sources.simulator import SimulatorSource
     from isana.mapping.places import destinations, resolve_place
     from isana.pipeline import Engine, EngineSettings
     from isana.runner import SessionRunner, TimedCommand
+    from isana.session import DEMO_MAP, open_speech
     from isana.sim.settings import SimSettings
     from isana.sim.walker import Walker
     from isana.types import Command

@@ -135,6 +135,7 @@ class SpeechSink:
         for rec in records:
             end_s = max(end_s, rec.end_t if rec.end_t is not None else now_s)
             self._emit(rec)
+        self.now_s = max(self.now_s, end_s)  # the queue's clock is there now
         return end_s
 
     def _drain(self, now_s: float) -> None:
@@ -176,6 +177,12 @@ class SessionRunner:
         speech.on_record = self._on_utterance
 
     # -- time ---------------------------------------------------------------------------
+    def begin(self, start_ns: int) -> None:
+        """Start the session's clock at ``start_ns`` (a live source's first frame)."""
+        self.start_ns = start_ns
+        self._last_frame_ns = start_ns
+        self.state = self.engine.initial_state(stamp_ns=start_ns)
+
     def t_of(self, stamp_ns: int) -> float:
         """Seconds since the session start for a stamp."""
         return s_from_ns(stamp_ns - self.start_ns)

@@ -8,7 +8,6 @@ commands at the current time. Everything said goes through the speech queue and 
 
 from __future__ import annotations
 
-import contextlib
 import threading
 import time
 from collections.abc import Callable
@@ -16,19 +15,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from isana.commands._session import DEMO_SCENE, load_map_or_demo
 from isana.errors import IsanaError
-from isana.io.log import SessionLogWriter
-from isana.mapping.model import SemanticMap
-from isana.mapping.places import PlaceRef, resolve_place
-from isana.pipeline import Engine, EngineSettings, EngineState
-from isana.runner import WALK_ACTIONS, SessionRunner, SpeechSink
-from isana.types import Announcement, Command, Priority
+from isana.mapping.places import PlaceRef
+from isana.pipeline import EngineState
+from isana.session import DEFAULT_START, Session, SessionSpec, build_session
+from isana.types import WALK_ACTIONS, Action, Announcement, Command, Priority
 
-__all__ = ["DEFAULT_START", "FieldSession", "LiveSession", "SessionOptions", "TrainerSession",
+__all__ = ["DEFAULT_START", "FieldSession", "SessionOptions", "TrainerSession",
            "TranscriptLine", "TranscriptVoice"]
 
-DEFAULT_START = "Lobby"
 #: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
 RIDE_KEYS = {"pageup": +1, "pagedown": -1}
 #: at most this much simulated time is caught up in one advance (a stalled UI does not stall speech)
@@ -55,6 +50,7 @@ class SessionOptions:
     speech: str | None = None
     log_path: str | None = None
     no_log: bool = False
+    trainee: str | None = None
 
 
 class TranscriptVoice:
@@ -95,35 +91,50 @@ class _Session:
 
     mode_name = "session"
 
-    def _setup(self, options: SessionOptions, smap: SemanticMap | None, map_path: Path | None,
-               *, backend: Any, on_line: Callable[[TranscriptLine], None] | None,
-               clock: Callable[[], float], header: dict[str, Any], walker: Any = None,
-               start_ns: int = 0) -> None:
-        from isana.guidance.speech_queue import QueueSettings, SpeechQueue
-
+    def _adopt(self, options: SessionOptions, spec: SessionSpec, *, backend: Any,
+               on_line: Callable[[TranscriptLine], None] | None,
+               clock: Callable[[], float]) -> None:
+        """Build the session (one builder for the CLI, the app and the tests) and keep its parts."""
         self._lock = threading.RLock()
         self.options = options
         self.on_line = on_line
         self.clock = clock
-        self.smap = smap
-        self.map_path = map_path
-        self.backend = backend
-        self.queue = SpeechQueue(backend, QueueSettings())
-        self.transcript: list[TranscriptLine] = []
-        self.speech = SpeechSink(self.queue, on_spoken=self._on_spoken, voice=backend)
-        self._seen_starts: list[tuple[str, str]] = []
-        self.log: SessionLogWriter | None = None
-        if not options.no_log:
+        if not options.no_log and spec.log_path is None:
+            from dataclasses import replace
+
             from isana.io.log import default_log_path
 
-            path = options.log_path or default_log_path(self.mode_name)
-            self.log = SessionLogWriter(path, header)
-        self.engine = Engine(smap, EngineSettings())
-        self.runner = SessionRunner(self.engine, speech=self.speech, log=self.log, walker=walker,
-                                    follow_route=False, connectors=smap, start_ns=start_ns)
+            spec = replace(spec, log_path=default_log_path(self.mode_name))
+        self.built: Session = build_session(spec, voice=backend)
+        built = self.built
+        self.smap = built.smap
+        self.map_path = built.map_path
+        self.queue = built.queue
+        self.speech = built.speech
+        self.speech.on_spoken = self._on_spoken
+        self.log = built.log
+        self.engine = built.engine
+        self.runner = built.runner
+        self.transcript: list[TranscriptLine] = []
+        self._seen_starts: list[tuple[str, str]] = []
         self._t0 = clock()
         self._last_speaking: Announcement | None = None
         self._log_lost_said = False
+
+    @property
+    def backend(self) -> Any:
+        """The voice the queue speaks through."""
+        return self.built.voice
+
+    @backend.setter
+    def backend(self, voice: Any) -> None:
+        self.set_voice(voice)
+
+    def set_voice(self, voice: Any) -> Any:
+        """Switch the speech backend for real (Settings ▸ Speech): the queue and the volume
+        keys use ``voice`` from now on; returns the old voice for the caller to close."""
+        with self._lock:
+            return self.built.set_voice(voice)
 
     # -- time ---------------------------------------------------------------------------
     def now_s(self) -> float:
@@ -265,12 +276,7 @@ class _Session:
     def close(self) -> None:
         """End the session: speak what is left, close the log and the voice."""
         with self._lock:
-            self.speech.flush(self._sim_t())
-            if self.log is not None:
-                self.log.close()
-            close = getattr(self.backend, "close", None)
-            if close is not None:
-                close()
+            self.built.close()
 
 
 class TrainerSession(_Session):
@@ -282,33 +288,20 @@ class TrainerSession(_Session):
     def __init__(self, options: SessionOptions, *, backend: Any,
                  on_line: Callable[[TranscriptLine], None] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
-        from isana.io.sources.scene_file import load_scene
-        from isana.io.sources.simulator import SimulatorSource
-        from isana.sim.scene import Scene
-        from isana.sim.settings import SimSettings
-        from isana.sim.walker import Walker
-
-        smap, map_path = load_map_or_demo(options.map_path)
-        self.start: PlaceRef = resolve_place(smap, options.from_place or _default_start(smap))
-        if options.scene_path:
-            scene = load_scene(options.scene_path)
-        elif options.map_path is None and DEMO_SCENE.exists():
-            scene = load_scene(DEMO_SCENE)
-        else:
-            scene = Scene(())
-        self.sim_settings = SimSettings()
-        self.walker = Walker(smap.level(self.start.level), self.start.x_m, self.start.y_m, 0.0,
-                             step_m=self.sim_settings.step_m, turn_deg=self.sim_settings.turn_deg,
-                             speed_mps=self.sim_settings.walk_speed_mps,
-                             radius_m=self.sim_settings.walker_radius_m)
-        self.source = SimulatorSource(smap, scene, self.walker, self.sim_settings)
-        header = {"map": str(map_path), "source": "sim", "from": self.start.name, "mode": "trainer"}
-        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
-                    header=header, walker=self.walker)
+        spec = SessionSpec(source="sim", map_path=options.map_path, from_place=options.from_place,
+                           scene_path=options.scene_path, log_path=options.log_path,
+                           trainee=options.trainee, header=(("mode", "trainer"),))
+        self._adopt(options, spec, backend=backend, on_line=on_line, clock=clock)
+        assert self.built.start is not None and self.built.walker is not None
+        assert self.built.sim_settings is not None
+        self.start: PlaceRef = self.built.start
+        self.walker = self.built.walker
+        self.sim_settings = self.built.sim_settings
+        self.source = self.built.source
         with self._lock:
             self._frame()  # the first frame: the pose is known at once, so `w` works
             if options.to_place:
-                self.submit(Command("navigate", source="script", destination=options.to_place))
+                self.submit(Command(Action.NAVIGATE, source="script", destination=options.to_place))
 
     def _frame(self) -> bool:
         frame = self.source.next_frame()
@@ -373,19 +366,15 @@ class FieldSession(_Session):
     def __init__(self, options: SessionOptions, source_path: str, *, backend: Any,
                  on_line: Callable[[TranscriptLine], None] | None = None,
                  clock: Callable[[], float] = time.monotonic, speed: float = 1.0) -> None:
-        from isana.io.bags import open_bag_source
-
-        smap, map_path = _optional_map(options)
-        self.source = open_bag_source(source_path)
-        self.alignment = _saved_alignment(smap)
-        self._frames = iter(self.source)
-        first = next(self._frames, None)
-        if first is None:
-            raise IsanaError(f"{source_path}: the bag gave no usable frames")
-        header = {"map": str(map_path) if map_path else None, "source": f"bag:{source_path}",
-                  "mode": "field", "source_description": self.source.describe()}
-        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
-                    header=header, start_ns=first.stamp_ns)
+        spec = SessionSpec(source="bag", map_path=options.map_path, source_path=source_path,
+                           log_path=options.log_path, trainee=options.trainee,
+                           header=(("mode", "field"),))
+        self._adopt(options, spec, backend=backend, on_line=on_line, clock=clock)
+        self.source = self.built.source
+        self.alignment = self.built.alignment
+        assert self.built.recorded is not None
+        self._frames = self.built.recorded
+        first = self.built.first_frame
         self.speed = speed
         self.paused = False
         self.finished = False
@@ -396,7 +385,7 @@ class FieldSession(_Session):
         with self._lock:
             self._frame()
             if options.to_place:
-                self.submit(Command("navigate", source="script", destination=options.to_place))
+                self.submit(Command(Action.NAVIGATE, source="script", destination=options.to_place))
 
     def _next(self) -> Any:
         if self._pending is not None:
@@ -459,13 +448,6 @@ class FieldSession(_Session):
             if self._frame():
                 self._bag_t = self._sim_t()
 
-    def close(self) -> None:
-        """End the session and close the bag."""
-        try:
-            super().close()
-        finally:
-            self.source.close()
-
     def set_speed(self, factor: float) -> None:
         """Replay speed as a factor of real time (0.25 to 16)."""
         with self._lock:
@@ -473,158 +455,10 @@ class FieldSession(_Session):
             self.notice(f"Speed {self.speed:g} times.")
 
 
-class LiveSession(FieldSession):
-    """The field console on a live source (camera, growing MCAP, bridge): frames as they come.
+def __getattr__(name: str) -> Any:
+    """``LiveSession`` lives in :mod:`isana_tui.live_session` (imported on first use)."""
+    if name == "LiveSession":
+        from isana_tui.live_session import LiveSession
 
-    A daemon thread reads the source into a small queue so the app never blocks on the
-    camera; no frame for ``lost_after_s`` seconds says "Camera lost" once (and "Camera back"
-    when frames return). Pause, step and speed do not apply to a live stream.
-    """
-
-    mode_name = "live"
-
-    def __init__(self, options: SessionOptions, spec: str, *, backend: Any,
-                 on_line: Callable[[TranscriptLine], None] | None = None,
-                 clock: Callable[[], float] = time.monotonic, lost_after_s: float = 1.0,
-                 first_frame_s: float = 10.0) -> None:
-        import queue
-
-        from isana.io.sources.live import open_live_source
-
-        smap, map_path = _optional_map(options)
-        self.source = open_live_source(spec)  # BackendUnavailable says what to install
-        self.alignment = _saved_alignment(smap)
-        self._queue: queue.Queue[Any] = queue.Queue(maxsize=30)
-        self._stop_reading = threading.Event()
-        self._reader = threading.Thread(target=self._read, name="isana-live-reader", daemon=True)
-        self._reader.start()
-        try:
-            first = self._queue.get(timeout=first_frame_s)
-        except queue.Empty:
-            self._stop_reading.set()
-            self.source.close()
-            raise IsanaError(f"{spec}: no frame within {first_frame_s:g} s; check that the camera "
-                             "or stream is running") from None
-        if isinstance(first, BaseException):
-            raise first
-        header = {"map": str(map_path) if map_path else None, "source": spec, "mode": "live",
-                  "source_description": self.source.describe()}
-        self._setup(options, smap, map_path, backend=backend, on_line=on_line, clock=clock,
-                    header=header, start_ns=first.stamp_ns)
-        self.speed = 1.0
-        self.paused = False
-        self.finished = False
-        self._raw_pose = None
-        self._pending = first
-        self._frames = iter(())
-        self.lost_after_s = lost_after_s
-        self._last_frame_clock = clock()
-        self._lost = False
-        with self._lock:
-            self._frame()
-
-    def _read(self) -> None:
-        import queue
-
-        try:
-            for frame in self.source:
-                while not self._stop_reading.is_set():
-                    try:
-                        self._queue.put(frame, timeout=0.2)
-                        break
-                    except queue.Full:  # the app is behind: drop the oldest, keep the newest
-                        with contextlib.suppress(queue.Empty):
-                            self._queue.get_nowait()
-                if self._stop_reading.is_set():
-                    return
-        except (IsanaError, OSError, ValueError, RuntimeError) as err:
-            self._queue.put(err)  # handed to the app's thread and said aloud, never lost
-
-    def _next(self) -> Any:
-        import queue
-
-        if self._pending is not None:
-            frame, self._pending = self._pending, None
-            return frame
-        try:
-            item = self._queue.get_nowait()
-        except queue.Empty:
-            return None
-        if isinstance(item, BaseException):
-            self.finished = True
-            self.notice(f"The live source stopped: {item}")
-            return None
-        return item
-
-    def advance(self) -> bool:
-        """Take every frame that arrived; say "Camera lost" after a second without one."""
-        with self._lock:
-            before = self._signature()
-            got = False
-            while self._frame_if_any():
-                got = True
-            now = self.clock()
-            if got:
-                self._last_frame_clock = now
-                if self._lost:
-                    self._lost = False
-                    self.notice("Camera back.")
-            elif not self._lost and now - self._last_frame_clock > self.lost_after_s:
-                self._lost = True
-                self.runner.state, events = self.engine.sensor_lost(self.state, self.state.stamp_ns)
-                self.runner.handle(events)
-            self.speech.advance(self._sim_t())
-            self._after_speech()
-            return self._signature() != before
-
-    def _frame_if_any(self) -> bool:
-        frame_before = self.state.frames
-        self._frame()
-        return self.state.frames != frame_before
-
-    def _no_frame(self) -> None:
-        """Nothing new from the stream yet: silence is judged by :meth:`advance`."""
-
-    def pause(self) -> bool:
-        """A live stream cannot be paused."""
-        self.notice("A live stream cannot be paused.")
-        return False
-
-    def step(self) -> None:
-        """A live stream cannot be stepped."""
-        self.notice("A live stream cannot be stepped.")
-
-    def set_speed(self, factor: float) -> None:
-        """A live stream plays in real time."""
-        self.notice("A live stream plays in real time.")
-
-    def close(self) -> None:
-        """Stop reading and close the source."""
-        self._stop_reading.set()
-        _Session.close(self)
-        self.source.close()
-
-
-def _optional_map(options: SessionOptions) -> tuple[SemanticMap | None, Path | None]:
-    """The map the field console was given (it also runs without one: poses and obstacles)."""
-    if options.map_path is None:
-        return None, None
-    return load_map_or_demo(options.map_path)
-
-
-def _saved_alignment(smap: SemanticMap | None) -> Any:
-    from isana.commands._session import _alignment_from_meta
-
-    return _alignment_from_meta(smap) if smap is not None else None
-
-
-def _default_start(smap: SemanticMap) -> str:
-    from isana.mapping.places import destinations
-
-    names = [p.name for p in destinations(smap)]
-    for name in names:
-        if name.lower() == DEFAULT_START.lower():
-            return name
-    if not names:
-        raise IsanaError("the map has no named places to start from; give --from x,y")
-    return names[0]
+        return LiveSession
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -27,6 +27,9 @@ def stable_lines(path: Path) -> list[str]:
     header = json.loads(lines[0])
     for name in VOLATILE_HEADER_FIELDS:
         header.pop(name, None)
+    if header.get("map"):  # written absolute; compared as given, relative to the repository
+        assert Path(header["map"]).is_absolute(), header["map"]
+        header["map"] = Path(header["map"]).relative_to(REPO).as_posix()
     return [json.dumps(header, sort_keys=True), *lines[1:]]
 
 

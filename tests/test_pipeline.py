@@ -61,11 +61,10 @@ def test_an_unknown_place_suggests_close_names(isana_cli, tmp_path):
 
 
 def _guided_walk(to: str, tmp_path):
-    from isana.commands._session import run_sim_session
+    from isana.session import SessionSpec, run_walk
 
-    return run_sim_session(map_path=None, from_place="Lobby", to_place=to, scene_path=None,
-                           keys_path=None, log_path=tmp_path / f"{to}.jsonl", speed=None,
-                           echo=False, max_s=240.0)
+    return run_walk(SessionSpec(from_place="Lobby", to_place=to, follow_route=True,
+                                log_path=tmp_path / f"{to}.jsonl"), max_s=240.0)
 
 
 @pytest.mark.parametrize("to", ["102", "610", "619", "Water fountain"])

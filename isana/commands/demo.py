@@ -40,10 +40,8 @@ def run(args: argparse.Namespace) -> int:
             obstacles=args.obstacles, plain=False, no_speech=False, speech=None, asr=None,
             vosk_model=None, log=args.log, no_log=False, review=None, speed=1.0)
         return tui.run(ns)
-    from isana.commands._session import run_sim_session
+    from isana.commands.sim import walk
 
-    result = run_sim_session(
-        map_path=None, from_place=args.from_place, to_place=args.to_place,
-        scene_path=args.obstacles, keys_path=None, log_path=args.log, speed=args.speed,
-        echo=True, source_name="demo")
+    args.map, args.keys = None, None  # the demo building, guided (no key file)
+    result = walk(args, source_name="demo")
     return 0 if result.arrived else 1

@@ -3,8 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["register", "run"]
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator
+
+    from isana.runner import RunResult, TimedCommand
+    from isana.types import Frame
+
+__all__ = ["echo_line", "load_keys", "pacer", "register", "run", "walk"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -33,6 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="max (default headless) or a factor of real time")
     p.add_argument("--headless", action="store_true", help="no app; print what is said")
     p.add_argument("--log", metavar="OUT.jsonl", default=None, help="session log")
+    p.add_argument("--trainee", metavar="NAME", default=None,
+                   help="the trainee's name, written in the log's header for the review")
     p.add_argument("--max-s", type=float, default=900.0, metavar="S",
                    help="stop after this much simulated time (default 900 s)")
     p.add_argument("--quiet", action="store_true", help="do not print what is said")
@@ -47,9 +58,11 @@ def run(args: argparse.Namespace) -> int:
         ns = argparse.Namespace(
             map=args.map, source="sim", from_place=args.from_place, to_place=args.to_place,
             obstacles=args.obstacles, plain=False, no_speech=False, speech=None, asr=None,
-            vosk_model=None, log=args.log, no_log=args.log is None, review=None, speed=1.0)
+            vosk_model=None, log=args.log, no_log=args.log is None, review=None, speed=1.0,
+            trainee=args.trainee)
         return tui.run(ns)
-    from isana.commands._session import run_sim_session
+    import sys
+
     from isana.errors import UsageError
 
     if not (args.max_s > 0):
@@ -58,14 +71,100 @@ def run(args: argparse.Namespace) -> int:
         width, height = (int(v) for v in args.depth_size.lower().split("x"))
     except ValueError:
         raise UsageError(f"--depth-size {args.depth_size!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
-    result = run_sim_session(
-        map_path=args.map, from_place=args.from_place, to_place=args.to_place,
-        scene_path=args.obstacles, keys_path=args.keys, log_path=args.log, speed=args.speed,
-        echo=not args.quiet, source_name="sim", record_path=args.record, max_s=args.max_s,
-        record_depth=args.record_depth, record_compression=args.record_compression,
-        depth_size=(width, height))
-    import sys
-
+    result = walk(args, source_name="sim", depth_size=(width, height))
     print(f"isana sim: {result.stopped_because} after {result.duration_s:.1f} s of simulated time, "
           f"{result.frames} frames", file=sys.stderr)
     return 0
+
+
+def walk(args: argparse.Namespace, *, source_name: str,
+         depth_size: tuple[int, int] = (640, 480)) -> RunResult:
+    """A headless simulated walk from the parsed flags (shared by ``isana sim`` and ``isana demo``)."""
+    from isana.session import SessionSpec, build_session, parse_speed
+
+    keys = tuple(load_keys(args.keys)) if getattr(args, "keys", None) else ()
+    pace = pacer(parse_speed(args.speed))  # bad flags are refused before the log is created
+    spec = SessionSpec(
+        source="sim", map_path=args.map, from_place=args.from_place, to_place=args.to_place,
+        keys=keys, scene_path=args.obstacles, log_path=args.log,
+        trainee=getattr(args, "trainee", None), follow_route=not keys, source_name=source_name,
+        depth_size=depth_size,
+        header=(("speed", args.speed or "max"), ("keys", str(args.keys) if keys else None)))
+    session = build_session(spec)
+    if not getattr(args, "quiet", False):
+        session.speech.on_spoken = echo_line
+    recorder = None
+    record_path = getattr(args, "record", None)
+    try:
+        if record_path is not None:
+            from isana.io.bags import BagRecorder
+
+            recorder = BagRecorder(record_path, depth_format=args.record_depth,
+                                   compression=args.record_compression)
+            recorder.__enter__()
+
+        def frames() -> Iterator[Frame]:
+            for frame in session.frames():
+                if recorder is not None:
+                    recorder.write(frame)
+                pace(session.runner.t_of(frame.stamp_ns))
+                yield frame
+
+        return session.run(frames(), max_s=getattr(args, "max_s", 900.0))
+    finally:
+        try:
+            if recorder is not None:
+                recorder.__exit__(None, None, None)
+        finally:
+            session.close()  # also when the run stopped on an error: what was logged stays readable
+
+
+def load_keys(path: str | Path) -> list[TimedCommand]:
+    """A KEYS.jsonl file: lines ``{"t": seconds, "key": name}`` -> timed key commands."""
+    from isana.commands._common import read_jsonl
+    from isana.errors import InputFileError
+    from isana.guidance.cane import command_for_key
+    from isana.runner import TimedCommand
+
+    out: list[TimedCommand] = []
+    last_t = -math.inf
+    for lineno, obj in read_jsonl(path, "key file"):
+        t = obj.get("t")
+        key = obj.get("key")
+        if not isinstance(t, (int, float)) or isinstance(t, bool) or not math.isfinite(t) or t < 0:
+            raise InputFileError(f"{path}:{lineno}: 't' must be a non-negative number of seconds")
+        if not isinstance(key, str) or not key:
+            raise InputFileError(f"{path}:{lineno}: 'key' must be a key name such as \"up\" or \"w\"")
+        if t < last_t:
+            raise InputFileError(f"{path}:{lineno}: times must not go backwards ({t} after {last_t})")
+        last_t = t
+        cmd = command_for_key(key)
+        if cmd is None:
+            raise InputFileError(f"{path}:{lineno}: unknown key {key!r}; see 'isana tui' help (h) "
+                                 "for key names")
+        out.append(TimedCommand(float(t), cmd))
+    return out
+
+
+def pacer(factor: float | None) -> Callable[[float], None]:
+    """A function that sleeps so that session time ``t`` runs at ``factor`` × real time."""
+    import time
+
+    if factor is None:
+        return lambda t: None
+    t0 = time.monotonic()
+
+    def wait(t: float) -> None:
+        delay = t / factor - (time.monotonic() - t0)
+        if delay > 0:
+            time.sleep(delay)
+
+    return wait
+
+
+def echo_line(text: str, rec: Any) -> None:
+    """Print what was said as a plain line (the headless console)."""
+    import sys
+
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()

@@ -238,6 +238,23 @@ class SpeechQueue:
     # -- settings ----------------------------------------------------------------------------
 
     @property
+    def voice(self) -> Voice:
+        """The backend the queue speaks through."""
+        return self._voice
+
+    @voice.setter
+    def voice(self, voice: Voice) -> None:
+        self.set_voice(voice)
+
+    def set_voice(self, voice: Voice) -> Voice:
+        """Speak through ``voice`` from now on (Settings ▸ Speech); the old voice is stopped and
+        returned for the caller to close. What was being said ends when the new voice is silent."""
+        old, self._voice = self._voice, voice
+        if old is not voice:
+            old.stop()
+        return old
+
+    @property
     def settings(self) -> QueueSettings:
         """The settings in force."""
         return self._settings

@@ -98,7 +98,8 @@ class SessionLogWriter:
     def write_record(self, record: LogRecord | Mapping[str, Any]) -> None:
         """Append a typed record (or an object that already holds ``t`` and ``type``)."""
         if isinstance(record, LogRecord):
-            self._write_line(record.to_json())
+            fields = record.to_json()
+            self.write(fields.pop("type"), fields.pop("t"), **fields)
             return
         if "t" not in record or "type" not in record:
             raise ValueError("a log record needs 't' and 'type'")

@@ -127,22 +127,16 @@ class DyingSpeech(SilentSpeech):
 
 def test_speech_failing_mid_walk_moves_to_the_transcript_says_so_and_guidance_goes_on(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from isana.commands import _session
-    from isana.guidance.speech_queue import QueueSettings, SpeechQueue
-    from isana.runner import SpeechSink
+    from isana.session import SessionSpec, run_walk
 
     transcript = io.StringIO()
     notices: list[str] = []
     primary = DyingSpeech(lives=2)
     backend = FallbackSpeech(primary, TextSpeech(stream=transcript), on_fallback=notices.append)
 
-    def open_speech(name: object, *, on_spoken: object = None, verbosity: int = 1) -> object:
-        return SpeechSink(SpeechQueue(backend, QueueSettings(verbosity=verbosity))), backend
-
-    monkeypatch.setattr(_session, "open_speech", open_speech)
     log = tmp_path / "walk.jsonl"
-    result = _session.run_sim_session(map_path=None, from_place="Lobby", to_place="101", scene_path=None,
-                                      keys_path=None, log_path=log, speed=None, echo=False)
+    result = run_walk(SessionSpec(from_place="Lobby", to_place="101", log_path=log, follow_route=True),
+                      voice=backend)  # the session builder takes the voice: no monkeypatching
     assert result.arrived, "guidance must not stop because audio failed"
     assert len(primary.said) == 2
     assert len(notices) == 1 and "continuing with the text transcript" in notices[0]
@@ -209,9 +203,9 @@ def test_the_first_frame_gets_its_own_longer_limit() -> None:
 
 
 def test_the_simulator_runs_unchanged_behind_the_watchdog() -> None:
-    from isana.commands._session import load_map_or_demo
     from isana.io.sources.simulator import SimulatorSource
     from isana.mapping.places import resolve_place
+    from isana.session import load_map_or_demo
     from isana.sim.scene import Scene
     from isana.sim.walker import Walker
 
@@ -268,11 +262,11 @@ def test_a_disk_filling_up_mid_session_is_reported_not_ignored(tmp_path: Path) -
 
 def test_a_full_disk_during_a_walk_stops_the_headless_run_with_one_line(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from isana.commands import _session
+    from isana import session as _session
 
     real_open_log = _session.open_log
 
-    def open_log_that_fills(path: object, header: dict[str, object]) -> SessionLogWriter | None:
+    def open_log_that_fills(path: Path, header: object) -> SessionLogWriter | None:
         writer = real_open_log(path, header)
         assert writer is not None
         real_write = writer.write

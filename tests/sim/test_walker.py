@@ -22,7 +22,7 @@ def test_up_steps_forward_0_7_m_and_arrows_turn_15_degrees() -> None:
     assert (w.x_m, w.y_m) == pytest.approx((2.7, 3.0))
     w.apply(Command("turn_left"))
     assert w.yaw_rad == pytest.approx(math.radians(15))
-    w.apply(Command("key", key="shift+right"))
+    w.apply(Command("turn_right_90", key="shift+right"))
     assert w.yaw_rad == pytest.approx(math.radians(15 - 90))
     w.apply("down")
     assert w.distance_m == pytest.approx(1.4)

@@ -181,12 +181,14 @@ async def test_nothing_repaints_while_idle(tmp_path):
 
 def record_bag(tmp_path):
     """A short real bag recorded by the simulator (depth, camera info, pose)."""
-    from isana.commands._session import run_sim_session
+    import argparse
+
+    from isana.commands.sim import walk
 
     bag = tmp_path / "walk.bag"
-    run_sim_session(map_path=None, from_place="Lobby", to_place="101", scene_path=None,
-                    keys_path=None, log_path=None, speed=None, echo=False, record_path=bag,
-                    max_s=3.0)
+    walk(argparse.Namespace(map=None, from_place="Lobby", to_place="101", keys=None, obstacles=None,
+                            log=None, speed="max", quiet=True, record=str(bag), record_depth="raw",
+                            record_compression="none", max_s=3.0), source_name="sim")
     return bag
 
 
