@@ -79,3 +79,67 @@ def test_a_bad_replay_flag_is_refused_in_one_line(flags: tuple[str, ...], match:
     log = tmp_path / "r.jsonl"
     assert_bad_input(run_cli("replay", sim_session[1], *flags, "--headless", "--log", log), match=match)
     assert not log.exists(), "a refused replay must not leave an empty session log"
+
+
+def _ros1_bag(path: Path, connections: list[tuple[str, str, str | None]]) -> Path:
+    """A ROS1 bag with one message per (topic, type, custom definition) connection."""
+    from rosbags.rosbag1 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS1_NOETIC)
+    with Writer(path) as writer:
+        for i, (topic, msgtype, msgdef) in enumerate(connections):
+            if msgdef is None:
+                conn = writer.add_connection(topic, msgtype, typestore=store)
+                types = store.types
+                stamp = types["builtin_interfaces/msg/Time"](sec=1, nanosec=i)
+                header = types["std_msgs/msg/Header"](seq=i, stamp=stamp, frame_id="map")
+                point = types["geometry_msgs/msg/Point"](x=1.0, y=2.0, z=0.0)
+                quat = types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+                msg = types["geometry_msgs/msg/PoseStamped"](
+                    header=header, pose=types["geometry_msgs/msg/Pose"](position=point, orientation=quat))
+                writer.write(conn, 1_000_000_000 + i, bytes(store.serialize_ros1(msg, msgtype)))
+            else:  # a definition that does not match the type's name: one uint8 field
+                conn = writer.add_connection(topic, msgtype, msgdef=msgdef, md5sum="0" * 32)
+                writer.write(conn, 1_000_000_000 + i, b"\x07")
+    return path
+
+
+def test_a_topic_mixing_two_message_types_is_read_by_its_first_type(tmp_path: Path) -> None:
+    """Issue 22: mismatched connections on one topic raised AttributeError (exit 1)."""
+    from rosbags.rosbag1 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from isana.io.bags import open_bag_source
+
+    bag = _ros1_bag(tmp_path / "one.bag", [("/pose", "geometry_msgs/msg/PoseStamped", None)])
+    store = get_typestore(Stores.ROS1_NOETIC)
+    from isana.io.bags.salvage import salvage_ros1
+
+    with bag.open("rb") as fh:
+        (pose_msg,) = salvage_ros1(fh).messages
+    bag = tmp_path / "mixed.bag"
+    with Writer(bag) as writer:
+        pose = writer.add_connection("/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
+        other = writer.add_connection("/pose", "std_msgs/msg/UInt8", typestore=store)
+        writer.write(other, 900_000_000, b"\x07")
+        writer.write(pose, 1_000_000_000, pose_msg[2])
+
+    with open_bag_source(bag) as source:
+        frames = list(source)
+        assert [f.pose.x_m for f in frames if f.pose] == [1.0]
+        assert any("also carries std_msgs/msg/UInt8" in w for w in source.stats.warnings)
+
+
+@pytest.mark.parametrize("msgtype", ["sensor_msgs/msg/Image", "geometry_msgs/msg/PoseStamped",
+                                     "sensor_msgs/msg/CameraInfo", "tf2_msgs/msg/TFMessage"])
+def test_a_message_whose_definition_does_not_match_its_type_is_refused_in_one_line(
+        msgtype: str, tmp_path: Path) -> None:
+    """Issue 22: a connection named Image (or PoseStamped ...) whose definition has other fields."""
+    topic = {"sensor_msgs/msg/Image": "/camera/depth/image_rect_raw",
+             "sensor_msgs/msg/CameraInfo": "/camera/depth/camera_info",
+             "tf2_msgs/msg/TFMessage": "/tf"}.get(msgtype, "/pose")
+    bag = _ros1_bag(tmp_path / "odd.bag", [(topic, msgtype, "uint8 data")])
+    result = run_cli("replay", bag, "--headless", "--log", tmp_path / "r.jsonl")
+    assert "Traceback" not in result.stderr and "internal error" not in result.stderr, result.stderr
+    assert result.code == 2, result.stderr

@@ -385,7 +385,8 @@ def test_bad_paths_and_corrupt_files_are_clear_bag_errors(tmp_path: Path) -> Non
 
 
 @pytest.mark.parametrize(
-    ("name", "hint"), [("cut.bag", "rosbag reindex cut.bag"), ("cut.mcap", "mcap recover")]
+    ("name", "hint"), [("cut.bag", "isana record recover .*cut.bag"),
+                       ("cut.mcap", "isana record recover .*cut.mcap")]
 )
 @pytest.mark.parametrize("keep", [0.3, 0.9])
 def test_a_bag_cut_off_while_recording_is_refused_with_the_repair_command(
@@ -396,6 +397,30 @@ def test_a_bag_cut_off_while_recording_is_refused_with_the_repair_command(
     bag.write_bytes(data[: int(len(data) * keep)])
     with pytest.raises(BagError, match=f"not a readable bag .*; .*{hint}"):
         open_bag_source(bag)
+
+
+@pytest.mark.parametrize("name", ["cut.bag", "cut.mcap"])
+@pytest.mark.parametrize("keep", [0.3, 0.9])
+def test_a_recording_cut_anywhere_recovers_to_what_came_before_the_cut(
+    tmp_path: Path, name: str, keep: float
+) -> None:
+    from isana.io.bags.recover import recover_bag
+
+    bag = tmp_path / name
+    with BagRecorder(bag) as rec:
+        for i in range(10):
+            ns = 10 * NS + i * NS // 5
+            rec.write(Frame(stamp_ns=ns, depth=DepthFrame(ns, depth_image(1000 + i), K, 0.001),
+                            pose=Pose(i * 0.2, 2.0, 0.5, 0, ns)))
+    with open_bag_source(bag) as source:
+        whole = [(f.stamp_ns, f.pose) for f in source]
+    data = bag.read_bytes()
+    bag.write_bytes(data[: int(len(data) * keep)])
+    assert recover_bag(bag).recovered
+    with open_bag_source(bag) as source:
+        kept = [(f.stamp_ns, f.pose) for f in source]
+    assert len(kept) >= int(keep * 10) - 1  # at most the frame being written is lost
+    assert kept == whole[: len(kept)]  # what came before the cut, nothing invented
 
 
 def test_a_ros2_database_cut_at_the_end_keeps_the_frames_before_the_cut(tmp_path: Path) -> None:

@@ -68,7 +68,10 @@ class _BagBase:
             yield item
 
     def _connections(self, topic: str) -> list[Any]:
-        return [c for c in self._reader.connections if c.topic == topic]
+        """The topic's connections of the type chosen for it (a bag may mix types on a topic)."""
+        msgtype = self._topics[topic][0] if topic in self._topics else None
+        return [c for c in self._reader.connections
+                if c.topic == topic and (msgtype is None or c.msgtype == msgtype)]
 
     def _first_message(self, topic: str) -> tuple[Any, int] | None:
         conns = self._connections(topic)

@@ -140,11 +140,20 @@ def _pose_from_arrays(xyz: np.ndarray, quat: np.ndarray, stamp_ns: int, frame_id
 
 
 def _stamp_of(msg: Any) -> int:
-    header = getattr(msg, "header", None)
-    if header is None:
+    """The header stamp in ns; 0 when the message has none (or not the fields its type says)."""
+    try:
+        stamp = msg.header.stamp
+        return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    except (AttributeError, TypeError, ValueError, OverflowError):
         return 0
-    stamp = header.stamp
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def _frame_of(msg: Any) -> str:
+    """The header's frame id without a leading slash; "" when there is none."""
+    try:
+        return str(msg.header.frame_id).lstrip("/")
+    except (AttributeError, TypeError, ValueError):
+        return ""
 
 
 def _pose_parts(msg: Any, msgtype: str) -> tuple[np.ndarray, np.ndarray, str, str]:
@@ -200,10 +209,14 @@ def pose_from_transform(
 
 
 def intrinsics_from_camera_info(msg: Any) -> Intrinsics | None:
-    """Pinhole intrinsics of a CameraInfo message (ROS1 ``K`` or ROS 2 ``k``); None when unset."""
-    k = msg.k if hasattr(msg, "k") else msg.K
-    k = np.asarray(k, dtype=np.float64).ravel()
-    width, height = int(msg.width), int(msg.height)
+    """Pinhole intrinsics of a CameraInfo message (ROS1 ``K`` or ROS 2 ``k``); None when unset
+    (or when the message lacks the fields its type promises)."""
+    try:
+        k = msg.k if hasattr(msg, "k") else msg.K
+        k = np.asarray(k, dtype=np.float64).ravel()
+        width, height = int(msg.width), int(msg.height)
+    except (AttributeError, TypeError, ValueError, OverflowError):
+        return None
     if k.size < 9 or not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0 or width <= 0 or height <= 0:
         return None
     return Intrinsics(
@@ -277,20 +290,21 @@ def _decode_png_depth(msg: Any) -> tuple[np.ndarray, float]:
 
 def decode_depth(msg: Any, msgtype: str) -> tuple[np.ndarray, float]:
     """(depth array, metres per unit) of an Image or PNG CompressedImage; ValueError when unusable."""
+    if msgtype not in (IMAGE, COMPRESSED_IMAGE):
+        raise ValueError(f"{msgtype} is not a depth image type")
     try:
-        if msgtype == IMAGE:
-            return _decode_image(msg)
-        if msgtype == COMPRESSED_IMAGE:
-            return _decode_png_depth(msg)
+        return _decode_depth_or_skip(msg, msgtype)
     except _SkipFrame as err:
         raise ValueError(f"{err.reason}" + (f" ({err.detail})" if err.detail else "")) from None
-    raise ValueError(f"{msgtype} is not a depth image type")
 
 
 def _decode_depth_or_skip(msg: Any, msgtype: str) -> tuple[np.ndarray, float]:
-    if msgtype == IMAGE:
-        return _decode_image(msg)
-    return _decode_png_depth(msg)
+    try:
+        if msgtype == IMAGE:
+            return _decode_image(msg)
+        return _decode_png_depth(msg)
+    except (AttributeError, TypeError, OverflowError) as err:  # a definition that does not match
+        raise _SkipFrame("depth message does not match its type", type(err).__name__) from None
 
 
 def _scaled_intrinsics(intr: Intrinsics, width: int, height: int) -> Intrinsics:

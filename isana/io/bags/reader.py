@@ -33,11 +33,12 @@ _BAG_HINT = "expected a ROS1 .bag, a ROS 2 bag folder (metadata.yaml) or an .mca
 
 def _repair_hint(path: Path) -> str:
     """What to do with a bag that cannot be read: usually a recording that was cut off."""
+    fix = f"'isana record recover {path}'"
     if path.suffix == ".bag":
-        return f"{_BAG_HINT}; a ROS1 bag cut off while recording needs 'rosbag reindex {path.name}'"
+        return f"{_BAG_HINT}; a ROS1 bag cut off while recording needs {fix} (or 'rosbag reindex')"
     if path.suffix == ".mcap":
-        return f"{_BAG_HINT}; an MCAP file cut off while recording can be repaired with 'mcap recover'"
-    return f"{_BAG_HINT}; a ROS 2 bag cut off while recording needs 'ros2 bag reindex {path.name}'"
+        return f"{_BAG_HINT}; an MCAP file cut off while recording needs {fix}"
+    return f"{_BAG_HINT}; a ROS 2 bag cut off while recording needs {fix} (or 'ros2 bag reindex')"
 
 
 @contextmanager
@@ -68,7 +69,10 @@ def _check_path(path: Path) -> None:
         raise BagError(f"{path}: no such bag; check the path ({_BAG_HINT})")
     if path.is_dir():
         if not (path / "metadata.yaml").is_file():
-            raise BagError(f"{path}: is a folder but not a ROS 2 bag (no metadata.yaml inside); {_BAG_HINT}")
+            cut = " (a recording cut off before its end? 'isana record recover "\
+                  f"{path}')" if list(path.glob("*.mcap")) else ""
+            raise BagError(f"{path}: is a folder but not a ROS 2 bag (no metadata.yaml inside{cut}); "
+                           f"{_BAG_HINT}")
         return
     if path.suffix not in {".bag", ".mcap", ".db3"}:
         raise BagError(f"{path}: unknown bag file type {path.suffix!r}; {_BAG_HINT}")
@@ -139,7 +143,11 @@ class BagSource(_TopicSelection):
         topics: dict[str, tuple[str, int]] = {}
         for conn in reader.connections:
             msgtype, count = topics.get(conn.topic, (conn.msgtype, 0))
-            topics[conn.topic] = (msgtype, count + conn.msgcount)
+            if conn.msgtype != msgtype:  # one topic, two types: the first is read, said once
+                self.stats.warn(f"{self.path.name}: topic {conn.topic} also carries {conn.msgtype} "
+                                f"messages besides {msgtype}; only the {msgtype} ones are read")
+                continue
+            topics[conn.topic] = (msgtype, count + int(conn.msgcount or 0))
         if not topics:
             raise BagError(f"{self.path}: the bag holds no topics; record depth and/or pose topics into it")
         self._topics = topics

@@ -19,6 +19,7 @@ from isana.io.bags.messages import (
     DEPTH_ENCODINGS,
     IMAGE,
     ODOMETRY,
+    _frame_of,
     _pose_parts,
     _stamp_of,
     intrinsics_from_camera_info,
@@ -103,8 +104,8 @@ class _TopicSelection(_TfReading):
         first = self._first_message(topic)
         if first is None:
             return None
-        msg = first[0]
-        return str(msg.encoding) if msgtype == IMAGE else str(msg.format)
+        value = getattr(first[0], "encoding" if msgtype == IMAGE else "format", None)
+        return None if value is None else str(value)
 
     @staticmethod
     def _is_depth_encoding(topic: str, msgtype: str, encoding: str) -> bool:
@@ -131,7 +132,7 @@ class _TopicSelection(_TfReading):
                     f"{', '.join(_POSE_TYPES)} (for /tf use --pose-frames PARENT,CHILD)"
                 )
             first = self._first_message(pose_topic)
-            frame_id = str(first[0].header.frame_id).lstrip("/") if first else ""
+            frame_id = _frame_of(first[0]) if first else ""
             return _PoseChoice("topic", pose_topic, 0, count, pose_topic, msgtype, frame_id)
         if pose_frames is not None:
             parent, child = pose_frames
@@ -178,7 +179,7 @@ class _TopicSelection(_TfReading):
             first = self._first_message(topic)
             if first is None:
                 continue
-            frame_id = str(first[0].header.frame_id).lstrip("/")
+            frame_id = _frame_of(first[0])
             on_map = _is_map_frame(frame_id)
             if msgtype == ODOMETRY:
                 rank = 1 if on_map else 3
@@ -243,9 +244,9 @@ class _TopicSelection(_TfReading):
         for conn, log_ns, raw in self._messages(self._connections(topic)):
             try:
                 msg = self._reader.deserialize(raw, conn.msgtype)
-            except Exception:  # noqa: BLE001 - a corrupt camera_info is skipped
+                intr = intrinsics_from_camera_info(msg)
+            except Exception:  # noqa: BLE001 - a corrupt or mistyped camera_info is skipped
                 continue
-            intr = intrinsics_from_camera_info(msg)
             if intr is not None:
                 samples.append((_stamp_of(msg) or log_ns, intr))
         if not samples:

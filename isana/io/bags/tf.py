@@ -108,12 +108,16 @@ class _TfReading(_BagBase):
                 bad += 1
                 continue
             is_static = conn.topic in _TF_STATIC_TOPICS
-            for tr in msg.transforms:
-                parent = str(tr.header.frame_id).lstrip("/")
-                child = str(tr.child_frame_id).lstrip("/")
-                t, r = tr.transform.translation, tr.transform.rotation
-                xyz = np.array([t.x, t.y, t.z], dtype=np.float64)
-                quat = np.array([r.x, r.y, r.z, r.w], dtype=np.float64)
+            for tr in getattr(msg, "transforms", None) or ():
+                try:
+                    parent = str(tr.header.frame_id).lstrip("/")
+                    child = str(tr.child_frame_id).lstrip("/")
+                    t, r = tr.transform.translation, tr.transform.rotation
+                    xyz = np.array([t.x, t.y, t.z], dtype=np.float64)
+                    quat = np.array([r.x, r.y, r.z, r.w], dtype=np.float64)
+                except (AttributeError, TypeError, ValueError):  # a definition that does not match
+                    bad += 1
+                    continue
                 norm = math.hypot(*quat.tolist())
                 if not (math.isfinite(float(xyz.sum())) and math.isfinite(norm)) or norm < 1e-6:
                     bad += 1
