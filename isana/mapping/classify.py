@@ -9,7 +9,6 @@ decision is counted under the rule that made it, so a map can say why a shape is
 
 from __future__ import annotations
 
-import fnmatch
 import math
 import re
 from collections import Counter
@@ -18,6 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from isana.mapping.labels import NOTE_LAYER_RX, room_label
+from isana.mapping.layers import classify_layer
 from isana.mapping.plan import FloorPlan, PlanArc, PlanShape, PlanText
 
 __all__ = [
@@ -32,37 +32,6 @@ __all__ = [
 DOOR_RADIUS_GEOMETRY_M = (0.5, 1.4)
 DOOR_RADIUS_LAYER_M = (0.35, 1.8)
 DOOR_SWEEP_DEG = (8.0, 200.0)
-# Named-layer rules, checked in order; the first match wins. (category, regex on lower-case name)
-_LAYER_RULES: tuple[tuple[str, str], ...] = (
-    ("ignore", r"virtual|defpoints|viewport|vport|\bdims?\b|-dims|dimension|bemaß|bemass|cota|尺寸|标注"),
-    ("ignore", r"title|border|sheet|\bgrid\b|achse|axis|轴"),
-    ("ignore", r"patt|pattern|flooring|floor ?finish|belag|proj|overhead|ovhd|ceiling|clng|roof|dach"),
-    ("ignore", r"hvac|duct|\bvent|luft|lüftung|lueftung|\bhatch"),
-    (
-        "label",
-        r"iden|label|room ?(name|no|num|text)|roomtext|raum(name|nr|text|bez)|rumnavn"
-        r"|\btext|\btxt|tekst|文字|房间名",
-    ),
-    ("elevator", r"evtr|elev|\blift|aufzug|ascens|elevat|电梯"),
-    ("stairs", r"strs|stair|treppe|trappe|escal|楼梯|ramp"),
-    ("doorwindow", r"门窗|door.?window|window.?door|tür.?fenster|fenster.?tür"),
-    ("door", r"door|dørs?|døre|\btür|tuer|türen|porte|puerta|porta|deur|\bdoor|门"),
-    ("wall", r"window|glaz|fenster|vindue|ventana|fenetre|fenêtre|窗|crystal|glass|\bglas|curtain|mullion"),
-    (
-        "furniture",
-        r"tptn|toilet part|furn|möbel|moebel|mobel|møbl|mueble|meuble|mobil|家具|inventar|desk|chair",
-    ),
-    ("furniture", r"table|sofa|\bbed|equip|eqpm|fixt|casework|storage|locker|mech|plumb|sanit|appl|kitchen"),
-    (
-        "boundary",
-        r"^(offices?|meeting ?rooms?|labs?|laborator(y|ies)|toilets?|restrooms?|lounges?|coffee|"
-        r"classrooms?|seminar rooms?|copy|print rooms?)$",
-    ),
-    ("boundary", r"\bareas?\b|a-area|\bspaces?\b|\bzones?\b|room.?bound|raumgrenze|\brooms?\b|\bpolygons?\b"),
-    ("ignore", r"\barea|\bspace|\bzone|\bnote|anno|symb|elec|power|light|lighting|strom|\bpwr"),
-    ("wall", r"wall|wand|wände|waende|mauer|\bmurs?\b|muro|pared|væg|vaeg|vägg|墙|struct|partition"),
-    ("wall", r"column|\bcols?\b|säule|saeule|pillar|stütze|stuetze|柱|\bshell|exterior|interior|core"),
-)
 _BLOCK_RULES: tuple[tuple[str, str], ...] = (
     ("door", r"door|\btür|tuer|dør|porte|puerta|porta|deur|门"),
     ("wall", r"window|fenster|vindue|ventana|窗|mullion|\bwin|wall|glaz"),
@@ -146,24 +115,6 @@ class Classified:
 
 def _norm(name: str) -> str:
     return " ".join(name.replace("_", " ").lower().split())
-
-
-# layers named like room numbers ("E15-344", "E14-348P", "B2.014") hold that room's outline
-_ROOM_NUMBER_LAYER_RE = re.compile(r"^[A-Za-z]{0,3}\d{0,3}[-_.]?\d{2,4}[A-Za-z]?$")
-
-
-def classify_layer(name: str, overrides: tuple[tuple[str, str], ...] = ()) -> tuple[str | None, str]:
-    """(category or None, rule) for a layer name; overrides are (category, glob) pairs."""
-    low = _norm(name)
-    for cat, pat in overrides:
-        if fnmatch.fnmatchcase(low, _norm(pat)) or fnmatch.fnmatchcase(name, pat):
-            return cat, f"--layers {cat}={pat}"
-    if _ROOM_NUMBER_LAYER_RE.match(name.strip()) and any(ch.isdigit() for ch in name) and not name.isdigit():
-        return "room_outline", f"layer {name!r} named like a room number"
-    for cat, rx in _LAYER_RULES:
-        if re.search(rx, low):
-            return cat, f"layer name {name!r}"
-    return None, "unrecognised layer"
 
 
 def _classify_block(chain: str) -> tuple[str | None, str]:
@@ -301,13 +252,20 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
 
     # lines on door layers: leaves and frames are symbols; on door+window layers the rest is wall
     hinges = _door_points(out.doors)
+    wall_ends = _wall_ends(out.walls)
     for s in door_layer_lines:
         cat, rule = layer_cat[s.layer]
-        if cat == "doorwindow" and not _is_leaf(s, hinges):
+        hinged = _is_leaf(s, hinges)
+        if cat == "doorwindow" and not hinged:
             out.walls.append(s)
             out.count("wall", f"{rule}: window (not hinged on a door)")
+            continue
+        out.door_symbols.append(s)
+        leaf = None if hinged or s.block else _leaf_door(s, wall_ends, f"{rule}: leaf line without a swing")
+        if leaf is not None:
+            out.doors.append(leaf)
+            out.count("door", f"{rule}: leaf line without a swing")
         else:
-            out.door_symbols.append(s)
             out.count("door_symbol", f"{rule}: leaf or frame")
 
     # door blocks drawn without a swing (sliding doors, plain leaves): the outline's long side
@@ -349,6 +307,31 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         out.labels.append(t if label == t.text else replace(t, text=label or t.text))
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
     return out
+
+
+def _wall_ends(walls: list[PlanShape]) -> np.ndarray:
+    """First and last points of every wall shape (where door openings begin)."""
+    ends = [s.points_m[[0, -1]] for s in walls if len(s.points_m) >= 2]
+    return np.concatenate(ends) if ends else np.zeros((0, 2))
+
+
+def _leaf_door(s: PlanShape, wall_ends: np.ndarray, rule: str) -> DoorSwing | None:
+    """A door drawn as its leaf only (a two-point line of door width): the hinge is the end at a
+    wall's end; the closed leaf lies along the wall, either way round, or where it is drawn."""
+    if len(s.points_m) != 2 or s.closed or not len(wall_ends):
+        return None
+    a, b = s.points_m[0], s.points_m[1]
+    length = float(math.hypot(*(b - a)))
+    if not (DOOR_RADIUS_GEOMETRY_M[0] <= length <= DOOR_RADIUS_GEOMETRY_M[1]):
+        return None
+    da = float(np.hypot(*(wall_ends - a).T).min())
+    db = float(np.hypot(*(wall_ends - b).T).min())
+    if min(da, db) > 0.3:
+        return None
+    hinge, tip = (a, b) if da <= db else (b, a)
+    vx, vy = tip - hinge
+    tips = ((float(hinge[0] - vy), float(hinge[1] + vx)), (float(hinge[0] + vy), float(hinge[1] - vx)))
+    return DoorSwing(float(hinge[0]), float(hinge[1]), length, (*tips, (float(tip[0]), float(tip[1]))), rule)
 
 
 def _door_from_outline(shapes: list[PlanShape], rule: str) -> DoorSwing | None:
