@@ -63,9 +63,13 @@ class TrackStage:
 
     def update(self, obstacles: Sequence[Obstacle], pose: Pose, stamp_ns: int) -> tuple[Track, ...]:
         """Track the obstacles that are placed on the map; remember the standing ones."""
-        dets = [(o.map_x_m, o.map_y_m, o.width_m, o.length_m) for o in obstacles
-                if o.map_x_m is not None and o.map_y_m is not None]
-        tracks = tuple(self.tracker.update(dets, stamp_ns))
+        from isana.tracking.noise import measurement_sigmas_m
+
+        placed = [o for o in obstacles if o.map_x_m is not None and o.map_y_m is not None]
+        dets = [(o.map_x_m, o.map_y_m, o.width_m, o.length_m) for o in placed]
+        # Noise per detection: depth noise at range; a box cut by the view moves no track.
+        noise = measurement_sigmas_m(placed, self.tracker.settings.kalman)
+        tracks = tuple(self.tracker.update(dets, stamp_ns, noise_m=noise))  # type: ignore[arg-type]
         self._remember(obstacles, tracks, pose, stamp_ns)
         return tracks
 
