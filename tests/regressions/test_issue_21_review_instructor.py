@@ -40,6 +40,7 @@ def _legend_texts(ax) -> list[str]:
 
 
 def test_the_trainee_comes_from_the_log_header(logs, isana_cli):
+    assert read_log(logs["ana-1"]).header["trainee"] == "Ana Lopez"  # written by sim --trainee
     proc = isana_cli("review", str(logs["ana-1"]), str(logs["bob-1"]), "--json")
     assert proc.returncode == 0, proc.stderr
     assert [d["trainee"] for d in json.loads(proc.stdout)] == ["Ana Lopez", "Bob"]

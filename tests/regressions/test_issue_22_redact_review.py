@@ -28,15 +28,16 @@ TRAINEE = "Ana Lopez"
 @pytest.fixture(scope="module")
 def project(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """proj/maps/building.json, and in proj/logs/ a real sim walk recorded from proj with
-    ``--map maps/building.json`` (so its header names the map relative to proj) and two walks
-    written with the records, all of trainee Ana Lopez on three days."""
+    ``--map maps/building.json --trainee`` (its header then names the map as typed, relative
+    to proj, as isana wrote it before the header held absolute paths) and two walks written
+    with the records, all of trainee Ana Lopez on three days."""
     proj = tmp_path_factory.mktemp("proj")
     (proj / "maps").mkdir()
     (proj / "logs").mkdir()
     shutil.copy(resource_path("demo", "building.json"), proj / "maps" / "building.json")
     sim_log(proj / "logs" / "walk-20261201-0900.jsonl", "Lobby", "101", "--map", "maps/building.json",
-            cwd=proj)
-    set_header(proj / "logs" / "walk-20261201-0900.jsonl", trainee=TRAINEE,
+            "--trainee", TRAINEE, cwd=proj)
+    set_header(proj / "logs" / "walk-20261201-0900.jsonl", map="maps/building.json",
                started_at="2026-12-01T09:00:00+00:00")
     coached_walk(proj / "logs" / "walk-20261208-0930.jsonl", trainee=TRAINEE,
                  started_at="2026-12-08T09:30:00+00:00")

@@ -111,17 +111,17 @@ def coached_walk(path: Path, *, goal: str = "101", strays: bool = True, **head: 
 
 def instructor_logs(folder: Path) -> dict[str, Path]:
     """Four sessions of trainee Ana Lopez on four dates and one of Bob: real sim walks Lobby to
-    101 (ana-1) and the same stopped after 8 s before arriving (ana-3); walks written with the
-    records to 601 (ana-2, on course) and to 101 (ana-4, one walking error, two help requests;
-    bob-1 likewise). The trainee and the day are set in each header."""
+    101 (ana-1) and the same stopped after 8 s before arriving (ana-3), both with ``--trainee``;
+    walks written with the records to 601 (ana-2, on course) and to 101 (ana-4, one walking
+    error, two help requests; bob-1 likewise). The day walked is set in each header."""
     folder.mkdir(parents=True, exist_ok=True)
     return {
-        "ana-1": set_header(sim_log(folder / "ana-1.jsonl", "Lobby", "101"), trainee="Ana Lopez",
+        "ana-1": set_header(sim_log(folder / "ana-1.jsonl", "Lobby", "101", "--trainee", "Ana Lopez"),
                             started_at="2026-12-01T09:00:00+00:00"),
         "ana-2": coached_walk(folder / "ana-2.jsonl", goal="601", strays=False, trainee="Ana Lopez",
                               started_at="2026-12-08T09:30:00+00:00"),
-        "ana-3": set_header(sim_log(folder / "ana-3.jsonl", "Lobby", "101", "--max-s", "8"),
-                            trainee="Ana Lopez", started_at="2026-12-15T10:00:00+00:00"),
+        "ana-3": set_header(sim_log(folder / "ana-3.jsonl", "Lobby", "101", "--max-s", "8", "--trainee",
+                                    "Ana Lopez"), started_at="2026-12-15T10:00:00+00:00"),
         "ana-4": coached_walk(folder / "ana-4.jsonl", trainee="Ana Lopez",
                               started_at="2026-12-22T10:00:00+00:00"),
         "bob-1": coached_walk(folder / "bob-1.jsonl", goal="102", trainee="Bob",
