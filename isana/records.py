@@ -13,12 +13,24 @@ it happened at; the runner turns the stamp into the session's seconds ``t``
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, Literal, TypeVar
 
 from isana.errors import LogError
+from isana.record_fields import (
+    field_value,
+    integer,
+    item_object,
+    items,
+    number,
+    omit_none,
+    opt_integer,
+    opt_number,
+    opt_string,
+    stamp,
+    string,
+)
 from isana.types import Announcement, Obstacle, Track, Waypoint
 
 __all__ = [
@@ -46,69 +58,6 @@ __all__ = [
 
 SCHEMA = 1
 _R = TypeVar("_R", bound="LogRecord")
-
-
-# -- field readers: one clear error per bad field ---------------------------------------------
-def _get(d: Mapping[str, Any], rtype: str, name: str, kinds: tuple[type, ...], what: str,
-         *, optional: bool = False) -> Any:
-    if name not in d:
-        if optional:
-            return None
-        raise LogError(f"{rtype} record: field '{name}' is missing")
-    value = d[name]
-    if value is None and optional:
-        return None
-    if (isinstance(value, bool) and bool not in kinds) or not isinstance(value, kinds):
-        raise LogError(f"{rtype} record: field '{name}' must be {what}, got {value!r}")
-    return value
-
-
-def _num(d: Mapping[str, Any], rtype: str, name: str) -> float:
-    value = float(_get(d, rtype, name, (int, float), "a number"))
-    if not math.isfinite(value):
-        raise LogError(f"{rtype} record: field '{name}' must be a finite number, got {value!r}")
-    return value
-
-
-def _opt_num(d: Mapping[str, Any], rtype: str, name: str) -> float | None:
-    value = _get(d, rtype, name, (int, float), "a number or null", optional=True)
-    return None if value is None else float(value)
-
-
-def _int(d: Mapping[str, Any], rtype: str, name: str) -> int:
-    return int(_get(d, rtype, name, (int,), "an integer"))
-
-
-def _opt_int(d: Mapping[str, Any], rtype: str, name: str) -> int | None:
-    value = _get(d, rtype, name, (int,), "an integer or null", optional=True)
-    return None if value is None else int(value)
-
-
-def _str(d: Mapping[str, Any], rtype: str, name: str) -> str:
-    return str(_get(d, rtype, name, (str,), "a string"))
-
-
-def _opt_str(d: Mapping[str, Any], rtype: str, name: str) -> str | None:
-    value = _get(d, rtype, name, (str,), "a string or null", optional=True)
-    return None if value is None else str(value)
-
-
-def _list(d: Mapping[str, Any], rtype: str, name: str) -> list[Any]:
-    return list(_get(d, rtype, name, (list,), "a list"))
-
-
-def _obj(item: Any, rtype: str, name: str) -> Mapping[str, Any]:
-    if not isinstance(item, Mapping):
-        raise LogError(f"{rtype} record: every item of '{name}' must be an object, got {item!r}")
-    return item
-
-
-def _t(d: Mapping[str, Any], rtype: str) -> float:
-    return _num(d, rtype, "t")
-
-
-def _omit_none(**values: Any) -> dict[str, Any]:
-    return {k: v for k, v in values.items() if v is not None}
 
 
 # -- the records ------------------------------------------------------------------------------
@@ -160,13 +109,13 @@ class SessionHeader(LogRecord):
     def from_json(cls, d: Mapping[str, Any]) -> SessionHeader:
         """Read a header line; other keys are kept in ``fields``."""
         rtype = cls.TYPE
-        schema = _int(d, rtype, "schema")
+        schema = integer(d, rtype, "schema")
         known = {"type", "schema", "t", "map", "source", "trainee", "started_at"}
-        return cls(map=_opt_str(d, rtype, "map"), source=_str(d, rtype, "source"),
+        return cls(map=opt_string(d, rtype, "map"), source=string(d, rtype, "source"),
                    fields={k: v for k, v in d.items() if k not in known},
-                   trainee=_opt_str(d, rtype, "trainee"),
-                   started_at=_opt_str(d, rtype, "started_at"), schema=schema,
-                   t=float(_opt_num(d, rtype, "t") or 0.0))
+                   trainee=opt_string(d, rtype, "trainee"),
+                   started_at=opt_string(d, rtype, "started_at"), schema=schema,
+                   t=float(opt_number(d, rtype, "t") or 0.0))
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,8 +137,8 @@ class PoseRecord(LogRecord):
     def from_json(cls, d: Mapping[str, Any]) -> PoseRecord:
         """Read a pose line."""
         r = cls.TYPE
-        return cls(_num(d, r, "x_m"), _num(d, r, "y_m"), _num(d, r, "yaw_rad"), _int(d, r, "level"),
-                   _t(d, r))
+        return cls(number(d, r, "x_m"), number(d, r, "y_m"), number(d, r, "yaw_rad"), integer(d, r, "level"),
+                   stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,15 +164,15 @@ class RouteRecord(LogRecord):
         """Read a route line."""
         r = cls.TYPE
         wps = []
-        for item in _list(d, r, "waypoints"):
-            w = _obj(item, r, "waypoints")
-            wps.append(Waypoint(_num(w, r, "x_m"), _num(w, r, "y_m"), _int(w, r, "level")))
-        reason = _str(d, r, "reason")
+        for item in items(d, r, "waypoints"):
+            w = item_object(item, r, "waypoints")
+            wps.append(Waypoint(number(w, r, "x_m"), number(w, r, "y_m"), integer(w, r, "level")))
+        reason = string(d, r, "reason")
         if reason not in ("start", "replan", "reroute"):
             raise LogError(f"route record: field 'reason' must be start, replan or reroute, got {reason!r}")
-        turns = _opt_int(d, r, "turns")
-        return cls(tuple(wps), _num(d, r, "length_m"), reason,  # type: ignore[arg-type]
-                   turns if turns is not None else 0, _opt_str(d, r, "destination"), _t(d, r))
+        turns = opt_integer(d, r, "turns")
+        return cls(tuple(wps), number(d, r, "length_m"), reason,  # type: ignore[arg-type]
+                   turns if turns is not None else 0, opt_string(d, r, "destination"), stamp(d, r))
 
 
 def _obstacle_json(o: Obstacle) -> dict[str, Any]:
@@ -256,20 +205,21 @@ class TracksRecord(LogRecord):
         """Read a tracks line."""
         r = cls.TYPE
         obstacles = []
-        for item in _list(d, r, "obstacles") if "obstacles" in d else []:
-            o = _obj(item, r, "obstacles")
+        for item in items(d, r, "obstacles") if "obstacles" in d else []:
+            o = item_object(item, r, "obstacles")
             obstacles.append(Obstacle(
-                _num(o, r, "x_m"), _num(o, r, "z_m"), _num(o, r, "width_m"), _num(o, r, "length_m"),
-                _num(o, r, "bottom_m"), _num(o, r, "top_m"),
-                bool(_get(o, r, "head_level", (bool,), "true or false")),
-                map_x_m=_opt_num(o, r, "map_x_m"), map_y_m=_opt_num(o, r, "map_y_m")))
+                number(o, r, "x_m"), number(o, r, "z_m"), number(o, r, "width_m"), number(o, r, "length_m"),
+                number(o, r, "bottom_m"), number(o, r, "top_m"),
+                bool(field_value(o, r, "head_level", (bool,), "true or false")),
+                map_x_m=opt_number(o, r, "map_x_m"), map_y_m=opt_number(o, r, "map_y_m")))
         tracks = []
-        for item in _list(d, r, "tracks"):
-            k = _obj(item, r, "tracks")
-            tracks.append(Track(_int(k, r, "id"), bool(_get(k, r, "confirmed", (bool,), "true or false")),
-                                _num(k, r, "x_m"), _num(k, r, "y_m"), _num(k, r, "vx_mps"),
-                                _num(k, r, "vy_mps"), _num(k, r, "width_m"), _num(k, r, "length_m")))
-        return cls(tuple(obstacles), tuple(tracks), _t(d, r))
+        for item in items(d, r, "tracks"):
+            k = item_object(item, r, "tracks")
+            confirmed = bool(field_value(k, r, "confirmed", (bool,), "true or false"))
+            tracks.append(Track(integer(k, r, "id"), confirmed, number(k, r, "x_m"), number(k, r, "y_m"),
+                                number(k, r, "vx_mps"), number(k, r, "vy_mps"), number(k, r, "width_m"),
+                                number(k, r, "length_m")))
+        return cls(tuple(obstacles), tuple(tracks), stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -284,15 +234,15 @@ class AlertRecord(LogRecord):
 
     def body(self) -> dict[str, Any]:
         """The kind, and the range or battery level when they apply."""
-        return {"kind": self.kind, **_omit_none(range_m=self.range_m,
+        return {"kind": self.kind, **omit_none(range_m=self.range_m,
                                                 battery_fraction=self.battery_fraction)}
 
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> AlertRecord:
         """Read an alert line."""
         r = cls.TYPE
-        return cls(_str(d, r, "kind"), _opt_num(d, r, "range_m"), _opt_num(d, r, "battery_fraction"),
-                   _t(d, r))
+        return cls(string(d, r, "kind"), opt_number(d, r, "range_m"), opt_number(d, r, "battery_fraction"),
+                   stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -310,14 +260,14 @@ class CommandRecord(LogRecord):
     def body(self) -> dict[str, Any]:
         """Source and action, then key, destination, value when given."""
         return {"source": self.source, "action": str(self.action),
-                **_omit_none(key=self.key, destination=self.destination, value=self.value)}
+                **omit_none(key=self.key, destination=self.destination, value=self.value)}
 
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> CommandRecord:
         """Read a command line."""
         r = cls.TYPE
-        return cls(_str(d, r, "source"), _str(d, r, "action"), _opt_str(d, r, "key"),
-                   _opt_str(d, r, "destination"), _opt_int(d, r, "value"), _t(d, r))
+        return cls(string(d, r, "source"), string(d, r, "action"), opt_string(d, r, "key"),
+                   opt_string(d, r, "destination"), opt_integer(d, r, "value"), stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -346,9 +296,10 @@ class AnnounceRecord(LogRecord):
     def from_json(cls, d: Mapping[str, Any]) -> AnnounceRecord:
         """Read an announce line."""
         r = cls.TYPE
-        return cls(_str(d, r, "text"), _str(d, r, "priority"), _str(d, r, "end"), _opt_str(d, r, "key"),
-                   _num(d, r, "queued_t"), _opt_num(d, r, "start_t"), _opt_num(d, r, "end_t"),
-                   _opt_num(d, r, "x_m"), _opt_num(d, r, "y_m"), _t(d, r))
+        return cls(string(d, r, "text"), string(d, r, "priority"), string(d, r, "end"),
+                   opt_string(d, r, "key"),
+                   number(d, r, "queued_t"), opt_number(d, r, "start_t"), opt_number(d, r, "end_t"),
+                   opt_number(d, r, "x_m"), opt_number(d, r, "y_m"), stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -366,7 +317,7 @@ class ArrivedRecord(LogRecord):
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> ArrivedRecord:
         """Read an arrived line."""
-        return cls(_opt_str(d, cls.TYPE, "destination"), _t(d, cls.TYPE))
+        return cls(opt_string(d, cls.TYPE, "destination"), stamp(d, cls.TYPE))
 
 
 @dataclass(frozen=True, slots=True)
@@ -386,7 +337,7 @@ class PlaceRecord(LogRecord):
     def from_json(cls, d: Mapping[str, Any]) -> PlaceRecord:
         """Read a place line."""
         r = cls.TYPE
-        return cls(_str(d, r, "name"), _int(d, r, "level"), _t(d, r))
+        return cls(string(d, r, "name"), integer(d, r, "level"), stamp(d, r))
 
 
 @dataclass(frozen=True, slots=True)
@@ -404,7 +355,7 @@ class SetVerbosity(LogRecord):
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> SetVerbosity:
         """Read a verbosity line."""
-        return cls(_int(d, cls.TYPE, "level"), _t(d, cls.TYPE))
+        return cls(integer(d, cls.TYPE, "level"), stamp(d, cls.TYPE))
 
 
 @dataclass(frozen=True, slots=True)
@@ -422,7 +373,7 @@ class ChangeVolume(LogRecord):
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> ChangeVolume:
         """Read a volume line."""
-        return cls(_int(d, cls.TYPE, "change"), _t(d, cls.TYPE))
+        return cls(integer(d, cls.TYPE, "change"), stamp(d, cls.TYPE))
 
 
 @dataclass(frozen=True, slots=True)
@@ -440,7 +391,7 @@ class SourceStatsRecord(LogRecord):
     @classmethod
     def from_json(cls, d: Mapping[str, Any]) -> SourceStatsRecord:
         """Read a source_stats line."""
-        return cls({k: v for k, v in d.items() if k not in ("t", "type")}, _t(d, cls.TYPE))
+        return cls({k: v for k, v in d.items() if k not in ("t", "type")}, stamp(d, cls.TYPE))
 
 
 @dataclass(frozen=True, slots=True)
@@ -470,7 +421,7 @@ def parse_record(d: Mapping[str, Any]) -> LogRecord:
     cls = _TYPES.get(rtype)
     if cls is None:
         return OtherRecord(rtype, {k: v for k, v in d.items() if k not in ("t", "type")},
-                           _t(d, rtype))
+                           stamp(d, rtype))
     record: LogRecord = cls.from_json(d)
     return record
 
@@ -509,7 +460,3 @@ class Event:
             return "repeat"
         return self.body.TYPE
 
-
-def record_fields(cls: type[LogRecord]) -> tuple[str, ...]:
-    """The dataclass field names of a record type (for tests that pin the schema)."""
-    return tuple(f.name for f in fields(cls))

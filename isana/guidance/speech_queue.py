@@ -242,10 +242,6 @@ class SpeechQueue:
         """The backend the queue speaks through."""
         return self._voice
 
-    @voice.setter
-    def voice(self, voice: Voice) -> None:
-        self.set_voice(voice)
-
     def set_voice(self, voice: Voice) -> Voice:
         """Speak through ``voice`` from now on (Settings ▸ Speech); the old voice is stopped and
         returned for the caller to close. What was being said ends when the new voice is silent."""
@@ -355,13 +351,13 @@ class SpeechQueue:
             else:
                 self._done.append(cur.close("interrupted", now_s, end_t=now_s,
                                             reason=f"higher priority #{item.seq}"))
-                if item.requested and cur.announcement.kind == "action":
+                if cur.announcement.kind == "action":  # the next action is never lost
                     self._say_again(cur, now_s)
         self._start_next(now_s)
         return item.seq
 
     def _say_again(self, cut: _Pending, now_s: float) -> None:
-        """An instruction cut by the user's own question is said again, whole, after the answer."""
+        """An instruction cut by a question or a warning is said again, whole, after it."""
         again = _Pending(seq=self._seq, text=cut.text, priority=cut.priority, key=cut.key,
                          queued_t=now_s, deadline_t=cut.deadline_t, requested=False,
                          announcement=cut.announcement, rank=cut.rank)
