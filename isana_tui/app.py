@@ -75,6 +75,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self._recognizer: Any = None
         self._place_text: str | None = None
         self._pending_notice: str | None = None
+        self._map_notice: str | None = None
         self.voice_profile = "default"
         self.progress_setting = "every 30 s"
         self._trainee_arg = trainee
@@ -84,6 +85,10 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self._prefs: dict[str, str] | None = None
         self.session: TrainerSession | FieldSession
         self.animation_level = "none"
+        if self.no_color:
+            from isana_tui.no_color import StripColor
+
+            self._filters = [StripColor()]
         self.main_screen: MainScreen = FieldScreen() if field_source else MainScreen()
 
     # -- start and stop -----------------------------------------------------------------
@@ -97,6 +102,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self._prefs = load_preferences()
         if self._trainee_arg is None and self._prefs.get("Trainee"):
             self.trainee = self._prefs["Trainee"]
+        self._choose_options()
         backend = self._open_backend()
         kwargs = {"clock": self.clock} if self.clock is not None else {}
         try:
@@ -114,6 +120,23 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
                 close()
             raise
 
+    def _choose_options(self) -> None:
+        """The trainee into the log header; the building a recording was made in, when no
+        --map was given and its poses lie in the default building."""
+        from dataclasses import replace
+
+        self.options = replace(self.options, trainee=self.trainee)
+        source = self.field_source
+        if source is None or source.startswith("live") or self.options.map_path is not None:
+            return
+        from isana_tui.bag_map import recorded_in_default_building
+
+        found = recorded_in_default_building(source)
+        if found is not None:
+            self.options = replace(self.options, map_path=str(found))
+            self._map_notice = (f"No map was given: the recording's poses lie in the "
+                                f"{found.stem} map, so it is used.")
+
     def _new_trainer(self, options: SessionOptions, backend: Any) -> TrainerSession:
         kwargs = {"clock": self.clock} if self.clock is not None else {}
         return TrainerSession(options, backend=backend, on_line=self._on_line, **kwargs)
@@ -124,8 +147,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         except IsanaError as err:
             self.exit(2, return_code=2, message=f"isana: {err}")
             return
-        if self._pending_notice:
-            self.session.notice(self._pending_notice)
+        for notice in (self._pending_notice, self._map_notice):
+            if notice:
+                self.session.notice(notice)
         self._apply_preferences()
         self._refresh_place()
         if isinstance(self.session, FieldSession):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from isana.errors import BackendUnavailable
 
@@ -57,9 +57,9 @@ class SettingsMixin:
         engine = self.session.engine
         guide = engine.settings.guide or GuideSettings()
         if name == "Units":
-            engine.settings = replace(engine.settings, guide=replace(guide, units=value))
+            engine.settings = replace(engine.settings, guide=replace(guide, units=cast(Any, value)))
         elif name == "Directions":
-            engine.settings = replace(engine.settings, guide=replace(guide, direction_style=value))
+            engine.settings = replace(engine.settings, guide=replace(guide, direction_style=cast(Any, value)))
         elif name == "Verbosity":
             level = VERBOSITY.index(value)
             engine.settings = replace(engine.settings, verbosity=level)
@@ -126,12 +126,7 @@ class SettingsMixin:
         backend, why = open_with_fallback(name, fallback=TranscriptVoice(),
                                           on_fallback=self._speech_failed)
         old = self.session.backend
-        self.session.backend = backend
-        set_voice = getattr(self.session.queue, "set_voice", None)
-        if set_voice is not None:
-            set_voice(backend)
-        else:
-            setattr(self.session.queue, "voice", backend)  # noqa: B010 (until the queue has set_voice)
+        self.session.backend = backend  # the session's setter switches the queue's voice too
         close = getattr(old, "close", None)
         if close is not None:
             close()

@@ -19,7 +19,8 @@ def describe_log(path: str) -> str:
         return f"{name}: cannot be read ({err})"
     header = r.header
     trainee = header.get("trainee") or "trainee unknown"
-    date = str(header.get("started") or header.get("start") or header.get("date") or "date unknown")
+    started = str(header.get("started_at") or "")
+    date = started[:16].replace("T", " ") if len(started) >= 16 else "date unknown"
     start = header.get("from") or "start unknown"
     goal = header.get("to") or next((route[1] for route in r.routes if route[1]), None)
     route = f"{start} to {goal}" if goal else f"from {start}, no destination"

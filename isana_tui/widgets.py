@@ -159,6 +159,11 @@ class FactList(Widget, can_focus=True):
         row = 0 if self.cursor_line == 0 else start - self._top
         return Offset(region.x + len(MARK), region.y + max(0, row))
 
+    def refresh_row(self, row: int) -> None:
+        """Repaint one row (so the terminal gets the cursor's new place with it)."""
+        if self.is_mounted and 0 <= row < max(1, self.size.height):
+            self.refresh(Region(0, row, max(1, self.size.width), 1))
+
     def cursor_screen_row(self) -> int:
         """The widget row of the cursor fact (for tests and the screens)."""
         return self.cursor_offset().y - self.content_region.y

@@ -45,14 +45,31 @@ def normalize_place_name(text: str) -> str:
     return s
 
 
-def destinations(smap: SemanticMap) -> list[PlaceRef]:
+def _connector_rooms(smap: SemanticMap) -> set[tuple[int, int]]:
+    """(level, region id) of the rooms an elevator or stairs stands in (its shaft or stairwell)."""
+    out: set[tuple[int, int]] = set()
+    for conn in smap.connectors:
+        for lvl in smap.levels:
+            if lvl.level in conn.levels:
+                region = lvl.region_at(conn.x_m, conn.y_m)
+                if region is not None and region.kind == "room":
+                    out.add((lvl.level, region.region_id))
+    return out
+
+
+def destinations(smap: SemanticMap, *, every_name: bool = False) -> list[PlaceRef]:
     """Every named place, level by level: rooms, labelled hallways, POIs, then connectors.
 
-    A connector is listed once, at its lowest level.
+    A connector is listed once, at its lowest level; the rooms it stands in ("Elevator 1", the
+    stairwell) are that connector, so they are left out, unless ``every_name`` (for resolving
+    what a user types, where every label on the plan is a name).
     """
     places: list[PlaceRef] = []
+    shafts = set() if every_name else _connector_rooms(smap)
     for lvl in smap.levels:
         for region in lvl.regions:
+            if (lvl.level, region.region_id) in shafts:
+                continue
             if region.kind in ("room", "hallway") and region.label:
                 x, y = region.anchor
                 places.append(PlaceRef(region.label, x, y, lvl.level, region.kind))
@@ -94,7 +111,7 @@ def resolve_place(smap: SemanticMap, text: str, *, level: int | None = None) -> 
         raise PlanningError(
             "empty place name; give a room, point of interest or connector name, or x,y[,level]"
         )
-    places = destinations(smap)
+    places = destinations(smap, every_name=True)
     hits = [p for p in places if normalize_place_name(p.name) == wanted]
     if hits:
         if level is not None:

@@ -74,8 +74,14 @@ class FactScreen(Screen[None]):
 
     def park_cursor(self) -> None:
         """Put the terminal's real cursor on the reading line (when this screen is shown)."""
-        if self.is_current and self.facts.is_mounted:
-            self.app.cursor_position = self.facts.cursor_offset()
+        if self.app.screen is not self or not self.facts.is_mounted:
+            return
+        offset = self.facts.cursor_offset()
+        if offset != self.app.cursor_position:
+            self.app.cursor_position = offset
+            # the terminal only learns where the cursor is with the next update: repaint the
+            # one row the cursor is on (a few bytes), so it moves now, not at the next change
+            self.facts.refresh_row(offset.y - self.facts.content_region.y)
 
     def action_cursor(self, delta: int) -> None:
         self.facts.move_cursor(delta)

@@ -46,12 +46,15 @@ class PromptScreen(ModalScreen[str | None]):
 
     def park_cursor(self) -> None:
         """The terminal cursor where the next typed character goes."""
-        if not self.is_current:
+        if self.app.screen is not self:
             return
         field = self.query_one(Input)
         region = field.content_region
         column = cell_len(field.value[: field.cursor_position])
-        self.app.cursor_position = Offset(region.x + min(column, max(0, region.width - 1)), region.y)
+        offset = Offset(region.x + min(column, max(0, region.width - 1)), region.y)
+        if offset != self.app.cursor_position:
+            self.app.cursor_position = offset
+            field.refresh()  # the terminal learns the cursor's place with the next update
 
     def on_input_changed(self, event: Input.Changed) -> None:
         self.app.call_after_refresh(self.park_cursor)

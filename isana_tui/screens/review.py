@@ -90,11 +90,26 @@ class ReviewScreen(FactScreen):
         self.rebuild(cursor_line=self._timeline_line())
         self.isana.session.notice(f"{entry.t_s:.1f} seconds, {entry.kind}: {entry.text}")
 
+    def _sync(self) -> bool:
+        """Put the timeline cursor on the marked line (Up/Down may have moved it); False when
+        the marked line is above the timeline."""
+        index = self.facts.cursor_line - self._timeline_start
+        if self.cursor is None or index < 0 or not self.cursor.entries:
+            return False
+        self.cursor.index = min(index, len(self.cursor.entries) - 1)
+        return True
+
     def action_step(self, delta: int) -> None:
         if self.cursor is None:
             return
-        entry = self.cursor.next() if delta > 0 else self.cursor.previous()
-        if entry is None:
+        before = self.cursor.index
+        if not self._sync():
+            entry = self.cursor.current if delta > 0 else None  # n from above: the first event
+            before = -1
+        else:
+            before = self.cursor.index
+            entry = self.cursor.next() if delta > 0 else self.cursor.previous()
+        if entry is None or self.cursor.index == before:
             self.isana.session.notice("No more events that way.")
             return
         self._show_event(entry)
@@ -102,7 +117,12 @@ class ReviewScreen(FactScreen):
     def action_next_error(self) -> None:
         if self.cursor is None:
             return
-        entry = self.cursor.next_error()
+        entries = self.cursor.entries
+        if not self._sync() and entries and entries[0].kind == "walking_error":
+            self.cursor.index = 0
+            entry = entries[0]
+        else:
+            entry = self.cursor.next_error()
         if entry is None:
             self.isana.session.notice("No more walking errors.")
             return
