@@ -5,10 +5,11 @@ Run in the benchmark environment, which has evo (not a project dependency):
     /work/.venv-bench/bin/python benchmarks/bench_ate.py [BAG]
 
 For ORB-SLAM and S-PTAM against ground truth (ground plane x–z) it prints:
-- isana: associate (max 0.01 s), project onto x–z, SE(2) alignment, error per pose;
+- isana: associate (max 0.01 s), SE(3) Umeyama alignment in 3-D, then projection onto x–z
+  (``isana localize eval --plane xz``, as evo_ape since issue 19);
 - evo "CLI order" (what ``evo_ape bag BAG groundtruth EST -a --project_to_plane xz`` does):
-  SE(3) Umeyama alignment in 3-D, *then* projection;
-- evo "plane first": project, then evo's Umeyama on the planar points (like for like with isana);
+  SE(3) Umeyama alignment in 3-D, *then* projection (like for like with isana);
+- evo "plane first": project, then evo's Umeyama on the planar points (isana before issue 19);
 and the median time of each over repeated runs, with ratios.
 """
 
@@ -89,7 +90,7 @@ def main() -> int:
         d = ours.as_dict()
         t_cli, cli = median_time(lambda name=name: evo_stats(evo_ref, evo_est[name], plane_first=False))
         t_pf, pf = median_time(lambda name=name: evo_stats(evo_ref, evo_est[name], plane_first=True))
-        rows = [("isana (plane, SE(2))", d["n"], d["rmse_m"], d["mean_m"], d["median_m"], d["max_m"],
+        rows = [("isana (SE(3), then xz)", d["n"], d["rmse_m"], d["mean_m"], d["median_m"], d["max_m"],
                  d["final_m"], t_ours),
                 ("evo CLI order (SE(3))", cli["n"], cli["rmse"], cli["mean"], cli["median"], cli["max"],
                  cli["final"], t_cli),
@@ -98,7 +99,7 @@ def main() -> int:
         for label, n, rmse, mean, med, mx, final, t in rows:
             print(f"{name:<9} {label:<24} {n:>5} {rmse:>8.4f} {mean:>8.4f} {med:>8.4f} {mx:>8.4f} "
                   f"{final:>8.4f} {t * 1000:>7.1f}")
-        print(f"{name:<9} rmse isana - evo plane first = {d['rmse_m'] - pf['rmse']:.2e} m; "
+        print(f"{name:<9} rmse isana - evo CLI order = {d['rmse_m'] - cli['rmse']:.2e} m; "
               f"time ratio evo CLI order / isana = {t_cli / t_ours:.1f}x, "
               f"evo plane first / isana = {t_pf / t_ours:.1f}x")
     evo_ape = Path(sys.executable).with_name("evo_ape")
