@@ -3,7 +3,7 @@ message iteration that turns a read error part-way into a 'truncated' warning.""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from importlib.resources import files
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -44,7 +44,7 @@ class _BagBase:
     _camera_infos: list[tuple[int, Intrinsics]]
     _camera_info_topic: str | None
     _track: _Track | None
-    _pose_frames_list: list[Pose]
+    _pose_frames_list: Sequence[Pose]
     _use_header: bool
 
     def _messages(self, conns: list[Any]) -> Iterator[tuple[Any, int, bytes]]:

@@ -3,7 +3,9 @@ nlerp rotation), within a gap and a hold limit."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
@@ -50,6 +52,15 @@ def _make_track(
     stamps = np.array([s[0] for s in samples], dtype=np.int64)
     xyz = np.array([s[1] for s in samples], dtype=np.float64)
     quat = np.array([s[2] for s in samples], dtype=np.float64)
+    return _track_of_arrays(stamps, xyz, quat, stats, label, frame_id=frame_id, child=child)
+
+
+def _track_of_arrays(stamps: np.ndarray, xyz: np.ndarray, quat: np.ndarray,
+                     stats: SourceStats | None, label: str, *, frame_id: str = "",
+                     child: str = "") -> _Track:
+    """:func:`_make_track` on arrays (N,), (N, 3), (N, 4) already built."""
+    if stamps.size == 0:
+        return _Track(np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 4)), frame_id, child)
     if np.any(np.diff(stamps) < 0):
         order = np.argsort(stamps, kind="stable")
         stamps, xyz, quat = stamps[order], xyz[order], quat[order]
@@ -121,25 +132,38 @@ def _sample_track(
     return xyz, quat, ok
 
 
-def _poses_of_track(track: _Track) -> list[Pose]:
-    """Every sample of a track as a Pose (the vectorised form of :func:`_pose_from_arrays`)."""
-    q = track.quat
-    if track.child.endswith(("optical_frame", "_optical")):
-        q = _quat_multiply(q, _Q_OPTICAL_FROM_BODY[None, :])
-    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    level = _level_of_frame(track.frame_id)
-    return [
-        Pose(px, py, yw, level, st, rl, pt)
-        for px, py, yw, st, rl, pt in zip(
-            track.xyz[:, 0].tolist(),
-            track.xyz[:, 1].tolist(),
-            yaw.tolist(),
-            track.stamps.tolist(),
-            roll.tolist(),
-            pitch.tolist(),
-        )
-    ]
+class _TrackPoses(Sequence[Pose]):
+    """Every sample of a track as a Pose, made when asked for (the vectorised form of
+    :func:`_pose_from_arrays`): a long bag costs its arrays, not one object per pose."""
 
+    def __init__(self, track: _Track) -> None:
+        q = track.quat
+        if track.child.endswith(("optical_frame", "_optical")):
+            q = _quat_multiply(q, _Q_OPTICAL_FROM_BODY[None, :])
+        x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+        self._roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        self._pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+        self._yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        self._level = _level_of_frame(track.frame_id)
+        self._track = track
+
+    def __len__(self) -> int:
+        return self._track.size
+
+    @overload
+    def __getitem__(self, i: int) -> Pose: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Pose]: ...
+
+    def __getitem__(self, i: int | slice) -> Pose | list[Pose]:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        t = self._track
+        return Pose(float(t.xyz[i, 0]), float(t.xyz[i, 1]), float(self._yaw[i]), self._level,
+                    int(t.stamps[i]), float(self._roll[i]), float(self._pitch[i]))
+
+
+def _poses_of_track(track: _Track) -> Sequence[Pose]:
+    """Every sample of a track as a Pose (lazily, see :class:`_TrackPoses`)."""
+    return _TrackPoses(track)

@@ -5,7 +5,7 @@ interpolated at depth stamps; the bag's own stamps drive everything, never the w
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager, suppress
 from pathlib import Path
 from types import TracebackType
@@ -104,7 +104,7 @@ class BagSource(_TopicSelection):
         self._camera_infos: list[tuple[int, Intrinsics]] = []
         self._camera_info_topic: str | None = None
         self._track: _Track | None = None
-        self._pose_frames_list: list[Pose] = []
+        self._pose_frames_list: Sequence[Pose] = []
         self._use_header = True
         self._selection = ""
         if isinstance(pose_frames, str):

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import math
 import re
+from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from isana.errors import BagError
-from isana.io.bags.interpolation import _make_track, _poses_of_track
+from isana.io.bags.interpolation import _poses_of_track, _track_of_arrays
 from isana.io.bags.messages import (
     _GROUND_TRUTH,
     _POSE_TYPES,
@@ -278,7 +279,7 @@ class _TopicSelection(_TfReading):
     def _build_poses(self, tf: _TfTree) -> None:
         assert self._pose is not None
         if self._pose.kind == "topic":
-            samples: list[tuple[int, np.ndarray, np.ndarray]] = []
+            stamps, xyzs, quats = array("q"), array("d"), array("d")  # 64 bytes a pose
             frame_id = child = ""
             for conn, log_ns, raw in self._messages(self._connections(self._pose.topic)):
                 try:
@@ -292,8 +293,14 @@ class _TopicSelection(_TfReading):
                     self.stats.skip("invalid pose (NaN or zero quaternion)", self._pose.topic)
                     continue
                 stamp = (_stamp_of(msg) or log_ns) if self._use_header else log_ns
-                samples.append((stamp, xyz, quat / norm))
-            self._track = _make_track(samples, self.stats, self._pose.topic, frame_id, child)
+                stamps.append(stamp)
+                xyzs.extend(xyz.tolist())
+                quats.extend((quat / norm).tolist())
+            self._track = _track_of_arrays(
+                np.frombuffer(stamps, np.int64) if stamps else np.zeros(0, np.int64),
+                np.frombuffer(xyzs, np.float64).reshape(-1, 3) if xyzs else np.zeros((0, 3)),
+                np.frombuffer(quats, np.float64).reshape(-1, 4).copy() if quats else np.zeros((0, 4)),
+                self.stats, self._pose.topic, frame_id=frame_id, child=child)
         else:
             self._track = self._chain_track(tf, self._pose.links)
         if self._track.size == 0:

@@ -48,16 +48,31 @@ def _flushing_ros1_writer_class() -> type:
 
         def write_chunk(self, chunk: Any) -> None:
             super().write_chunk(chunk)
-            for cid, items in list(chunk.connections.items()):
-                chunk.connections[cid] = _Count(len(items))
+            if chunk.pos != -1:  # written: keep what the index at close needs, no more
+                i = next(i for i in range(len(self.chunks) - 1, -1, -1) if self.chunks[i] is chunk)
+                self.chunks[i] = _DoneChunk(  # type: ignore[call-overload]
+                    chunk.pos, chunk.start, chunk.end,
+                    {cid: _Count(len(v)) for cid, v in chunk.connections.items()})
             assert self.bio is not None
             self.bio.flush()
 
     return FlushingWriter
 
 
+class _DoneChunk:
+    """A chunk already on disk, as rosbags' writer's close() reads it (pos, start, end and the
+    message count per connection)."""
+
+    __slots__ = ("connections", "end", "pos", "start")
+
+    def __init__(self, pos: int, start: int, end: int, connections: dict[int, _Count]) -> None:
+        self.pos, self.start, self.end, self.connections = pos, start, end, connections
+
+
 class _Count(list):  # type: ignore[type-arg]
     """Stands for a written chunk's message list: only its length is used again."""
+
+    __slots__ = ("_n",)
 
     def __init__(self, n: int) -> None:
         super().__init__()
