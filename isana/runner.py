@@ -33,7 +33,7 @@ from isana.records import (
     SetVerbosity,
     TracksRecord,
 )
-from isana.types import NS_PER_S, WALK_ACTIONS, Announcement, Command, Frame, Route, s_from_ns
+from isana.types import NS_PER_S, WALK_ACTIONS, Action, Announcement, Command, Frame, Route, s_from_ns
 
 #: how close (metres) the walker must be to a connector to ride it
 CONNECTOR_REACH_M = 1.5
@@ -247,11 +247,17 @@ class SessionRunner:
         self.speech.advance(self.t_of(max(stamp_ns, self.state.stamp_ns)))
 
     def _route_walk(self, commands: Sequence[Command]) -> list[Command]:
-        """Apply walking keys to the walker; every command still goes to the engine (logged)."""
+        """Apply walking keys to the walker; every command still goes to the engine (logged), and
+        a step the walls refused follows its key as ``Action.BLOCKED_STEP`` (said at once)."""
+        out: list[Command] = []
         for cmd in commands:
+            out.append(cmd)
             if cmd.action in WALK_ACTIONS and self.walker is not None:
-                self.walker.apply(cmd)
-        return list(commands)
+                done = self.walker.apply(cmd)
+                if done is not None and done.bumped:
+                    out.append(Command(Action.BLOCKED_STEP, source=cmd.source, stamp_ns=cmd.stamp_ns,
+                                       text="obstacle" if done.obstacle else "wall"))
+        return out
 
     # -- the loop -----------------------------------------------------------------------
     def step_frame(self, frame: Frame) -> None:

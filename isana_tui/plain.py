@@ -22,6 +22,30 @@ _ESCAPES = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]|\x1b[@-Z\\-_]|[\x00-\x08\x0b-\
 QUIT_WORDS = frozenset({"quit", "exit", "q", "ctrl+q", "bye"})
 TICK_S = 0.2
 
+#: other spellings of the trainer's key names, as people type them
+KEY_ALIASES = {"h": "h", "?": "h", "+": "plus", "-": "minus", " ": "space",
+               "page up": "pageup", "page-up": "pageup", "pgup": "pageup", "page_up": "pageup",
+               "page down": "pagedown", "page-down": "pagedown", "pgdn": "pagedown",
+               "page_down": "pagedown", "return": "enter", "esc": "escape"}
+#: the grammar's connector actions as the trainer's keys
+RIDE_ACTIONS = {"ride_up": "pageup", "ride_down": "pagedown"}
+#: phrases that ride a connector, for a grammar without ride_up / ride_down
+_RIDE_PHRASE = re.compile(r"^(?:please )?(?:go|ride|take|use)\b.*\b(up|upstairs|down|downstairs)\b"
+                          r"(?: (?:a|one) floor)?$")
+#: what the plain mode takes, for ``help``
+PLAIN_HELP = (
+    "Plain mode inputs, one a line:",
+    "up: one step forward. down: one step back. left, right: turn 15 degrees. "
+    "shift+left, shift+right: turn 90 degrees.",
+    "pageup or page up, pagedown or page down: ride the elevator or stairs you stand at "
+    "(or say go upstairs, ride the elevator down).",
+    "1 to 9: choose a destination, 0: next page, enter: go there, escape: clear.",
+    "w: where am I. a: what is around. f: how far. space: repeat. s: stop. plus, minus: more or "
+    "less talk. c: confirm the heading.",
+    "A phrase: take me to room 601, where am I, how far, what is around.",
+    "mark NAME: mark this place. help: this list. quit: leave.",
+)
+
 
 def strip_escapes(text: str) -> str:
     """Text without escape sequences or control characters (tabs and newlines kept)."""
@@ -98,8 +122,10 @@ class PlainConsole:
                       "Type help for the keys, quit to leave.")
         engine = self.session.engine
         self.out.line(f"Destinations, page 1 of {engine.pages} (type the number, then enter):")
+        from isana.guidance.navigator import spoken_name
+
         for number, place in engine.destination_page(0):
-            self.out.line(f"{number}. {place.name}, level {place.level}")
+            self.out.line(f"{number}. {spoken_name(place)}, level {place.level}")
         if engine.pages > 1:
             self.out.line("0. next page")
 
@@ -121,13 +147,48 @@ class PlainConsole:
             except IsanaError as err:
                 self.session.notice(f"Could not mark the place: {err}")
             return True
-        key = {"h": "h", "?": "h", "+": "plus", "-": "minus", " ": "space"}.get(low, low)
-        if command_for_key(key) is not None:
+        key = KEY_ALIASES.get(" ".join(low.split()), low)
+        if key in ("h", "help"):
+            for line in PLAIN_HELP:
+                self.out.line(line)
+        ride = self._ride_key(low)
+        if ride is not None:
+            self.session.press(ride)
+        elif key in ("up", "down"):
+            self._step(key)
+        elif command_for_key(key) is not None:
             self.session.press(key)
         else:
             self.session.say_phrase(text)
         self.session.advance()
         return True
+
+    def _ride_key(self, low: str) -> str | None:
+        """``pageup``/``pagedown`` for a key name or a phrase that rides a connector."""
+        key = KEY_ALIASES.get(" ".join(low.split()), low)
+        if key in ("pageup", "pagedown"):
+            return key
+        from isana.intent import parse_intent
+
+        intent = parse_intent(low, [p.name for p in self.session.engine.destinations])
+        if intent is not None and str(intent.action) in RIDE_ACTIONS:
+            return RIDE_ACTIONS[str(intent.action)]
+        m = _RIDE_PHRASE.match(low)
+        if m is None or (intent is not None and intent.destination):
+            return None
+        return "pageup" if m.group(1).startswith("up") else "pagedown"
+
+    def _step(self, key: str) -> None:
+        """One step forward or back, and one short line saying whether it happened."""
+        walker = self.session.walker
+        before = (walker.x_m, walker.y_m)
+        self.session.press(key)
+        moved = ((walker.x_m - before[0]) ** 2 + (walker.y_m - before[1]) ** 2) ** 0.5
+        if moved >= 0.9 * walker.step_m:
+            self.out.line("Step.")
+            return
+        what = "obstacle" if walker.last_obstacle else "wall"
+        self.out.line(f"Blocked: {what} {'ahead' if key == 'up' else 'behind'}.")
 
     def run(self) -> int:
         """Read lines until quit or end of input; returns the exit status."""

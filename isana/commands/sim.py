@@ -47,6 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--max-s", type=float, default=900.0, metavar="S",
                    help="stop after this much simulated time (default 900 s)")
     p.add_argument("--quiet", action="store_true", help="do not print what is said")
+    p.add_argument("--walker", choices=("route", "words"), default="route",
+                   help="route: the walker follows the route itself (default); words: a simulated "
+                        "trainee who hears only the spoken words and walks as they say (headless)")
     p.set_defaults(func=run)
 
 
@@ -71,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
         width, height = (int(v) for v in args.depth_size.lower().split("x"))
     except ValueError:
         raise UsageError(f"--depth-size {args.depth_size!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
+    if getattr(args, "walker", "route") == "words":
+        return _words_walk(args, (width, height))
     result = walk(args, source_name="sim", depth_size=(width, height))
     print(f"isana sim: {result.stopped_because} after {result.duration_s:.1f} s of simulated time, "
           f"{result.frames} frames", file=sys.stderr)
@@ -117,6 +122,26 @@ def walk(args: argparse.Namespace, *, source_name: str,
                 recorder.__exit__(None, None, None)
         finally:
             session.close()  # also when the run stopped on an error: what was logged stays readable
+
+
+def _words_walk(args: argparse.Namespace, depth_size: tuple[int, int]) -> int:
+    """``--walker words``: the words-only follower walks; its figures on stderr."""
+    import sys
+
+    from isana.errors import UsageError
+    from isana.sim.words_walk import run_words_walk
+
+    if args.keys:
+        raise UsageError("--walker words walks by the words alone; leave out --keys")
+    walk = run_words_walk(args.from_place, args.to_place, map_path=args.map, max_s=args.max_s,
+                          depth_size=depth_size, log_path=args.log, scene_path=args.obstacles,
+                          echo=None if args.quiet else echo_line)
+    first = "never" if walk.first_direction_s is None else f"{walk.first_direction_s:.1f} s"
+    print(f"isana sim: {'arrived' if walk.arrived else 'did not arrive'} after {walk.duration_s:.1f} s "
+          f"of simulated time (words-only walker): first direction at {first}, "
+          f"{len(walk.late_utterances)} utterances after their point, longest blocked without a "
+          f"word {walk.longest_blocked_silence_s:.1f} s, {walk.bumps} blocked steps", file=sys.stderr)
+    return 0
 
 
 def load_keys(path: str | Path) -> list[TimedCommand]:

@@ -87,6 +87,7 @@ class Navigator:
         self.destinations: list[PlaceRef] = []
         #: the verbosity the last +/- asked for (the engine's settings follow it)
         self.verbosity = 1
+        self._blocked_ns = -(10**18)
         if smap is not None:
             self.replace_map(smap)
 
@@ -203,10 +204,25 @@ class Navigator:
                 events: list[Event]) -> EngineState:
         guide = self.route.guide
         if guide is not None:
-            events.append(spoken(say(guide.repeat_text(), Priority.GUIDANCE, state.stamp_ns,
-                                     key="guidance")))
+            events.append(spoken(replace(say(guide.repeat_text(), Priority.GUIDANCE, state.stamp_ns,
+                                             key="guidance"), requested=True)))
         else:
             events.append(Event(state.stamp_ns, Repeat()))
+        return state
+
+    def _blocked_step(self, state: EngineState, cmd: Command, words: Wording,
+                      events: list[Event]) -> EngineState:
+        """The walker refused a step: said at once with the way on (guide), or just the word."""
+        guide, pose = self.route.guide, state.pose
+        obstacle = cmd.text == "obstacle"
+        if guide is not None and pose is not None:
+            ann = guide.blocked(replace(pose, stamp_ns=state.stamp_ns), obstacle=obstacle)
+            if ann is not None:
+                events.append(spoken(ann))
+        elif state.stamp_ns - self._blocked_ns >= 1_000_000_000:  # at most once a second
+            self._blocked_ns = state.stamp_ns
+            text = words.book.text("blocked.obstacle" if obstacle else "blocked.wall")
+            events.append(spoken(say(text, Priority.WARNING, state.stamp_ns, key="blocked", ttl_s=1.0)))
         return state
 
     def _confirm_rotation(self, state: EngineState, cmd: Command, words: Wording,
@@ -295,6 +311,7 @@ _HANDLERS: dict[Action, Handler] = {
     Action.HOW_FAR: Navigator._how_far,
     Action.REPEAT: Navigator._repeat,
     Action.CONFIRM_ROTATION: Navigator._confirm_rotation,
+    Action.BLOCKED_STEP: Navigator._blocked_step,
     Action.LOUDER: Navigator._volume,
     Action.QUIETER: Navigator._volume,
     Action.VERBOSITY_UP: Navigator._verbosity,

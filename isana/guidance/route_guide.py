@@ -148,9 +148,12 @@ class RouteGuide:
                       waypoints=w.count(to_go, "route.waypoint_one", "route.waypoints"))
         wp = self.route.waypoints[self._next]
         if self._riding is None and wp.level == pose.level:
-            d = pose.distance_to(wp.x_m, wp.y_m)
+            # the way on: the waypoint, or the point to walk to first when a wall is in between
+            x, y = self._way_point(pose, wp)
+            d = pose.distance_to(x, y)
+            bearing = -_heading_error(pose, x, y) if d > 1e-6 else 0.0
             text += " " + w.text("status.how_far_next", distance=w.distance(d, s.units, s.step_m),
-                                 direction=w.direction(-self.heading_error_rad(pose), s.direction_style))
+                                 direction=w.direction(bearing, s.direction_style))
         return text
 
     def remaining_m(self, pose: Pose) -> float:

@@ -20,6 +20,7 @@ _TURN = re.compile(r"\bturn to (\d{1,2}) o'clock\b|\b(\d{1,2}) o'clock\b", re.IG
 _STEPS = re.compile(r"\b(\d+) steps?\b|\b(a|one) step\b", re.IGNORECASE)
 _AHEAD = re.compile(r"\bstraight ahead\b", re.IGNORECASE)
 _RIDE = re.compile(r"\bgo (up|down)\b", re.IGNORECASE)
+_AWAY = re.compile(r"\bsteps? away\b|\bto go\b", re.IGNORECASE)
 _NOT_ORDERS = re.compile(r"^(in \d+ steps?,|passing|you are in|route to|your destination|going to"
                          r"|obstacle|someone)", re.IGNORECASE)
 
@@ -36,14 +37,24 @@ class Heard:
 
 
 def parse_words(text: str) -> Heard | None:
-    """The order in a sentence, or ``None`` when it gives none (reminders, callouts, overviews)."""
-    low = text.strip().lower()
+    """The order in an utterance, or ``None`` when it gives none (reminders, callouts, overviews,
+    "Room 601 is 17 steps away"); of several sentences the last with an order wins."""
+    found: Heard | None = None
+    for sentence in re.split(r"(?<=[.!?])\s+", text.strip()):
+        heard = _parse_sentence(sentence)
+        if heard is not None:
+            found = heard
+    return found
+
+
+def _parse_sentence(sentence: str) -> Heard | None:
+    low = sentence.strip().lower()
     if "arrived" in low:
         return Heard(arrived=True)
     ride = _RIDE.search(low)
     if ride:
         return Heard(ride=ride.group(1))
-    if _NOT_ORDERS.search(low):
+    if _NOT_ORDERS.search(low) or _AWAY.search(low):
         return None
     m = _TURN.search(low)
     turn: float | None = None

@@ -5,6 +5,7 @@ the walker passed their point."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,16 +45,16 @@ class _Harness:
         self._offer = self.sink.offer
         self.sink.offer = self._offer_noting_point  # type: ignore[method-assign]
         self.last_word_t = 0.0
+        self.echo: Callable[[str, Any], None] | None = None
 
     def blocked_step(self, stamp_ns: int) -> None:
-        """A step the walls stopped: the guide says so at once (what the runner does with
-        ``Action.BLOCKED_STEP``)."""
-        guide = self.runner.engine.guide
-        if guide is None:
-            return
-        ann = guide.blocked(self.walker.pose(stamp_ns), obstacle=self.walker.last_obstacle is not None)
-        if ann is not None:
-            self.sink.offer(ann, self.runner.t_of(stamp_ns))
+        """A step the walls stopped: the engine hears ``Action.BLOCKED_STEP`` (as from the
+        runner's trainer keys) and says it at once."""
+        from isana.types import Action, Command
+
+        what = "obstacle" if self.walker.last_obstacle is not None else "wall"
+        self.runner.submit([Command(Action.BLOCKED_STEP, source="key", stamp_ns=stamp_ns, text=what)],
+                           stamp_ns)
 
     def _offer_noting_point(self, ann: Any, now_s: float) -> None:
         guide = self.runner.engine.guide
@@ -62,6 +63,8 @@ class _Harness:
         self._offer(ann, now_s)
 
     def _spoken(self, text: str, rec: Any) -> None:
+        if self.echo is not None:
+            self.echo(text, rec)
         self.last_word_t = max(self.last_word_t, rec.start_t)
         if self.report.first_direction_s is None and ("o'clock" in text or "straight ahead" in text):
             self.report.first_direction_s = rec.start_t  # the route starts at 0 s
@@ -80,13 +83,18 @@ class _Harness:
 
 def run_words_walk(from_place: str, to_place: str, *, map_path: str | None = None,
                    max_s: float = 300.0, depth_size: tuple[int, int] = (80, 60),
-                   log_path: str | None = None) -> WordsWalk:
-    """Walk from one place to another by the words alone; the figures of the walk."""
+                   log_path: str | None = None, scene_path: str | None = None,
+                   echo: Callable[[str, Any], None] | None = None) -> WordsWalk:
+    """Walk from one place to another by the words alone; the figures of the walk.
+
+    ``echo`` receives every utterance that started (as ``isana sim`` prints them)."""
     from isana.session import SessionSpec
 
     spec = SessionSpec(source="sim", map_path=map_path, from_place=from_place, to_place=to_place,
-                       log_path=log_path, depth_size=depth_size, header=(("walker", "words"),))
+                       log_path=log_path, depth_size=depth_size, scene_path=scene_path,
+                       header=(("walker", "words"),))
     h = _Harness(spec)
+    h.echo = echo
     smap = h.session.smap
     rep, runner, walker = h.report, h.runner, h.walker
     last_ns: int | None = None

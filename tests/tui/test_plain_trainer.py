@@ -1,0 +1,114 @@
+"""Plain mode as a full trainer (issue 17): driven by lines, as a screen-reader user types them."""
+
+from __future__ import annotations
+
+import argparse
+import io
+
+import pytest
+
+from isana_tui.plain import PlainConsole
+
+
+def _console(tmp_path) -> tuple[PlainConsole, io.StringIO]:
+    out = io.StringIO()
+    args = argparse.Namespace(map=None, from_place="Lobby", to_place=None, obstacles=None,
+                              speech=None, no_speech=True, log=str(tmp_path / "plain.jsonl"),
+                              no_log=False, source="sim", review=None)
+    return PlainConsole(args, stdin=io.StringIO(""), stdout=out), out
+
+
+def _new_lines(out: io.StringIO, seen: list[int]) -> list[str]:
+    lines = out.getvalue().splitlines()
+    fresh, seen[0] = lines[seen[0]:], len(lines)
+    return fresh
+
+
+def test_destinations_are_listed_as_they_are_said(tmp_path):
+    console, out = _console(tmp_path)
+    try:
+        console.intro()
+    finally:
+        console.session.close()
+    assert "1. room 101, level 1" in out.getvalue().splitlines()
+
+
+def test_help_lists_the_plain_mode_s_own_inputs(tmp_path):
+    console, out = _console(tmp_path)
+    try:
+        console.handle("help")
+    finally:
+        console.session.close()
+    text = out.getvalue()
+    for word in ("pageup", "page up", "up: one step forward", "mark NAME", "quit"):
+        assert word in text, word
+
+
+def test_every_step_says_one_short_line(tmp_path):
+    console, out = _console(tmp_path)
+    seen = [0]
+    try:
+        console.handle("up")
+        assert "Step." in _new_lines(out, seen)
+        for _ in range(40):  # walk into the lobby's wall
+            console.handle("up")
+        assert any(line.startswith("Blocked: wall ahead.") for line in _new_lines(out, seen))
+    finally:
+        console.session.close()
+
+
+@pytest.mark.parametrize("words", ["pageup", "page up", "go upstairs", "ride the elevator up"])
+def test_connectors_are_ridden_by_key_name_and_by_phrase(tmp_path, words):
+    console, out = _console(tmp_path)
+    try:
+        walker = console.session.walker
+        elevator = next(c for c in console.session.smap.connectors if c.kind == "elevator")
+        walker.place(elevator.x_m, elevator.y_m)
+        console.handle(words)
+        assert walker.level == 6, out.getvalue()[-400:]
+        assert "I did not understand" not in out.getvalue()
+    finally:
+        console.session.close()
+
+
+class _Keys:
+    """A walker for the follower that presses plain-mode lines instead of moving itself."""
+
+    def __init__(self, console: PlainConsole, out: io.StringIO, seen: list[int]) -> None:
+        self.console, self.out, self.seen = console, out, seen
+        self.heard: list[str] = []
+
+    def apply(self, key: str):
+        from isana.sim.walker import WalkResult
+
+        self.console.handle(key)
+        fresh = _new_lines(self.out, self.seen)
+        self.heard += fresh
+        return WalkResult(key, 0.0, 0.0, any(line.startswith("Blocked") for line in fresh))
+
+
+def test_the_readme_trip_to_room_601_can_be_finished_in_plain_mode(tmp_path):
+    from isana.sim.follower import WordsFollower
+
+    console, out = _console(tmp_path)
+    seen = [0]
+    keys = _Keys(console, out, seen)
+    follower = WordsFollower(keys, step_period_s=0.0, turn_period_s=0.0)
+    try:
+        console.intro()
+        console.handle("take me to room 601")
+        for _ in range(3000):
+            for line in keys.heard + _new_lines(out, seen):
+                follower.hear(line)
+            keys.heard = []
+            if follower.arrived:
+                break
+            for key in follower.act(0.0):
+                if key in ("pageup", "pagedown"):
+                    console.handle(key)
+            if follower.idle:
+                console.handle("f")  # ask the way, as a trainee would
+    finally:
+        console.session.close()
+    assert follower.arrived, "\n".join(out.getvalue().splitlines()[-30:])
+    assert console.session.walker.level == 6
