@@ -207,7 +207,13 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
     def _refresh_place(self) -> None:
         pose = self.session.state.pose
         places = self.session.engine.places
-        if pose is not None and places is not None:
+        if pose is not None and places is not None and isinstance(self.session, FieldSession):
+            # the field console moves by itself: the room only (w says the whole description)
+            from isana.localization.place import region_name
+
+            self._place_text = f"You are in {region_name(places.region_at(pose))}, on level " \
+                               f"{pose.level}."
+        elif pose is not None and places is not None:
             self._place_text = places.describe(pose)
         elif pose is not None:
             self._place_text = f"x {pose.x_m:.1f} m, y {pose.y_m:.1f} m (no map loaded)"
@@ -237,7 +243,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         state = "finished" if s.finished else ("paused" if s.paused else "playing")
         interval = progress_interval_s(self.progress_setting)
         line = f"{PROGRESS_PREFIX} {state} at {s.speed:g} times"
-        if interval is not None:
+        if s.finished:
+            line += f", {self._replay_seconds():.0f} s of the recording played"
+        elif interval is not None:
             shown = math.floor(self._replay_seconds() / interval) * interval
             line += f", {shown:g} s of the recording played"
         return line
@@ -254,7 +262,8 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         lines = main_facts(s.engine, s.state, title=title, speech=self.speech_name,
                            listening=self.listening,
                            last_said=self.transcript[-1].text if self.transcript else None,
-                           place_text=self._place_text)
+                           place_text=self._place_text,
+                           degrees=not isinstance(s, FieldSession))
         if isinstance(s, FieldSession):
             lines.insert(1, self._progress_line(s))
         return lines

@@ -25,8 +25,13 @@ def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[s
 
 
 def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, listening: bool,
-               last_said: str | None, place_text: str | None) -> list[str]:
-    """Every fact of the trainer's main screen, one a line, most stable first."""
+               last_said: str | None, place_text: str | None,
+               degrees: bool = True) -> list[str]:
+    """Every fact of the trainer's main screen, one a line, most stable first.
+
+    ``degrees=False`` (the field console, where a hand-held camera turns all the time) words
+    the heading as a compass point only, so the line changes only when that point does.
+    """
     mode = "Navi-aid" if state.mode == "navi" else "Idle"
     facts = [title]
     if state.mode == "navi" and state.destination is not None:
@@ -38,7 +43,8 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
     pose = state.pose
     if pose is not None:
         heading = round(math.degrees(pose.yaw_rad)) % 360
-        facts.append(f"Level {pose.level}, facing {_compass(heading)} ({heading} degrees)")
+        facts.append(f"Level {pose.level}, facing {_compass(heading)}"
+                     + (f" ({heading} degrees)" if degrees else ""))
     if state.mode == "navi" and state.route is not None:
         guide: Any = engine.guide
         route = state.route

@@ -122,8 +122,8 @@ def _check_places(args: argparse.Namespace) -> None:
         if args.from_place is not None:
             raise UsageError("--from is for the trainer; a recording starts where it was made")
         return
-    from isana.session import load_map_or_demo
     from isana.mapping.places import resolve_place
+    from isana.session import load_map_or_demo
 
     smap, _path = load_map_or_demo(args.map)
     start = None

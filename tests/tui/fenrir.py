@@ -8,6 +8,7 @@ stdin on a pty we own (it reads the window size there) and that pty read all the
 from __future__ import annotations
 
 import configparser
+import contextlib
 import fcntl
 import os
 import pty
@@ -132,10 +133,8 @@ class Fenrir:
     def close(self) -> None:
         """Stop Fenrir and the program under it."""
         self._stop.set()
-        try:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
             os.killpg(os.getpgid(self.pid), signal.SIGTERM)
-        except (ProcessLookupError, PermissionError):
-            pass
         end = time.monotonic() + 5
         while time.monotonic() < end:
             done, _status = os.waitpid(self.pid, os.WNOHANG)

@@ -4,7 +4,6 @@ going back; the first row says what screen it is. What a screen reader reads is 
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 import time

@@ -31,7 +31,8 @@ class TmuxApp:
         full.update(env or {})
         exports = " ".join(f"{k}={_quote(v)}" for k, v in full.items()
                            if k.startswith(("ISANA_", "NO_COLOR", "PATH", "HOME", "XDG_")))
-        cmd = f"env -u COLUMNS -u LINES {exports} {_quote(sys.executable)} -m isana tui {' '.join(map(_quote, args))}"
+        program = " ".join(map(_quote, [sys.executable, "-m", "isana", "tui", *args]))
+        cmd = f"env -u COLUMNS -u LINES {exports} {program}"
         self._tmux("new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd)
         self._tmux("set-option", "-t", self.name, "remain-on-exit", "on")
 
