@@ -54,7 +54,19 @@ def test_typed_intents_become_commands_that_need_no_confirmation() -> None:
     cmd = intent_command(Intent("navigate", "601"), source="text", stamp_ns=5, text="go to 601")
     assert (cmd.action, cmd.destination, cmd.source, cmd.stamp_ns, cmd.text) == (
         "navigate", "601", "text", 5, "go to 601")
-    assert getattr(cmd, "confirm_first", False) is False
+    assert cmd.confirm_first is False
+    assert intent_command(Intent("navigate", "601"), confirm_first=True).confirm_first is True
+    assert intent_command(Intent("stop"), confirm_first=True).confirm_first is False  # only a route
+
+
+def test_a_recognized_destination_becomes_a_command_that_asks_first() -> None:
+    from isana.hmi.asr import Recognition, voice_command
+
+    rec = Recognition("go to six oh one", Intent("navigate", "601"), 0.4, confirm_first=True)
+    cmd = voice_command(rec, stamp_ns=7)
+    assert cmd is not None
+    assert (cmd.action, cmd.destination, cmd.source, cmd.confirm_first) == ("navigate", "601", "voice", True)
+    assert voice_command(Recognition("", None, 0.1)) is None
 
 
 def test_confusable_destinations_are_the_ones_a_phone_or_two_apart() -> None:

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Any, Literal
+from typing import Literal
 
 from isana.intent.parse import Intent
-from isana.types import Command
+from isana.types import Action, Command
 
 __all__ = ["intent_command"]
-
-_COMMAND_FIELDS = frozenset(f.name for f in dataclasses.fields(Command))
 
 
 def intent_command(
@@ -24,10 +21,7 @@ def intent_command(
     """The command for ``intent``; ``confirm_first`` asks the navigator to confirm the destination.
 
     Typed text is never a mishearing (``confirm_first`` False); the voice path passes the
-    recognizer's decision (:func:`isana.hmi.asr.voice_command`).
+    recognizer's decision (:func:`isana.hmi.asr.voice_command`). Only a navigation is confirmed.
     """
-    extra: dict[str, Any] = {}
-    if "confirm_first" in _COMMAND_FIELDS:  # the field lands with the engine's Action enum
-        extra["confirm_first"] = bool(confirm_first and intent.action == "navigate")
-    return Command(intent.action, source=source, stamp_ns=stamp_ns,  # type: ignore[arg-type]
-                   destination=intent.destination, text=text, **extra)
+    return Command(Action(intent.action), source=source, stamp_ns=stamp_ns, destination=intent.destination,
+                   text=text, confirm_first=bool(confirm_first and intent.action == Action.NAVIGATE))

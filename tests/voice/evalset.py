@@ -36,6 +36,15 @@ _BABBLE_TEXT = (
 _BABBLE_VOICES = ("en-us", "en-gb", "en-us+f2", "en-gb-x-rp")
 
 
+def demo_destinations() -> list[str]:
+    """The demo building's destination names (the app's default building), in map order."""
+    from isana.io.mapfile import load_map
+    from isana.mapping.places import destinations
+    from isana.resources import DEMO_DIR
+
+    return list(dict.fromkeys(p.name for p in destinations(load_map(DEMO_DIR / "building.json"))))
+
+
 @dataclass(frozen=True)
 class Item:
     """One utterance: its text, what it means (None: out of grammar) and how it is spoken."""

@@ -40,14 +40,25 @@ from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
 from isana.intent import Grammar, load_grammar, parse_intent
 from isana.intent.confusion import destination_confusability
 
-__all__ = ["DEFAULT_MIN_CONFIDENCE", "DEFAULT_STATE_MARGIN", "DEFAULT_SURE_ABOVE", "PocketSphinxRecognizer"]
+__all__ = [
+    "DEFAULT_MIN_CONFIDENCE",
+    "DEFAULT_STATE_MARGIN",
+    "DEFAULT_SURE_ABOVE",
+    "PocketSphinxRecognizer",
+    "highpass",
+    "suppress_stationary_noise",
+]
 
 #: Utterances whose confidence is below this are rejected (tuned on tests/voice/tuning_set.toml).
-DEFAULT_MIN_CONFIDENCE = 0.27
+DEFAULT_MIN_CONFIDENCE = 0.28
 #: Extra confidence cancel / stop / reset / confirm / rides need (tuned on the tuning set).
-DEFAULT_STATE_MARGIN = 0.03
+DEFAULT_STATE_MARGIN = 0.05
 #: A destination heard with at least this confidence (and no close neighbour) needs no confirmation.
 DEFAULT_SURE_ABOVE = 0.6
+#: Hum and rumble cut-off, and the strength of the steady-noise subtraction (tuning set: HVAC at
+#: 10 dB 5 -> 14 of 31 right, babble 3 -> 6, clean 27 -> 26).
+DEFAULT_HIGHPASS_HZ = 250.0
+DEFAULT_DENOISE = 1.0
 
 #: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
 CONFIDENCE_COVER_POWER = 1.0
@@ -100,6 +111,8 @@ class PocketSphinxRecognizer(RecognizerBase):
         cmn: str = "batch",
         pad_s: float = 0.3,
         garbage_weight: float | None = None,
+        highpass_hz: float = DEFAULT_HIGHPASS_HZ,
+        denoise: float = DEFAULT_DENOISE,
     ) -> None:
         try:
             import pocketsphinx
@@ -115,6 +128,8 @@ class PocketSphinxRecognizer(RecognizerBase):
             raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
         self.cmn = cmn
         self.pad_s = float(pad_s)
+        self.highpass_hz = float(highpass_hz)
+        self.denoise = float(denoise)
         extra = {"cmn": "batch"} if cmn == "batch" else {}
         config = pocketsphinx.Config(
             lm=None, logfn=os.devnull, **{**DECODER_SETTINGS, **extra, **(settings or {})}
@@ -166,6 +181,10 @@ class PocketSphinxRecognizer(RecognizerBase):
         """Recognize one utterance; rejected (intent None, text "") below ``min_confidence``."""
         pcm = to_pcm16(samples, rate_hz, DECODER_RATE_HZ)
         duration_s = len(pcm) / DECODER_RATE_HZ
+        if self.highpass_hz > 0:
+            pcm = highpass(pcm, self.highpass_hz)
+        if self.denoise > 0:
+            pcm = suppress_stationary_noise(pcm, self.denoise)
         pcm = self._pad(pcm)
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
@@ -270,6 +289,40 @@ class PocketSphinxRecognizer(RecognizerBase):
     def close(self) -> None:
         """Release the decoder."""
         self._decoder = None  # type: ignore[assignment]
+
+
+def highpass(pcm: np.ndarray, cutoff_hz: float) -> np.ndarray:
+    """Mains hum and fan rumble removed below ``cutoff_hz`` (4th-order Butterworth, zero phase)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    if pcm.size < 64:
+        return pcm
+    sos = butter(4, cutoff_hz, btype="highpass", fs=DECODER_RATE_HZ, output="sos")
+    y = sosfiltfilt(sos, pcm.astype(np.float64))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+
+def suppress_stationary_noise(pcm: np.ndarray, strength: float, floor: float = 0.1) -> np.ndarray:
+    """Spectral subtraction of a steady noise (hum, fans, hiss) estimated by minimum statistics.
+
+    The noise power of each frequency is its 20th percentile over the utterance's 32 ms frames
+    (speech comes and goes, steady noise stays); ``strength`` times it is subtracted from each
+    frame's power, never below ``floor`` of the frame's own power (less musical noise).
+    """
+    from scipy.signal import istft, stft
+
+    if pcm.size < 2048:
+        return pcm
+    x = pcm.astype(np.float64)
+    _f, _t, spec = stft(x, fs=DECODER_RATE_HZ, nperseg=512, noverlap=384)
+    power = np.abs(spec) ** 2
+    noise = np.percentile(power, 20, axis=1, keepdims=True)
+    gain = np.sqrt(np.maximum(1.0 - strength * noise / np.maximum(power, 1e-12), floor**2))
+    _t2, y = istft(spec * gain, fs=DECODER_RATE_HZ, nperseg=512, noverlap=384)
+    y = y[: x.size]
+    if y.size < x.size:
+        y = np.pad(y, (0, x.size - y.size))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
 
 
 def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:

@@ -1,0 +1,74 @@
+"""Voice commands measured on the held-out set (never used for tuning), and the sets kept apart.
+
+The default run decodes a small fixed subset (clean and street noise at 10 dB) with floors that
+fail when recognition gets worse; ``-m slow`` decodes the whole held-out set (every voice, noise
+type and SNR) and checks the figures docs/VOICE.md reports.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from tests.voice.evalset import HELDOUT, TUNING, EvalSet, demo_destinations, evaluate, load_set
+
+needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
+
+
+def test_the_held_out_set_shares_no_voice_phrase_or_sentence_with_the_tuning_set() -> None:
+    held, tune = load_set(HELDOUT), load_set(TUNING)
+    assert not {i.voice for i in held.commands} & {i.voice for i in tune.commands}
+    assert not {i.text for i in held.commands} & {i.text for i in tune.commands}
+    assert not {i.text for i in held.out_of_grammar} & {i.text for i in tune.out_of_grammar}
+    assert not {i.rate_wpm for i in held.commands} & {i.rate_wpm for i in tune.commands}
+    assert held.seed != tune.seed
+    assert set(held.noises) == {"babble", "hvac", "street"} and set(held.snrs_db) == {20.0, 10.0, 5.0}
+
+
+def test_every_held_out_command_parses_to_its_intent_and_no_sentence_does() -> None:
+    from isana.intent import parse_intent
+
+    names = demo_destinations()
+    held = load_set(HELDOUT)
+    for item in held.commands:
+        assert parse_intent(item.text, names) == item.expected, item.text
+    for item in held.out_of_grammar:
+        assert parse_intent(item.text, names) is None, item.text
+
+
+@pytest.fixture(scope="module")
+def recognizer():
+    pytest.importorskip("pocketsphinx")
+    from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
+
+    rec = PocketSphinxRecognizer(demo_destinations())
+    yield rec
+    rec.close()
+
+
+def _subset(s: EvalSet) -> EvalSet:
+    commands = tuple(s.commands[k] for k in (0, 2, 3, 8, 10, 12, 16, 20, 24, 28))
+    return EvalSet(s.name, s.seed, commands, s.out_of_grammar[:6], ("street",), (10.0,))
+
+
+@needs_espeak
+def test_a_fixed_held_out_subset_meets_its_floors(recognizer) -> None:
+    tallies = evaluate(recognizer, _subset(load_set(HELDOUT)))
+    clean, noisy = tallies["clean"], tallies["10 dB"]
+    report = "\n".join(tallies["all"].failures)
+    assert tallies["all"].wrong_destination_unconfirmed == 0, report
+    assert clean.right >= 7, report  # measured 8/10
+    assert noisy.right >= 6, report  # measured 7/10
+    assert tallies["all"].rejected_oog >= 8, report  # measured 10/12
+
+
+@needs_espeak
+@pytest.mark.slow
+def test_the_whole_held_out_set(recognizer) -> None:
+    tallies = evaluate(recognizer, load_set(HELDOUT))
+    report = "\n".join(tallies["all"].failures)
+    assert tallies["all"].wrong_destination_unconfirmed == 0, report
+    assert tallies["clean"].accuracy >= 0.75, report
+    assert tallies["all"].rejection >= 0.9, report
+    assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"
