@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import shutil
+import contextlib
 import sys
 from pathlib import Path
 
 from isana.commands._common import print_json
-from isana.errors import UsageError
+from isana.errors import BagError, UsageError
 
 NAME = "import"
 
@@ -47,17 +47,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Read the dataset, write the bag, report what was written."""
-    from isana.io.bags import BagRecorder
+    from isana.io.bags import BagRecorder, remove_recording
     from isana.io.sources.datasets import open_dataset
 
     out = Path(args.output)
-    if out.exists():
+    if out.exists() or out.is_symlink():
         if not args.force:
             raise UsageError(f"{out}: exists already; choose another name or pass --force")
-        if out.is_dir():
-            shutil.rmtree(out)
-        else:
-            out.unlink()
+        remove_recording(out)  # only a bag isana wrote (a folder with its marker), never a tree
     source = open_dataset(args.kind, args.folder)
     print(f"isana import: {source.describe()}", file=sys.stderr)
     recorder = BagRecorder(
@@ -68,13 +65,12 @@ def run(args: argparse.Namespace) -> int:
             for frame in source:
                 recorder.write(frame)
     except BaseException:
-        if out.is_dir():
-            shutil.rmtree(out, ignore_errors=True)
-        elif out.exists():
-            out.unlink()
+        with contextlib.suppress(OSError, BagError):
+            remove_recording(out)
         raise
     stats = source.stats
     if recorder.depth_written == 0:
+        remove_recording(out)  # a refused import leaves no empty bag
         raise UsageError(
             f"{args.folder}: no usable frame to import ({stats.frames_skipped} skipped); "
             f"reasons: {dict(stats.skipped)}"

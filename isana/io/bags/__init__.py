@@ -34,7 +34,7 @@ from isana.io.bags.messages import (
     quat_rotate,
 )
 from isana.io.bags.reader import BagSource, open_bag_source
-from isana.io.bags.writer import BagRecorder
+from isana.io.bags.writer import BagRecorder, remove_recording
 
 __all__ = [
     "CAMERA_INFO",
@@ -60,4 +60,5 @@ __all__ = [
     "pose_from_transform",
     "quat_multiply",
     "quat_rotate",
+    "remove_recording",
 ]

@@ -229,6 +229,9 @@ def _write_ros2(folder: Path, bag: SalvagedBag) -> None:
         if cid in conns:
             writer.write(conns[cid], stamp, _unzstd(data) if compressed else data)
     writer.close()
+    from isana.io.bags.writer import MARKER
+
+    (folder / MARKER).write_text("a recording made by isana\n", encoding="utf-8")
     os.chmod(folder, PRIVATE_DIR_MODE)
     for child in folder.iterdir():
         os.chmod(child, PRIVATE_FILE_MODE)

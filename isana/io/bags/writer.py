@@ -21,6 +21,36 @@ from isana.types import DepthFrame, Frame, Pose
 _CHUNK_BYTES = 256 * 1024
 
 
+#: the file isana puts in every ROS 2 bag folder it writes, so it removes only its own
+MARKER = ".isana-recording"
+
+
+def remove_recording(path: Path) -> None:
+    """Remove a recording isana wrote (to replace it): a ``.bag``/``.mcap`` file, or a folder
+    holding :data:`MARKER`, and then only the files a recording holds. BagError for anything
+    else: a folder of the user's is never deleted."""
+    if path.is_symlink() or path.is_file():
+        if path.suffix not in (".bag", ".mcap") and not path.is_symlink():
+            raise BagError(f"{path}: is not a bag isana wrote (not .bag or .mcap); remove it yourself "
+                           "or choose another name")
+        path.unlink()
+        return
+    if not path.is_dir():
+        return
+    if not (path / MARKER).is_file():
+        raise BagError(f"{path}: is a folder isana did not write (no {MARKER} in it); remove it "
+                       "yourself or choose another name")
+    ours = [p for p in path.iterdir()
+            if p.is_file() and (p.name in (MARKER, "metadata.yaml") or p.suffix in (".mcap", ".db3"))]
+    others = [p.name for p in path.iterdir() if p not in ours]
+    if others:
+        raise BagError(f"{path}: also holds {', '.join(sorted(others)[:3])}, which isana did not "
+                       "write; remove them yourself or choose another name")
+    for p in ours:
+        p.unlink()
+    path.rmdir()
+
+
 def _make_private(path: Path) -> None:
     """Owner-only modes for a recording: 0600 files, 0700 folders (best effort)."""
     with contextlib.suppress(OSError):
@@ -199,6 +229,8 @@ class BagRecorder:
 
                     self._writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
             self._writer.open()
+            if self._target.is_dir():  # what 'import --force' may remove: recognised by this
+                (self._target / MARKER).write_text("a recording made by isana\n", encoding="utf-8")
             _make_private(self._target)  # a recording is a location trace, like a session log
             for topic, msgtype in (
                 (self.depth_topic, COMPRESSED_IMAGE if self.depth_format == "png" else IMAGE),
