@@ -44,9 +44,10 @@ def register(sub: Any) -> None:
     p.add_argument("--cx", type=float, required=True, help="principal point x, pixels")
     p.add_argument("--cy", type=float, required=True, help="principal point y, pixels")
     p.add_argument("--depth-scale", type=float, default=None, metavar="M",
-                   help="metres per unit of 16-bit depth, taken as given (default: millimetres, "
-                   "checked: disparity or bit-rotated values are converted, an implausible range "
-                   "refused); float images are metres")
+                   help="metres per unit of 16-bit depth (default 0.001 = millimetres); checked: "
+                   "disparity or bit-rotated values are converted with a note, a range no depth "
+                   "camera sees is refused (--depth-format mm trusts millimetres); float images "
+                   "are metres")
     p.add_argument("--depth-format", choices=("tum", "7scenes", "nyu-raw", "sunrgbd", "mm", "m"),
                    default=None, help="how the dataset stores depth: tum (5000 per metre), 7scenes "
                    "(mm, 65535 = none), nyu-raw (Kinect disparity), sunrgbd (mm rotated by 3 bits), mm, m")

@@ -83,19 +83,21 @@ def interpret_depth(depth: np.ndarray, *, source: str, fmt: str | None = None,
                     scale_m: float | None = None) -> DepthInterpretation:
     """The depth image with its encoding resolved.
 
-    ``fmt`` (a :data:`DEPTH_FORMATS` name) converts as that dataset stores depth; ``scale_m``
-    (metres per unit) is taken as given. With neither, a 16-bit image is taken as millimetres
-    after checks: raw disparity and bit-rotated values are converted (``note`` says so), a
-    scale that puts the median depth beyond 6 m or every pixel nearer than 0.2 m is refused.
-    Float images are metres.
+    ``fmt`` (a :data:`DEPTH_FORMATS` name) converts as that dataset stores depth, trusted. Else
+    a 16-bit image is read at ``scale_m`` metres per unit (default millimetres) after checks:
+    raw disparity and bit-rotated values are converted (``note`` says so), a scale that puts
+    the median depth beyond 6 m or every pixel nearer than 0.2 m is refused. Float images are
+    metres.
     """
     if fmt is not None:
         return _convert(depth, fmt, source)
-    if scale_m is not None or depth.dtype.kind == "f":
-        return DepthInterpretation(depth, 1.0 if depth.dtype.kind == "f" else float(scale_m or 0.001))
+    if depth.dtype.kind == "f":
+        return DepthInterpretation(depth, 1.0)
+    scale = 0.001 if scale_m is None else float(scale_m)
+    unit = "millimetres" if scale == 0.001 else f"{scale:g} m per unit"
     valid = depth[depth > 0]
     if valid.size == 0:
-        return DepthInterpretation(depth, 0.001)
+        return DepthInterpretation(depth, scale)
     top = int(valid.max())
     if top <= _KINECT_NO_RETURN and np.count_nonzero(valid == _KINECT_NO_RETURN) >= 0.001 * depth.size:
         return DepthInterpretation(_nyu_raw(depth), 1.0, (
@@ -105,14 +107,14 @@ def interpret_depth(depth: np.ndarray, *, source: str, fmt: str | None = None,
         return DepthInterpretation(_sunrgbd(depth), 0.001, (
             f"{source}: assumed SUN RGB-D depth (millimetres rotated left by 3 bits: every value a "
             "multiple of 8) and converted it; give --depth-format mm if it is plain millimetres"))
-    median_m = float(np.median(valid)) * 0.001
+    median_m = float(np.median(valid)) * scale
     if median_m > _MAX_MEDIAN_M:
         raise DepthError(
-            f"{source}: read as millimetres its median depth is {median_m:.1f} m, beyond an indoor "
+            f"{source}: read as {unit} its median depth is {median_m:.1f} m, beyond an indoor "
             "depth camera's range; give the encoding: --depth-format tum (5000 per metre), "
-            "7scenes, nyu-raw, sunrgbd, mm or m, or --depth-scale M")
-    if top * 0.001 < _MIN_MAX_M:
+            "7scenes, nyu-raw, sunrgbd, mm or m, or the right --depth-scale M")
+    if top * scale < _MIN_MAX_M:
         raise DepthError(
-            f"{source}: read as millimetres every depth is under {_MIN_MAX_M:g} m (largest value {top}); "
-            "are the pixels metres? give --depth-format m or --depth-scale M")
-    return DepthInterpretation(depth, 0.001)
+            f"{source}: read as {unit} every depth is under {_MIN_MAX_M:g} m (largest value {top}); "
+            "are the pixels metres? give --depth-format m or the right --depth-scale M")
+    return DepthInterpretation(depth, scale)

@@ -247,6 +247,7 @@ class ObstacleDetector:
         self._n_sectors = 2 * half + 1
         self._rays: dict[tuple[Any, ...], _Rays] = {}
         self._floor = FloorTracker(search_deg=s.floor_search_deg)
+        self._floor_camera: Intrinsics | None = None
 
     @property
     def settings(self) -> DetectionSettings:
@@ -375,6 +376,9 @@ class ObstacleDetector:
                        roll_rad: float, pitch_rad: float, camera_height_m: float) -> FloorPlane:
         """This frame's floor plane (``perception.floor_plane``), the given pose as its prior."""
         prior = FloorPlane.from_pose(roll_rad, pitch_rad, camera_height_m)
+        if intrinsics != self._floor_camera:  # another camera: what was learned does not carry over
+            self._floor.reset()
+            self._floor_camera = intrinsics
         rays = self._rays_for(intrinsics)
         stride = self._settings.pixel_stride * _FLOOR_STRIDE
         sub = np.asarray(depth[::stride, ::stride], dtype=np.float64)

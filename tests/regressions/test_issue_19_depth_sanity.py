@@ -136,3 +136,15 @@ def test_bad_tum_lists_are_one_line_and_exit_2(isana_cli, tmp_path: Path, depth_
     assert out.returncode == 2
     assert out.stderr.count("\n") == 1 and message in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_an_explicit_millimetre_scale_still_catches_disparity(metres: np.ndarray) -> None:
+    disparity = np.where(metres > 0, np.clip(1092.5 - 351.3 / np.maximum(metres, 1e-3), 0, 2046), 2047)
+    seen = interpret_depth(np.rint(disparity).astype(np.uint16), source="n.png", scale_m=0.001)
+    assert seen.note is not None and "disparity" in seen.note
+    tum = np.rint(metres * 5000).astype(np.uint16)
+    assert interpret_depth(tum, source="t.png", scale_m=0.0002).note is None
+    with pytest.raises(DepthError, match="read as millimetres its median depth"):
+        interpret_depth(tum, source="t.png", scale_m=0.001)
+    trusted = interpret_depth(tum, source="t.png", fmt="mm")
+    assert trusted.scale_m == 0.001 and trusted.note is None
