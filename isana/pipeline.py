@@ -105,6 +105,8 @@ class Engine:
         self._settings = value
         self.navigator.verbosity = value.verbosity
         self.route_stage.settings = RouteSettings(value.guide, value.haptic, value.speak_cue)
+        if self.localizer.places is not None:  # "where am I" in the user's units and directions
+            self.localizer.places.wording = self.wording
 
     @property
     def language(self) -> str:
@@ -121,6 +123,8 @@ class Engine:
         """Use an edited map (new POIs, connectors): places and destinations are rebuilt."""
         self.smap = smap
         self.localizer.replace_map(smap)
+        if self.localizer.places is not None:
+            self.localizer.places.wording = self.wording
         self.perceiver.replace_map(smap)
         self.replanner.replace_map(smap)
         self.route_stage.smap = smap

@@ -17,7 +17,7 @@ import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -177,6 +177,9 @@ class PlaceTracker:
         self.smap = smap
         self.settings = settings or PlaceSettings()
         self._distance_words = distance_words
+        #: the user's wording (an ``isana.guidance.wording.Wording``): when set, every distance
+        #: and direction of "where am I" and the callouts follows its units and clock/left-right
+        self.wording: Any = None
         self._index: dict[int, _LevelIndex] = {}
         self._state = _State()
 
@@ -351,6 +354,8 @@ class PlaceTracker:
         return items
 
     def _words(self, distance_m: float) -> str:
+        if self.wording is not None:
+            return str(self.wording.distance(distance_m))
         if self._distance_words is not None:
             return self._distance_words(distance_m)
         return format_distance(distance_m, self.settings.distance_unit, self.settings.step_m)
@@ -360,6 +365,8 @@ class PlaceTracker:
         dist = self._words(d)
         if d < 0.3:
             return "right here"
+        if self.wording is not None:
+            return f"{dist} {self.wording.where(math.atan2(right, forward))}"
         return f"{dist} at {bearing_to_clock(math.atan2(right, forward))} o'clock"
 
     def describe(self, pose: Pose) -> str:
