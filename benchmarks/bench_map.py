@@ -1,12 +1,15 @@
 """Map building speed on a 50,000-entity plan, and what the cache and the region growing save.
 
-    python benchmarks/bench_map.py [--entities 50000] [--repeat 3]
+    python benchmarks/bench_map.py [--entities 50000] [--repeat 3] [--baseline-tree DIR]
 
 Prints medians (seconds) and ratios, each against a baseline run side by side in this process:
   * reading: our reader vs exploding every entity through ezdxf's generic path tools
     (``virtual_entities`` + ``ezdxf.path.make_path(...).flattening``),
   * building twice: the first build vs loading the cached result (target < 10 s and < 0.2 s),
-  * region growing: connected-component labelling vs the paper's Prim's MST grown from every seed.
+  * region growing: connected-component labelling vs the paper's Prim's MST grown from every seed,
+  * with ``--baseline-tree DIR`` (an earlier checkout's source, e.g. from
+    ``git archive COMMIT isana | tar -x -C DIR``): that version's first build of the same plan,
+    run in a child process, side by side with this one's (the speed must stay within it).
 """
 
 from __future__ import annotations
@@ -100,10 +103,37 @@ def median_time(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
     return statistics.median(times)
 
 
+_CHILD_BUILD = """
+import sys, time
+t0 = time.perf_counter()
+from isana.io.floorplan import read_floorplan
+from isana.mapping.build import build_semantic_map
+smap = build_semantic_map([read_floorplan(sys.argv[1])])
+print(time.perf_counter() - t0, len(smap.levels[0].rooms), len(smap.levels[0].doors))
+"""
+
+
+def child_build(tree: Path | None, plan: Path) -> tuple[float, int, int]:
+    """(seconds, rooms, doors) of one first build by the source tree ``tree`` (None: this one)."""
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(tree or REPO))
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD_BUILD, str(plan)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=str(tree or REPO),
+    ).stdout.split()
+    return float(out[0]), int(out[1]), int(out[2])
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--entities", type=int, default=50_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--baseline-tree", type=Path, help="an earlier version's source tree to compare with")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmpd = Path(tmp)
@@ -148,6 +178,19 @@ def main() -> int:
             f"ratio {t_first / t_cached:.0f}x   "
             f"[{len(lvl.rooms)} rooms, {len(lvl.doors)} doors, grid {lvl.shape}]"
         )
+
+        if args.baseline_tree is not None:
+            ours_t, base_t = [], []
+            for _ in range(args.repeat):  # interleaved, fresh processes (imports included)
+                ours_t.append(child_build(None, plan))
+                base_t.append(child_build(args.baseline_tree, plan))
+            o = statistics.median(t for t, _, _ in ours_t)
+            b = statistics.median(t for t, _, _ in base_t)
+            print(
+                f"first build, fresh process: this tree {o:.2f} s "
+                f"({ours_t[0][1]} rooms, {ours_t[0][2]} doors)   baseline tree {b:.2f} s "
+                f"({base_t[0][1]} rooms, {base_t[0][2]} doors)   ratio {o / b:.2f}"
+            )
 
         # region growing on this plan's free grid: all regions at once vs Prim's from every seed
         free = ~(lvl.walls | lvl.doors_mask)

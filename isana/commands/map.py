@@ -158,13 +158,21 @@ def _run_build(args: argparse.Namespace) -> int:
         "door_min": args.door_min,
         "auto_connect": not args.no_auto_connect,
         "name": args.name,
+        "recover": bool(args.recover),
     }
     key = None if args.no_cache else map_cache.cache_key(paths, settings)
     smap = map_cache.load_cached(key) if key else None
     cached = smap is not None
     if smap is None:
         plans = [
-            read_floorplan(p, units=args.units, layers=rules, recover=args.recover, strict_extent=True)
+            read_floorplan(
+                p,
+                units=args.units,
+                layers=rules,
+                recover=args.recover,
+                strict_extent=True,
+                progress=_progress,
+            )
             for p in paths
         ]
         smap = build_semantic_map(
@@ -195,6 +203,10 @@ def _run_build(args: argparse.Namespace) -> int:
             + (f"; {issues} issues (see map info)" if issues else "")
         )
     return 0
+
+
+def _progress(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
 
 
 # info ----------------------------------------------------------------------------------------

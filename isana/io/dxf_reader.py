@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,9 +29,10 @@ from isana.io.dxf_shapes import (
 from isana.mapping.model import MapIssue
 from isana.mapping.plan import PlanArc, PlanShape, PlanText
 
-__all__ = ["MAX_BLOCK_DEPTH", "EntityReader", "repair_text", "short_error"]
+__all__ = ["EntityReader", "MAX_BLOCK_DEPTH", "PROGRESS_STEP", "repair_text", "short_error"]
 
 MAX_BLOCK_DEPTH = 16
+PROGRESS_STEP = 25_000  # entities between progress reports
 FLATTEN_TOL_M = 0.02  # metres of sagitta when flattening curves
 
 
@@ -73,6 +74,7 @@ class EntityReader:
     _skipped: Counter[str] = field(default_factory=Counter)
     _bases: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     _encodings: tuple[str, ...] = ("gb18030", "cp1252")
+    _fixed: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         try:  # the code page the header declares is the first guess for undecodable names
@@ -90,9 +92,12 @@ class EntityReader:
                 continue
 
     # top level ---------------------------------------------------------------------------
-    def read_layout(self, layout: Iterable[Any]) -> None:
+    def read_layout(self, layout: Iterable[Any], progress: Callable[[int], None] | None = None) -> None:
+        """Read every entity of a layout; ``progress(n)`` is called every PROGRESS_STEP entities."""
         tol = FLATTEN_TOL_M / max(self.scale, 1e-9)
-        for entity in layout:
+        for n, entity in enumerate(layout, start=1):
+            if progress is not None and n % PROGRESS_STEP == 0:
+                progress(n)
             dxftype = entity.dxftype()
             self.counts[dxftype] += 1
             handle = str(getattr(entity.dxf, "handle", "") or "")
@@ -141,7 +146,10 @@ class EntityReader:
         self.shapes.append(PlanShape(pts, loc.closed, layer, loc.dxftype, handle, self._fix(loc.block), arc))
 
     def _fix(self, name: str) -> str:
-        return repair_text(name, self._encodings) if name else name
+        fixed = self._fixed.get(name)
+        if fixed is None:
+            fixed = self._fixed[name] = repair_text(name, self._encodings) if name else name
+        return fixed
 
     def _emit_text(self, t: LocalText, handle: str) -> None:
         if t.layer in self._hidden_layers:

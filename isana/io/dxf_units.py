@@ -41,6 +41,8 @@ _EXTENT_GOOD_M = (5.0, 1000.0)
 _HEADER_BONUS = 1.5
 _MIN_MARGIN = 0.5  # the geometry overrules the header only when one unit clearly explains it best
 _MAX_SAMPLES = 20_000
+_SAMPLED = frozenset({"LINE", "POLYLINE", "CIRCLE", "HATCH", "SPLINE"})
+_MAX_GAP_SEGMENTS = 6_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,10 +146,16 @@ def gather_evidence(doc: Any) -> UnitEvidence:
     dims: list[float] = []
     pts: list[tuple[float, float]] = []
     segs: list[tuple[float, float, float, float]] = []
-    block_radii: dict[str, list[float]] = {}
-    for n, e in enumerate(doc.modelspace()):
-        if n > 4 * _MAX_SAMPLES:
-            break
+    block_radii: dict[tuple[str, float], list[float]] = {}
+    msp = doc.modelspace()
+    # straight lines are sampled (every step-th) in big drawings: their evidence (extent, wall
+    # gaps) is statistical; swings, blocks, texts and dimensions are rare and all looked at
+    step = max(1, len(msp) // (_MAX_SAMPLES // 4))
+    for n, e in enumerate(msp):
+        if step > 1 and n % step:
+            t = e.dxftype()
+            if t in _SAMPLED or (t == "LWPOLYLINE" and len(e) > 4):
+                continue
         try:
             _gather_one(doc, e, doors, texts, dims, pts, segs, block_radii)
         except Exception:  # noqa: BLE001 - evidence is a heuristic; an odd entity adds none
@@ -169,7 +177,7 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
     dims: list[float],
     pts: list[tuple[float, float]],
     segs: list[tuple[float, float, float, float]],
-    block_radii: dict[str, list[float]],
+    block_radii: dict[tuple[str, float], list[float]],
 ) -> None:
     t = e.dxftype()
     if t == "LINE":
@@ -177,8 +185,9 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
         pts += [(s[0], s[1]), (en[0], en[1])]
         segs.append((s[0], s[1], en[0], en[1]))
     elif t == "LWPOLYLINE":
-        vs = list(e.get_points("xyb"))
-        pts += [(v[0], v[1]) for v in vs]
+        arr = np.asarray(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)  # x, y, sw, ew, bulge
+        vs = [(float(r[0]), float(r[1]), float(r[4])) for r in arr]
+        pts += [(v[0], v[1]) for v in vs[:: max(1, len(vs) // 64)]]
         for a, b in zip(vs, vs[1:] + (vs[:1] if e.closed else []), strict=False):
             if abs(a[2]) < 1e-9:
                 segs.append((a[0], a[1], b[0], b[1]))
@@ -209,7 +218,7 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
         ip = e.dxf.insert
         pts.append((ip[0], ip[1]))
         scale = abs(float(e.dxf.get("xscale", 1.0)))
-        key = f"{e.dxf.name}@{scale:.4g}"
+        key = (str(e.dxf.name), round(scale, 4))
         if key not in block_radii:
             block_radii[key] = _block_door_radii(doc, str(e.dxf.name))
             doors += [r * scale for r in block_radii[key]]
@@ -256,7 +265,7 @@ def _wall_gaps(segs: list[tuple[float, float, float, float]]) -> list[float]:
     out: list[float] = []
     for axis in (0, 1):
         rows = []
-        for x0, y0, x1, y1 in segs[:_MAX_SAMPLES]:
+        for x0, y0, x1, y1 in segs[:_MAX_GAP_SEGMENTS]:
             a0, b0, a1, b1 = (x0, y0, x1, y1) if axis == 0 else (y0, x0, y1, x1)
             length = abs(a1 - a0)
             if length > 0 and abs(b1 - b0) <= 1e-6 * max(length, 1.0):

@@ -13,13 +13,13 @@ A damaged file is read again with ``ezdxf.recover``; what it repaired becomes ma
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from isana.errors import MapError
-from isana.io.dxf_reader import EntityReader, short_error
+from isana.io.dxf_reader import PROGRESS_STEP, EntityReader, short_error
 from isana.io.dxf_units import (
     INSUNITS,
     PLAUSIBLE_EXTENT_M,
@@ -31,7 +31,11 @@ from isana.io.dxf_units import (
 from isana.mapping.model import MapIssue
 from isana.mapping.plan import FloorPlan
 
+#: the most modelspace entities a plan may have (ezdxf reads about 15,000 a second)
+MAX_ENTITIES = 2_000_000
+
 __all__ = [
+    "MAX_ENTITIES",
     "UNIT_SCALES",
     "parse_layer_rules",
     "read_floorplan",
@@ -96,6 +100,7 @@ def read_floorplan(
     *,
     recover: bool = False,
     strict_extent: bool = False,
+    progress: Callable[[str], None] | None = None,
 ) -> FloorPlan:
     """Read one DXF floor into a FloorPlan in metres.
 
@@ -105,7 +110,8 @@ def read_floorplan(
     A file ezdxf cannot read normally is read again with ``ezdxf.recover`` (or at once with
     ``recover=True``). A plan that is under 3 m or over 2 km across in the unit judged gets an
     ``implausible_extent`` issue; with ``strict_extent`` (the command line) it is refused
-    unless ``units`` forced that unit.
+    unless ``units`` forced that unit. A plan of more than MAX_ENTITIES modelspace entities is
+    refused; ``progress`` gets a line now and then while a large one is read.
 
     Raises:
         MapError: the file is missing, empty, not DXF, damaged beyond recovery, only external
@@ -121,9 +127,17 @@ def read_floorplan(
     with _captured_ezdxf_log() as log_lines:
         doc = _open_document(p, data, recover, issues)
         with map_errors(p):
+            total = _entity_count(doc, p)
             judged = _drawing_units(doc, units, issues, p, strict_extent)
             reader = EntityReader(doc, judged.metres_per_unit)
-            reader.read_layout(doc.modelspace())
+            report = None
+            if progress is not None and total > PROGRESS_STEP:
+                say = progress
+
+                def report(n: int) -> None:
+                    say(f"{p.name}: read {n} of {total} entities")
+
+            reader.read_layout(doc.modelspace(), report)
     issues += reader.issues
     if log_lines:
         issues.append(
@@ -147,6 +161,17 @@ def read_floorplan(
         issues=tuple(issues),
         unit_reason=judged.reason,
     )
+
+
+def _entity_count(doc: Any, p: Path) -> int:
+    """Modelspace entities; MapError beyond MAX_ENTITIES (a plan that would take minutes)."""
+    total = len(doc.modelspace())
+    if total > MAX_ENTITIES:
+        raise MapError(
+            f"{p}: the drawing holds {total} entities, more than the {MAX_ENTITIES} a floor plan "
+            "may have; delete hatches, furniture and other floors in CAD, or export one floor"
+        )
+    return total
 
 
 def _empty_reason(p: Path, doc: Any, data: bytes) -> str:

@@ -31,9 +31,31 @@ from typing import Any
 import numpy as np
 
 from isana.errors import MapError
-from isana.mapping.model import Connector, Door, LevelMap, MapIssue, Poi, Region, SemanticMap
+from isana.mapping.model import (
+    MAX_GRID_CELLS,
+    RESOLUTION_RANGE_M,
+    Connector,
+    Door,
+    LevelMap,
+    MapIssue,
+    Poi,
+    Region,
+    SemanticMap,
+)
 
-__all__ = ["FORMAT", "VERSION", "load_map", "map_from_dict", "map_to_dict", "save_map"]
+__all__ = [
+    "FORMAT",
+    "MAX_TOTAL_CELLS",
+    "VERSION",
+    "load_map",
+    "map_from_dict",
+    "map_to_dict",
+    "map_to_json",
+    "save_map",
+]
+
+#: all levels together (a map file claiming more is refused before anything is allocated)
+MAX_TOTAL_CELLS = 2 * MAX_GRID_CELLS
 
 FORMAT = "isana-map"
 VERSION = 1
@@ -58,12 +80,17 @@ def _pack(arr: np.ndarray) -> dict[str, Any]:
 def _unpack(obj: Any, shape: tuple[int, int], where: str) -> np.ndarray:
     if not isinstance(obj, dict) or obj.get("encoding") != "zlib+base64":
         raise MapError(f"{where}: expected a packed grid {{'encoding': 'zlib+base64', ...}}")
-    try:
-        raw = zlib.decompress(base64.b64decode(obj["data"], validate=True))
-    except (KeyError, ValueError, zlib.error, TypeError) as err:
-        raise MapError(f"{where}: the grid data is damaged ({err})") from None
     n = shape[0] * shape[1]
     dtype = obj.get("dtype")
+    want = 4 * n if dtype == "int32" else (n + 7) // 8
+    try:
+        # never inflate more than the level needs: a few KB must not become gigabytes
+        z = zlib.decompressobj()
+        raw = z.decompress(base64.b64decode(obj["data"], validate=True), want + 1)
+        if len(raw) > want or z.unconsumed_tail:
+            raise MapError(f"{where}: the grid holds more data than its {shape[0]} × {shape[1]} cells")
+    except (KeyError, ValueError, zlib.error, TypeError) as err:
+        raise MapError(f"{where}: the grid data is damaged ({err})") from None
     if dtype == "bool":
         bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=n) if len(raw) * 8 >= n else None
         if bits is None:
@@ -132,6 +159,15 @@ def map_to_dict(smap: SemanticMap) -> dict[str, Any]:
         if key not in _KNOWN_KEYS:
             out[key] = value
     return out
+
+
+def map_to_json(smap: SemanticMap) -> str:
+    """The map file's text (every string valid UTF-8)."""
+    try:
+        obj = _clean_strings(map_to_dict(smap))
+        return json.dumps(obj, indent=1, ensure_ascii=False, allow_nan=False, default=_json_default)
+    except ValueError as err:
+        raise MapError(f"the map holds a value JSON cannot store ({err})") from None
 
 
 def save_map(smap: SemanticMap, path: str | Path) -> None:
@@ -238,6 +274,7 @@ def map_from_dict(obj: Any, where: str = "map") -> SemanticMap:
         raise MapError(
             f"{where}: map version {version!r} is not supported (this ISANA reads version {VERSION})"
         )
+    _check_total_cells(obj.get("levels"), where)
     try:
         levels = tuple(_level_from(lv, f"{where}: levels[{i}]") for i, lv in enumerate(obj.get("levels", [])))
         if not levels:
@@ -273,6 +310,24 @@ def map_from_dict(obj: Any, where: str = "map") -> SemanticMap:
     return SemanticMap(levels, connectors, pois, issues, str(obj.get("name", "") or ""), meta)
 
 
+def _check_total_cells(levels: Any, where: str) -> None:
+    """Refuse a map whose levels together claim more cells than any build makes."""
+    if not isinstance(levels, list):
+        return
+    total = 0
+    for lv in levels:
+        try:
+            rows, cols = (int(v) for v in lv["shape"])
+        except (KeyError, TypeError, ValueError):
+            continue  # reported with its level below
+        total += max(rows, 0) * max(cols, 0)
+    if total > MAX_TOTAL_CELLS:
+        raise MapError(
+            f"{where}: its levels claim {total} grid cells together, more than {MAX_TOTAL_CELLS}; "
+            "the file is damaged or not from 'isana map build'"
+        )
+
+
 def _num(v: Any) -> float:
     f = float(v)
     if not math.isfinite(f):
@@ -296,9 +351,17 @@ def _level_from(lv: Any, where: str) -> LevelMap:
         shape = (int(shape_list[0]), int(shape_list[1]))
         if shape[0] <= 0 or shape[1] <= 0:
             raise ValueError(f"bad grid shape {shape_list!r}")
+        if shape[0] * shape[1] > MAX_GRID_CELLS:
+            raise MapError(
+                f"{where}: a {shape[0]} × {shape[1]} grid is larger than any map this program builds "
+                f"({MAX_GRID_CELLS} cells); the file is damaged or not from 'isana map build'"
+            )
         res = _num(lv["resolution_m"])
-        if res <= 0:
-            raise ValueError(f"resolution_m {res} must be positive")
+        if not RESOLUTION_RANGE_M[0] <= res <= RESOLUTION_RANGE_M[1]:
+            raise MapError(
+                f"{where}: resolution_m {res:g} is outside "
+                f"{RESOLUTION_RANGE_M[0]:g}..{RESOLUTION_RANGE_M[1]:g} m; the file is damaged"
+            )
         grids = {g: _unpack(lv["grids"][g], shape, f"{where}.grids.{g}") for g in _GRIDS}
         regions = tuple(
             Region(

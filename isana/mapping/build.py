@@ -20,7 +20,7 @@ from isana.errors import MapError
 from isana.mapping.classify import Classified, classify_plan
 from isana.mapping.connectors import join_connector_symbols
 from isana.mapping.level import MIN_UNKNOWN_AREA_M2, LevelBuild, build_level_grids
-from isana.mapping.model import Connector, MapIssue, SemanticMap
+from isana.mapping.model import MAX_GRID_CELLS, RESOLUTION_RANGE_M, Connector, MapIssue, SemanticMap
 from isana.mapping.plan import FloorPlan, PlanShape
 from isana.mapping.raster import GridFrame
 
@@ -37,7 +37,6 @@ __all__ = [
 
 DEFAULT_RESOLUTION_M = 0.1
 DEFAULT_DOOR_MIN = 10
-MAX_GRID_CELLS = 60_000_000
 MARGIN_M = 1.0
 
 
@@ -127,7 +126,7 @@ def build_semantic_map(
     """
     if not plans:
         raise MapError("no floor plans given; pass at least one DXF file")
-    if not (math.isfinite(resolution_m) and 0.01 <= resolution_m <= 2.0):
+    if not (math.isfinite(resolution_m) and RESOLUTION_RANGE_M[0] <= resolution_m <= RESOLUTION_RANGE_M[1]):
         raise MapError(f"--resolution-m {resolution_m}: expected a cell size between 0.01 and 2 metres")
     if door_min < 1:
         raise MapError(f"--door-min {door_min}: expected a whole number of at least 1")

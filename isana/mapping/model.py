@@ -17,6 +17,8 @@ if TYPE_CHECKING:
     import numpy as np
 
 __all__ = [
+    "MAX_GRID_CELLS",
+    "RESOLUTION_RANGE_M",
     "Connector",
     "Door",
     "LevelMap",
@@ -25,6 +27,11 @@ __all__ = [
     "Region",
     "SemanticMap",
 ]
+
+#: the largest grid one level may have (the builder refuses more; a map file claiming more is damaged)
+MAX_GRID_CELLS = 60_000_000
+#: the grid cell sizes a map may use (metres)
+RESOLUTION_RANGE_M = (0.01, 2.0)
 
 RegionKind = Literal["room", "hallway", "unknown"]
 

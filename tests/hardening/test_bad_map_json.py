@@ -25,7 +25,34 @@ def _level(key: str, value: object) -> Callable[[dict[str, Any]], str]:
     return _edit(lambda d: d["levels"][0].__setitem__(key, value))
 
 
+def _grid_bomb(demo: dict[str, Any]) -> str:
+    """A level claiming 7,000 × 7,000 cells whose grids are a few KB of zlib'd zeros (issue 22:
+    a 779 KB map JSON allocated 3.4 GB); refused before anything is inflated."""
+    import base64
+    import zlib
+
+    doc = json.loads(json.dumps(demo))
+    lv = doc["levels"][0]
+    lv["shape"] = [7000, 7000]
+    zeros = base64.b64encode(zlib.compress(bytes(4 * 7000 * 7000), 9)).decode()
+    for g in lv["grids"].values():
+        g["data"] = zeros
+    return json.dumps(doc)
+
+
+def _many_levels(demo: dict[str, Any]) -> str:
+    doc = json.loads(json.dumps(demo))
+    lv = doc["levels"][0]
+    lv["shape"] = [7000, 7000]
+    doc["levels"] = [dict(lv, level=i) for i in range(1, 5)]
+    return json.dumps(doc)
+
+
 CASES: dict[str, tuple[Callable[[dict[str, Any]], str | bytes], str]] = {
+    "grid bomb (a 49 M cell level of zeros)": (_grid_bomb, "grid|cells"),
+    "levels claiming 196 M cells together": (_many_levels, "cells"),
+    "resolution 1e9 m": (_level("resolution_m", 1e9), "resolution"),
+    "resolution 1 mm": (_level("resolution_m", 0.001), "resolution"),
     "empty file": (lambda d: "", "not a map file"),
     "binary junk": (lambda d: JUNK, "not a map file"),
     "UTF-16": (lambda d: json.dumps(d).encode("utf-16"), "not UTF-8"),

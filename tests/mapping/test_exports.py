@@ -8,6 +8,9 @@ import re
 import pytest
 
 MODULES = [
+    "isana.io.dxf_reader",
+    "isana.io.dxf_shapes",
+    "isana.io.dxf_units",
     "isana.io.floorplan",
     "isana.io.mapfile",
     "isana.io.map_cache",
@@ -15,6 +18,8 @@ MODULES = [
     "isana.mapping.classify",
     "isana.mapping.connectors",
     "isana.mapping.editor",
+    "isana.mapping.labels",
+    "isana.mapping.layers",
     "isana.mapping.level",
     "isana.mapping.openings",
     "isana.mapping.outline",
@@ -23,6 +28,7 @@ MODULES = [
     "isana.mapping.regions",
     "isana.mapping.render",
     "isana.mapping.topology",
+    "isana.mapping.where",
 ]
 
 
