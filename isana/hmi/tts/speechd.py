@@ -80,8 +80,11 @@ class SpeechdSpeech:
         self.closed = False
         self._reader = threading.Thread(target=self._read_loop, name="isana-speechd", daemon=True)
         self._reader.start()
+        self._expected_end = 0.0
+        self.overruns = 0  #: utterances whose end speech-dispatcher never reported
         user = os.environ.get("USER", "user")
         self._command(f"SET self CLIENT_NAME {user}:{client_name}:main")
+        self._check_modules()
         self._command("SET self NOTIFICATION all on")
         self.apply_profile(self.profile)
         self._priority = "text"
@@ -196,6 +199,20 @@ class SpeechdSpeech:
         except queue.Empty:
             raise SpeechError(f"speech-dispatcher did not answer within {_REPLY_TIMEOUT_S:g} s") from None
 
+    def _check_modules(self) -> None:
+        """Refuse a speech-dispatcher with no synthesizer: its 'dummy' module plays a canned
+        clip and never reports the end, so every utterance would seem to last for ever."""
+        try:
+            reply = self._command("LIST OUTPUT_MODULES")
+        except SpeechError:
+            return  # an old daemon without the command: the end-of-speech watchdog still holds
+        modules = {line[4:].strip() for line in reply[:-1]} - {"", "dummy"}
+        if not modules:
+            self.close()
+            raise BackendUnavailable(
+                "speech-dispatcher has no speech synthesizer module (only 'dummy'): "
+                "'apt install speech-dispatcher-espeak-ng', or use the 'espeak' speech backend")
+
     # -- the protocol ------------------------------------------------------------------------
 
     def apply_profile(self, profile: VoiceProfile) -> None:
@@ -227,6 +244,12 @@ class SpeechdSpeech:
         with self._state:
             self._current_id = msg_id
             self._said_at = time.monotonic()
+            self._expected_end = self._said_at + _BEGIN_TIMEOUT_S + 2.0 * self._spoken_s(text) + 2.0
+
+    def _spoken_s(self, text: str) -> float:
+        """About how long ``text`` takes at the profile's rate (words or characters, the longer)."""
+        rate = max(60.0, float(self.profile.rate_wpm))
+        return max(len(text.split()) * 60.0 / rate, len(text) * 10.0 / rate) + 0.5
 
     def stop(self) -> None:
         """Cancel this client's speech and wait (briefly) for speech-dispatcher to confirm."""
@@ -241,7 +264,14 @@ class SpeechdSpeech:
             self._current_id = None
 
     def is_speaking(self) -> bool:
-        """Whether the last message has neither ended nor been cancelled."""
+        """Whether the last message has neither ended nor been cancelled.
+
+        Never true for ever: a message whose end speech-dispatcher has not reported long after
+        it should have ended (twice its length, plus the start-up allowance) is cancelled and
+        counted in ``overruns``, so the speech queue moves on.
+        """
+        if self._overran():
+            return False
         with self._state:
             if self._broken:
                 raise SpeechError(f"speech-dispatcher: {self._broken}")
@@ -258,6 +288,18 @@ class SpeechdSpeech:
                     f"{_BEGIN_TIMEOUT_S:g} s (no audio output?)"
                 )
             return True
+
+    def _overran(self) -> bool:
+        with self._state:
+            late = (self._current_id is not None and self._current_id not in self._finished
+                    and time.monotonic() > self._expected_end)
+            if late:
+                self._current_id = None
+                self.overruns += 1
+        if late:
+            with contextlib.suppress(SpeechError):
+                self._command("CANCEL self")  # stop whatever is still playing it
+        return late
 
     def close(self) -> None:
         """Cancel, say QUIT and close the socket (the daemon stays for other clients)."""
