@@ -1,0 +1,118 @@
+"""Every plan in ../shared/data/dxf against what its render shows (docs/MAPS.md, docs/img/map_*.png).
+
+Expectations are floors, not exact counts: a change that finds fewer rooms, labels or doors on
+any plan, picks another unit, or takes a note for a room name fails here. The real sizes come
+from the plans' sources (SOURCES.md); extents must lie within 15 % of them.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from isana.errors import MapError
+from isana.io.floorplan import read_floorplan
+from isana.mapping.build import build_semantic_map
+from isana.mapping.labels import room_label
+from isana.mapping.model import SemanticMap
+
+
+@dataclass(frozen=True)
+class Expect:
+    unit: str
+    size_m: tuple[float, float] | None  # the real building's width × depth, when known
+    rooms: int  # at least this many rooms
+    doors: int  # at least this many doors
+    names: tuple[str, ...] = ()  # rooms that must come out, each its own region
+
+
+CORPUS: dict[str, Expect] = {
+    # open-plan pavilion, no text: regions but no named rooms; a few of its swings are doors
+    "barcelona_pavilion_plan.dxf": Expect("m", (52.0, 23.0), 0, 6),
+    # long structured labels (房间编号：301 房间名称：…): numbers and names, no staff notes
+    "daoshi_floor3.dxf": Expect(
+        "mm", None, 33, 60, ("301 学生会办公室", "303,305 ERP实验室", "313 多功能室", "322 教工之家")
+    ),
+    # POLYLINE outlines and dimensions only (no doors, no text): the unit from the dimensions
+    "evilspirit_house_plan.dxf": Expect("m", None, 0, 0),
+    "fortcollins_creatorhub_floorplan.dxf": Expect(
+        "in", (30.0, 24.0), 9, 12, ("Wood Shop", "Metal Shop", "Sewing", "Laser Area", "3D Printers")
+    ),
+    "hal9k_hackerspace_aarhus_floorplan.dxf": Expect(
+        "cm", (23.8, 8.0), 10, 9, ("Fællesrum", "Serverrum", "Kemilab", "Lager", "E-lab")
+    ),
+    # rooms drawn on layers named for their numbers; doors are not drawn
+    "mit_medialab_E15_floor3_ML_3.dxf": Expect("cm", (95.0, 59.0), 50, 0, ("E15-344", "E14-348P")),
+    # reconstructed from a point cloud: few imprecise lines, door blocks
+    "pointcloud2cad_floor_plan.dxf": Expect("mm", None, 0, 6),
+    # header mm, drawn in m: all floors side by side, about 540 m across in all
+    "proxymix_escaldes_school.dxf": Expect("m", None, 3, 120),
+    "roomsize_office_ground_floor_lhs.dxf": Expect("m", (35.0, 28.0), 1, 8, ("LIFT 4",)),
+    "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 0),
+}
+SLOW = {"daoshi_floor3.dxf", "proxymix_escaldes_school.dxf", "roomsize_office_ground_floor_lhs.dxf"}
+REFUSED = {
+    "shanghaitech_admin_A-A1-10-01.dxf": r"XREF.*A1-RI-BF\.dwg",
+    "shanghaitech_teaching_A-A2-10-03.dxf": r"truncated",
+}
+_NOTE_FIELDS = re.compile(
+    r"管理人员|使用人员|使用面积|建筑面积|房间属性|^[上下]$|mq\s*=|^H\s*=", re.IGNORECASE
+)
+_built: dict[str, tuple[SemanticMap, tuple[float, float]]] = {}
+
+
+def _build(shared_data: Path, name: str) -> tuple[SemanticMap, tuple[float, float]]:
+    if name not in _built:
+        plan = read_floorplan(shared_data / "dxf" / name)
+        smap = build_semantic_map([plan])
+        assert plan.units == CORPUS[name].unit, plan.unit_reason
+        b = plan.bounds_m
+        assert b is not None
+        _built[name] = (smap, (b[2] - b[0], b[3] - b[1]))
+    return _built[name]
+
+
+def _params() -> list[object]:
+    return [pytest.param(n, marks=[pytest.mark.slow] if n in SLOW else []) for n in CORPUS]
+
+
+def test_the_corpus_lists_every_plan(shared_data: Path) -> None:
+    on_disk = {p.name for p in (shared_data / "dxf").glob("*.dxf")}
+    assert on_disk <= set(CORPUS) | set(REFUSED), on_disk - set(CORPUS) - set(REFUSED)
+
+
+@pytest.mark.parametrize("name", _params())
+def test_each_plan_keeps_its_unit_size_rooms_labels_and_doors(shared_data: Path, name: str) -> None:
+    want = CORPUS[name]
+    smap, (w, h) = _build(shared_data, name)
+    (lvl,) = smap.levels
+    if want.size_m is not None:
+        for got, real in zip(sorted((w, h)), sorted(want.size_m), strict=True):
+            assert abs(got - real) <= 0.15 * real, (name, (w, h), want.size_m)
+    else:
+        assert 3.0 <= max(w, h) <= 2000.0
+    assert len(lvl.rooms) >= want.rooms, [r.label for r in lvl.rooms]
+    assert len(lvl.doors) >= want.doors
+    merged = {i.message.split("'")[1] for i in smap.issues if i.code == "two_labels"}
+    labels = [r.label for r in lvl.rooms]
+    for room in want.names:
+        assert labels.count(room) == 1 and room not in merged, (room, labels)
+
+
+@pytest.mark.parametrize("name", _params())
+def test_no_note_is_taken_for_a_room_name(shared_data: Path, name: str) -> None:
+    smap, _ = _build(shared_data, name)
+    for r in smap.levels[0].regions:
+        if r.label is None:
+            continue
+        assert not _NOTE_FIELDS.search(r.label), r.label
+        assert room_label(r.label)[0] is not None, r.label
+
+
+@pytest.mark.parametrize("name", list(REFUSED))
+def test_plans_that_cannot_be_mapped_say_why(shared_data: Path, name: str) -> None:
+    with pytest.raises(MapError, match=REFUSED[name]):
+        read_floorplan(shared_data / "dxf" / name)
