@@ -74,6 +74,15 @@ class FloorPlane:
         return cls(float(up[0]), float(up[1]), float(up[2]), float(height_m))
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` over the last axis (np.cross's axis handling costs more than the product here)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def _grid_normals(points: np.ndarray, k: int = 2) -> np.ndarray:
     """Unit normals (facing the camera) of an (h, w, 3) point grid over a ±k baseline; NaN where unknown."""
     h, w, _ = points.shape
@@ -93,8 +102,8 @@ def _grid_normals(points: np.ndarray, k: int = 2) -> np.ndarray:
     centre = inv[k:-k, k:-k]
     ok &= np.abs(inv[k:-k, 2 * k:] + inv[k:-k, :-2 * k] - 2 * centre) < 0.1 * centre
     ok &= np.abs(inv[2 * k:, k:-k] + inv[:-2 * k, k:-k] - 2 * centre) < 0.1 * centre
-    n = np.cross(right, down)
-    norm = np.linalg.norm(n, axis=-1)
+    n = _cross(right, down)
+    norm = np.sqrt(np.einsum("ijk,ijk->ij", n, n))
     ok &= norm > 1e-12
     with np.errstate(invalid="ignore", divide="ignore"):
         n = n / norm[..., None]
@@ -114,12 +123,16 @@ def _dominant_up(normals: np.ndarray, prior_up: np.ndarray, search_deg: float) -
     near = normals[normals @ prior_up > math.cos(math.radians(search_deg))]
     if len(near) < 12:
         return None
-    e1 = np.cross(prior_up, [0.0, 0.0, 1.0] if abs(prior_up[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 = _cross(prior_up, np.array([0.0, 0.0, 1.0] if abs(prior_up[2]) < 0.9 else [1.0, 0.0, 0.0]))
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(prior_up, e1)
+    e2 = _cross(prior_up, e1)
     reach = math.sin(math.radians(search_deg))
     bins = max(4, round(2 * math.degrees(reach) / _VOTE_DEG))
-    votes, edges_a, edges_b = np.histogram2d(near @ e1, near @ e2, bins=bins, range=[[-reach, reach]] * 2)
+    width = 2 * reach / bins
+    ia = np.clip(((near @ e1 + reach) / width).astype(np.int64), 0, bins - 1)
+    ib = np.clip(((near @ e2 + reach) / width).astype(np.int64), 0, bins - 1)
+    votes = np.bincount(ia * bins + ib, minlength=bins * bins).reshape(bins, bins).astype(np.float64)
+    edges_a = edges_b = -reach + width * np.arange(bins + 1)
     smooth = votes.copy()  # a 3×3 box sum, so a peak split over two bins still wins
     smooth[1:] += votes[:-1]
     smooth[:-1] += votes[1:]
@@ -206,11 +219,11 @@ def estimate_floor_plane(points: np.ndarray, prior: FloorPlane, *, search_deg: f
     if not (min_height_m < height < max_height_m):
         return None
     # Area: the inliers' footprint on the plane in 0.25 m cells, and its extent both ways.
-    side = np.cross(up, [0.0, 0.0, 1.0])
+    side = _cross(up, np.array([0.0, 0.0, 1.0]))
     if np.linalg.norm(side) < 1e-6:
-        side = np.cross(up, [1.0, 0.0, 0.0])
+        side = _cross(up, np.array([1.0, 0.0, 0.0]))
     side /= np.linalg.norm(side)
-    ahead = np.cross(side, up)
+    ahead = _cross(side, up)
     pts = flat_p[inliers]
     u, w = pts @ side, pts @ ahead
     cell_u = np.floor(u / _CELL_M).astype(np.int64)
