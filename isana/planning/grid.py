@@ -48,14 +48,15 @@ def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
 
 
 def carve_doors(inflated: np.ndarray, blocked: np.ndarray, door_cells: np.ndarray,
-                radius_cells: float) -> np.ndarray:
+                radius_cells: float, min_radius_cells: float = 0.0) -> np.ndarray:
     """``inflated`` with every door that inflation closed opened again, as wide as it allows.
 
     A door (a connected group of door cells) is closed when none of its cells is free after
     inflation. Near such a door (within ``radius_cells`` + 1 of its cells) the blocked cells
     are inflated only by the radius the opening leaves room for (half its width less one
     cell), so the passage runs through the middle of the doorway. Raw ``blocked`` cells stay
-    blocked.
+    blocked, and the passage keeps at least ``min_radius_cells`` (the body) from the jambs: a door
+    narrower than the body stays closed.
     """
     door_cells = np.asarray(door_cells, dtype=bool)
     if not door_cells.any():
@@ -72,19 +73,22 @@ def carve_doors(inflated: np.ndarray, blocked: np.ndarray, door_cells: np.ndarra
         if (~inflated[sl] & mine).any():
             continue  # still open
         width = max(sl[0].stop - sl[0].start, sl[1].stop - sl[1].start)
-        by_radius.setdefault(max(0.0, min(radius_cells, width / 2.0 - 1.0)), []).append(k)
+        small = max(min_radius_cells, min(radius_cells, width / 2.0 - 1.0))
+        by_radius.setdefault(min(small, radius_cells), []).append(k)
     for small, ids in by_radius.items():
         zone = inflate(np.isin(labels, ids), radius_cells + 1.0) & ~blocked
         out[zone] = inflate(blocked, small)[zone]
     return out
 
 
-def traversable(blocked: np.ndarray, radius_cells: float, door_cells: np.ndarray | None = None) -> np.ndarray:
-    """Free cells (True) of a grid after inflation by ``radius_cells``, door openings kept."""
+def traversable(blocked: np.ndarray, radius_cells: float, door_cells: np.ndarray | None = None,
+                min_radius_cells: float = 0.0) -> np.ndarray:
+    """Free cells (True) of a grid after inflation by ``radius_cells``, door openings kept as
+    wide as they allow but never closer than ``min_radius_cells`` to their jambs."""
     blocked = np.asarray(blocked, dtype=bool)
     grown = inflate(blocked, radius_cells)
     if door_cells is not None:
-        grown = carve_doors(grown, blocked, door_cells, radius_cells)
+        grown = carve_doors(grown, blocked, door_cells, radius_cells, min_radius_cells)
     return ~grown
 
 

@@ -14,7 +14,7 @@ import math
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -38,6 +38,10 @@ class PlannerSettings:
 
     safety_radius_m: float = 0.3
     """The user's clearance from walls and furniture; the grid is inflated by it."""
+    body_radius_m: float = 0.2
+    """Half the user's body width (the trainer's walker, ``SimSettings.walker_radius_m``): no
+    fallback, corner smoothing or door opening ever leaves less clearance than this, so a route
+    never leads into a door jamb."""
     avoid_stairs: bool = False
     """Never route over stairs (the user's preference); elevators only."""
     replan_period_s: float = 4.0
@@ -124,7 +128,7 @@ class RoutePlanner:
             known = ", ".join(str(n) for n in self.smap.level_numbers)
             raise PlanningError(f"level {level} is not in the map (levels: {known})") from None
         radius_cells = self.settings.safety_radius_m / lvl.resolution_m
-        free = traversable(lvl.blocked, radius_cells, lvl.doors_mask)
+        free = traversable(lvl.blocked, radius_cells, lvl.doors_mask, self._body_cells(lvl))
         got = _LevelGrids(lvl, free, GridSearch(free), radius_cells)
         self._grids[level] = got
         return got
@@ -145,11 +149,18 @@ class RoutePlanner:
         ``snap_tolerance_m``; PlanningError naming ``what`` when there is none."""
         return self._snap(self.grids(level), x_m, y_m, what)
 
+    def _body_cells(self, lvl: Any) -> float:
+        """The body radius in cells (never more than the safety radius)."""
+        s = self.settings
+        return min(s.body_radius_m, s.safety_radius_m) / lvl.resolution_m
+
     def _fallback(self, grids: _LevelGrids, fraction: float) -> GridSearch:
         got = grids.fallbacks.get(fraction)
         if got is None:
             lvl = grids.level
-            free = traversable(lvl.blocked, grids.radius_cells * fraction, lvl.doors_mask)
+            body = self._body_cells(lvl)
+            free = traversable(lvl.blocked, max(grids.radius_cells * fraction, body), lvl.doors_mask,
+                               body)
             got = GridSearch(free)
             grids.fallbacks[fraction] = got
         return got
@@ -351,10 +362,10 @@ class RoutePlanner:
                 nodes_on.setdefault(lv, []).append(i)
         goal_grids = self.grids(goal.level)
         goal_cell = self._snap(goal_grids, goal.x_m, goal.y_m, "goal")
-        dist: dict[tuple[int, ...], float] = {("S",): 0.0}
-        prev: dict[tuple[int, ...], tuple[int, ...]] = {}
-        heap: list[tuple[float, tuple[int, ...]]] = [(0.0, ("S",))]
-        done: set[tuple[int, ...]] = set()
+        dist: dict[tuple[Any, ...], float] = {("S",): 0.0}
+        prev: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+        heap: list[tuple[float, tuple[Any, ...]]] = [(0.0, ("S",))]
+        done: set[tuple[Any, ...]] = set()
         while heap:
             d, node = heapq.heappop(heap)
             if node in done:
@@ -367,7 +378,7 @@ class RoutePlanner:
             else:
                 ci, level = node
                 here = (conns[ci].x_m, conns[ci].y_m)
-            nbrs: list[tuple[tuple[int, ...], float]] = []
+            nbrs: list[tuple[tuple[Any, ...], float]] = []
             for j in nodes_on.get(level, []):
                 if node != ("S",) and j == node[0]:
                     continue
@@ -389,7 +400,7 @@ class RoutePlanner:
                     heapq.heappush(heap, (nd, nb))
         if ("G",) not in done:
             return None
-        chain: list[tuple[int, ...]] = [("G",)]
+        chain: list[tuple[Any, ...]] = [("G",)]
         while chain[-1] != ("S",):
             chain.append(prev[chain[-1]])
         chain.reverse()

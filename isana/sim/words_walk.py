@@ -72,12 +72,13 @@ class _Harness:
             self.report.heard.append((rec.end_t, text))
             self.follower.hear(text)
         point = self.points.get((text, round(rec.queued_t, 6)))
-        if point is not None and self._passed(point[1], rec.start_t):
+        if point is not None and rec.start_t is not None and self._passed(point[1], rec.queued_t,
+                                                                          rec.start_t):
             self.report.late_utterances.append(text)
 
-    def _passed(self, wp: Any, t: float) -> bool:
-        """Whether the walker had come within 0.3 m of the point by ``t``."""
-        return any(tt <= t and lvl == wp.level and math.hypot(x - wp.x_m, y - wp.y_m) < 0.3
+    def _passed(self, wp: Any, from_t: float, to_t: float) -> bool:
+        """Whether the walker came within 0.3 m of the point between the offer and the start."""
+        return any(from_t <= tt <= to_t and lvl == wp.level and math.hypot(x - wp.x_m, y - wp.y_m) < 0.3
                    for tt, x, y, lvl in self.track)
 
 

@@ -21,8 +21,24 @@ def one_floor(door: int = 5) -> SemanticMap:
     return SemanticMap(levels=(two_rooms(door),))
 
 
+def test_a_door_narrower_than_the_body_is_never_routed_through():
+    """The trainer's body (0.4 m wide) does not fit a 0.4 m opening: no route into the jambs."""
+    from isana.errors import PlanningError
+
+    with pytest.raises(PlanningError):
+        RoutePlanner(one_floor(4)).plan(Waypoint(1.0, 1.0, 1), Waypoint(5.0, 3.0, 1))
+
+
+def test_the_planner_keeps_the_body_of_the_simulated_walker_clear():
+    from isana.planning.planner import PlannerSettings
+    from isana.sim.settings import SimSettings
+
+    planner = PlannerSettings()
+    assert SimSettings().walker_radius_m <= planner.body_radius_m <= planner.safety_radius_m
+
+
 def test_a_route_through_a_narrow_door_starts_and_ends_at_the_requested_points():
-    route = RoutePlanner(one_floor(4)).plan(Waypoint(1.0, 1.0, 1), Waypoint(5.0, 3.0, 1), destination="lobby")
+    route = RoutePlanner(one_floor(5)).plan(Waypoint(1.0, 1.0, 1), Waypoint(5.0, 3.0, 1), destination="lobby")
     assert route.waypoints[0] == Waypoint(1.0, 1.0, 1)
     assert route.waypoints[-1] == Waypoint(5.0, 3.0, 1)
     assert route.levels == (1,)
