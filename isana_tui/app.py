@@ -41,6 +41,8 @@ __all__ = ["IsanaApp", "run_app"]
 
 TICK_S = 0.2
 #: facts of the field console that change with every frame: they never pull the cursor
+#: the trainer's: the cane cue follows every small turn (the tone and the words carry it)
+TRAINER_VOLATILE = ("Cane:",)
 FIELD_VOLATILE = (PROGRESS_PREFIX, "Level ", "Next waypoint", "Cane:", "Obstacle")
 
 
@@ -152,8 +154,8 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
                 self.session.notice(notice)
         self._apply_preferences()
         self._refresh_place()
-        if isinstance(self.session, FieldSession):
-            self.main_screen.facts.volatile_prefixes = FIELD_VOLATILE
+        self.main_screen.facts.volatile_prefixes = (
+            FIELD_VOLATILE if isinstance(self.session, FieldSession) else TRAINER_VOLATILE)
         self.push_screen(self.main_screen)
         if self.review_logs is not None:
             self.action_review()

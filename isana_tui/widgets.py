@@ -68,13 +68,15 @@ class FactList(Widget, can_focus=True):
         return changed
 
     def _follow(self, old: Sequence[str], new: Sequence[str]) -> int:
-        """The first fact that changed, skipping volatile ones (the cursor stays put if only
-        volatile facts changed)."""
+        """The first new fact (one that was not shown before), skipping volatile ones; without
+        one, the cursor stays on the fact it was on (wherever that fact moved)."""
+        before = set(old)
+        volatile = self.volatile_prefixes
         for i, line in enumerate(new):
-            if i >= len(old) or old[i] != line:
-                if line.startswith(self.volatile_prefixes) and self.volatile_prefixes:
-                    continue
+            if line not in before and not (volatile and line.startswith(volatile)):
                 return i
+        if 0 <= self.cursor_line < len(old) and old[self.cursor_line] in new:
+            return list(new).index(old[self.cursor_line])
         return max(0, min(self.cursor_line, len(new) - 1))
 
     def move_cursor(self, delta: int) -> None:
