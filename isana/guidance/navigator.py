@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from isana.guidance.alerts import spoken
-from isana.guidance.wording import Wording, phrase, phrase_list, say
+from isana.guidance.wording import Wording, say
 from isana.records import ChangeVolume, Event, Repeat, SetVerbosity
 from isana.state import EngineState, Mode
 from isana.types import Action, Command, Priority
@@ -33,9 +33,6 @@ __all__ = [
     "Mode",
     "Navigator",
     "NavigatorSettings",
-    "phrase",
-    "phrase_list",
-    "say",
     "spoken_name",
 ]
 
