@@ -17,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from isana.errors import MapError
+from isana.mapping.align_floors import align_floors, shift_plan
 from isana.mapping.classify import Classified, classify_plan
 from isana.mapping.connectors import join_connector_symbols
 from isana.mapping.level import MIN_UNKNOWN_AREA_M2, LevelBuild, build_level_grids
@@ -137,7 +138,13 @@ def build_semantic_map(
         )
     if len(set(level_numbers)) != len(level_numbers):
         raise MapError(f"--levels {','.join(map(str, level_numbers))}: level numbers must differ")
+    plans = list(plans)
     classified = [classify_plan(p) for p in plans]
+    alignments = align_floors(plans, classified) if len(plans) > 1 else []
+    for i, al in enumerate(alignments):
+        if al.offset_m != (0.0, 0.0):
+            plans[i] = shift_plan(plans[i], *al.offset_m)
+            classified[i] = classify_plan(plans[i])
     frame_issues: list[MapIssue] = []
     frame = grid_frame_for(plans, resolution_m, classified, frame_issues)
     builds = [
@@ -154,6 +161,9 @@ def build_semantic_map(
     connectors: list[Connector] = []
     if auto_connect and len(builds) > 1:
         connectors = join_connector_symbols([(b.level.level, b.connector_symbols) for b in builds])
+    for b, al in zip(builds, alignments, strict=False):
+        b.source["offset_m"] = list(al.offset_m)
+        b.source["aligned_by"] = al.aligned_by
     meta: dict[str, object] = {
         "build": {"resolution_m": resolution_m, "door_min": door_min},
         "sources": [b.source for b in builds],

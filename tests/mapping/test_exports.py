@@ -14,6 +14,7 @@ MODULES = [
     "isana.io.floorplan",
     "isana.io.mapfile",
     "isana.io.map_cache",
+    "isana.mapping.align_floors",
     "isana.mapping.build",
     "isana.mapping.classify",
     "isana.mapping.connectors",
