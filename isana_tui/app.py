@@ -301,6 +301,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         from isana_tui.keys import spoken_help
 
         self.push_screen(HelpScreen())
+        # the engine records the request for help (the review counts them) and says its short
+        # summary; the key table then says every key of the main screen
+        self.session.press("h")
         self.session.notice(spoken_help())
 
     def action_transcript(self) -> None:

@@ -69,3 +69,18 @@ async def test_the_trainee_is_in_the_log_header_and_on_the_review_list(tmp_path)
     assert header["trainee"] == "Dana Example"
     line = describe_log(str(log))
     assert line.startswith("Dana Example, 20") and "Lobby to" in line and "did not arrive" in line
+
+
+async def test_help_is_said_from_the_key_table_and_logged_as_a_request_for_help(tmp_path):
+    from isana_tui.app import IsanaApp
+    from isana_tui.session import SessionOptions
+
+    log = tmp_path / "help.jsonl"
+    app = IsanaApp(SessionOptions(log_path=str(log)), speech=None, no_speech=True)
+    async with app.run_test() as pilot:
+        await pilot.press("h")
+        await pilot.pause()
+        said = [line.text for line in app.transcript]
+    assert spoken_help() in said
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    assert any(r.get("type") == "command" and r.get("action") == "help" for r in records)
