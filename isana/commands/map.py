@@ -23,37 +23,7 @@ def register(sub: Any) -> None:
     msub = p.add_subparsers(dest="map_command", metavar="ACTION", parser_class=type(p))
     p.set_defaults(func=run, map_func=_missing_action(p.prog))
 
-    b = msub.add_parser(
-        "build",
-        help="build a map from one DXF per level",
-        description="Build one map from DXF floor plans (one file per level).",
-    )
-    b.add_argument("plans", nargs="+", metavar="PLAN.dxf", help="DXF floor plans, one per level")
-    b.add_argument("--levels", help="level numbers, one per plan, e.g. 1,6 (default 1,2,...)")
-    b.add_argument(
-        "--units",
-        choices=["m", "cm", "mm", "in", "ft"],
-        help="drawing unit (default: the unit the geometry shows, $INSUNITS as a hint)",
-    )
-    b.add_argument(
-        "--layers",
-        action="append",
-        help="layer rules CATEGORY=LAYER[|LAYER...] (categories wall, door, label, furniture, "
-        "stairs, elevator, ignore; globs allowed); repeatable",
-    )
-    b.add_argument("--resolution-m", type=float, default=0.1, help="grid cell size in metres (default 0.1)")
-    b.add_argument("--door-min", type=int, default=10, help="doors that make a region a hallway (default 10)")
-    b.add_argument("--name", default="", help="the building's name")
-    b.add_argument("--recover", action="store_true", help="read the DXF files with ezdxf's recover mode")
-    b.add_argument("--no-cache", action="store_true", help="build afresh, do not read or write the cache")
-    b.add_argument(
-        "--no-auto-connect",
-        action="store_true",
-        help="do not join stairs and elevator symbols found on several levels",
-    )
-    b.add_argument("-o", "--output", required=True, metavar="MAP.json", help="the map file to write")
-    b.add_argument("--json", action="store_true", help="print the map's summary (as map info --json)")
-    b.set_defaults(map_func=_run_build)
+    _register_build(msub)
 
     i = msub.add_parser(
         "info", help="what a map holds", description="Rooms, hallways, doors, POIs, connectors, issues."
@@ -87,10 +57,15 @@ def register(sub: Any) -> None:
     r.add_argument("--dpi", type=int, default=110, help="image resolution (default 110)")
     r.set_defaults(map_func=_run_render)
 
+    _register_edits(msub, type(p))
+
+
+def _register_edits(msub: Any, parser_class: Any) -> None:
+    """``isana map poi add|remove`` and ``isana map connect``."""
     poi = msub.add_parser(
         "poi", help="add or remove points of interest", description="Add or remove named points of interest."
     )
-    psub = poi.add_subparsers(dest="poi_command", metavar="add|remove", parser_class=type(p))
+    psub = poi.add_subparsers(dest="poi_command", metavar="add|remove", parser_class=parser_class)
     poi.set_defaults(map_func=_missing_action(poi.prog))
     pa = psub.add_parser("add", help="add a point of interest", description="Add a named point of interest.")
     pa.add_argument("map", metavar="MAP.json")
@@ -118,6 +93,41 @@ def register(sub: Any) -> None:
     c.add_argument("--levels", help="levels it joins, e.g. 1,6 (required unless --remove)")
     c.add_argument("--remove", action="store_true", help="remove the named connector instead")
     c.set_defaults(map_func=_run_connect)
+
+
+def _register_build(msub: Any) -> None:
+    """``isana map build`` and its options."""
+    b = msub.add_parser(
+        "build",
+        help="build a map from one DXF per level",
+        description="Build one map from DXF floor plans (one file per level).",
+    )
+    b.add_argument("plans", nargs="+", metavar="PLAN.dxf", help="DXF floor plans, one per level")
+    b.add_argument("--levels", help="level numbers, one per plan, e.g. 1,6 (default 1,2,...)")
+    b.add_argument(
+        "--units",
+        choices=["m", "cm", "mm", "in", "ft"],
+        help="drawing unit (default: the unit the geometry shows, $INSUNITS as a hint)",
+    )
+    b.add_argument(
+        "--layers",
+        action="append",
+        help="layer rules CATEGORY=LAYER[|LAYER...] (categories wall, door, label, furniture, "
+        "stairs, elevator, ignore; globs allowed); repeatable",
+    )
+    b.add_argument("--resolution-m", type=float, default=0.1, help="grid cell size in metres (default 0.1)")
+    b.add_argument("--door-min", type=int, default=10, help="doors that make a region a hallway (default 10)")
+    b.add_argument("--name", default="", help="the building's name")
+    b.add_argument("--recover", action="store_true", help="read the DXF files with ezdxf's recover mode")
+    b.add_argument("--no-cache", action="store_true", help="build afresh, do not read or write the cache")
+    b.add_argument(
+        "--no-auto-connect",
+        action="store_true",
+        help="do not join stairs and elevator symbols found on several levels",
+    )
+    b.add_argument("-o", "--output", required=True, metavar="MAP.json", help="the map file to write")
+    b.add_argument("--json", action="store_true", help="print the map's summary (as map info --json)")
+    b.set_defaults(map_func=_run_build)
 
 
 def _missing_action(prog: str) -> Any:

@@ -164,6 +164,20 @@ def _swing_of(shape: PlanShape, rule: str) -> DoorSwing:
     )
 
 
+@dataclass(slots=True)
+class _Pass:
+    """What one classification pass has learnt so far."""
+
+    out: Classified
+    layer_cat: dict[str, tuple[str | None, str]]
+    override_cats: set[str]
+    geometry_mode: bool
+    pending_geometry: list[PlanShape] = field(default_factory=list)
+    door_layer_lines: list[PlanShape] = field(default_factory=list)
+    door_groups: dict[tuple[str, str], list[PlanShape]] = field(default_factory=dict)
+    swing_groups: set[tuple[str, str]] = field(default_factory=set)
+
+
 def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None = None) -> Classified:
     """Classify every shape and text of a plan (layer rules, then block names, then geometry)."""
     rules = plan.layer_rules if overrides is None else overrides
@@ -174,87 +188,107 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
     out.layer_categories = {k: (v[0] or "unrecognised") for k, v in sorted(layer_cat.items())}
     override_cats = {c for c, _ in rules}
     named_walls = any(c == "wall" for c, _ in layer_cat.values()) or "wall" in override_cats
-    geometry_mode = not named_walls
-
-    pending_geometry: list[PlanShape] = []
-    door_layer_lines: list[PlanShape] = []
-    door_groups: dict[tuple[str, str], list[PlanShape]] = {}  # door block references: their shapes
-    swing_groups: set[tuple[str, str]] = set()
+    st = _Pass(out, layer_cat, override_cats, geometry_mode=not named_walls)
     for s in plan.shapes:
-        cat, rule = layer_cat[s.layer]
-        if cat is None or (cat == "ignore" and not rule.startswith("--layers")):
-            bcat, brule = _classify_block(s.block) if s.block else (None, "")
-            if bcat is not None:
-                cat, rule = bcat, brule
-        if cat is None:
-            if geometry_mode:
-                pending_geometry.append(s)
-            else:
-                out.ignored.append(s)
-                out.count("ignore", f"{rule} {s.layer!r} (walls come from named layers)")
-            continue
-        if cat in ("door", "doorwindow"):
-            if s.block:
-                door_groups.setdefault((s.handle, s.block.split("/")[0]), []).append(s)
-            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_LAYER_M):
-                swing_groups.add((s.handle, s.block.split("/")[0]))
-                out.doors.append(_swing_of(s, f"{rule}: swing arc"))
-                out.door_symbols.append(s)
-                out.count("door", f"{rule}: swing {s.dxftype}")
-            elif cat == "door" and s.arc is not None and s.arc.full and 0.2 <= s.arc.radius_m <= 1.0:
-                out.doors.append(
-                    DoorSwing(s.arc.centre_x_m, s.arc.centre_y_m, s.arc.radius_m, (), f"{rule}: marker", s)
-                )
-                out.door_symbols.append(s)
-                out.count("door", f"{rule}: door marker {s.dxftype}")
-            else:
-                door_layer_lines.append(s)
-            continue
-        bucket = {
-            "wall": out.walls,
-            "furniture": out.furniture,
-            "stairs": out.stairs,
-            "elevator": out.elevators,
-            "ignore": out.ignored,
-            "label": out.ignored,
-            "boundary": out.boundaries,
-            "room_outline": out.boundaries,
-        }[cat]
-        bucket.append(s)
-        out.count(cat if cat != "label" else "ignore", rule)
-        if cat == "room_outline" and s.closed and len(s.points_m) >= 3:
-            x, y = interior_point(s.points_m)
-            out.labels.append(PlanText(s.layer, x, y, 0.0, s.layer, "LAYER", s.handle, s.block))
-            out.count("label", "room outline on a layer named like a room number")
+        _sort_shape(s, st)
+    if st.geometry_mode:
+        _by_geometry(st)
+    _door_layer_lines(st)
+    _door_blocks(st)
+    _sort_texts(plan, st)
+    return out
 
-    if geometry_mode:
-        for s in pending_geometry:
-            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
-                out.doors.append(_swing_of(s, f"geometry: {s.dxftype} of door size"))
-                out.door_symbols.append(s)
-                out.count("door", f"geometry: {s.dxftype} swing of door size (layer {s.layer!r})")
-        hinges = _door_points(out.doors)
-        for s in pending_geometry:
-            if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
-                continue
-            if _is_leaf(s, hinges):
-                out.door_symbols.append(s)
-                out.count("door_symbol", "geometry: leaf hinged on a swing")
-            elif s.block:
-                out.furniture.append(s)
-                out.count("furniture", "geometry: block contents on an unrecognised layer")
-            elif s.dxftype == "HATCH":
-                out.ignored.append(s)
-                out.count("ignore", "geometry: hatch fill")
-            else:
-                out.walls.append(s)
-                out.count("wall", f"geometry: {s.dxftype} on unrecognised layer {s.layer!r}")
 
-    # lines on door layers: leaves and frames are symbols; on door+window layers the rest is wall
+def _sort_shape(s: PlanShape, st: _Pass) -> None:
+    """One shape by its layer's category (or its block's name), or pending for geometry."""
+    out = st.out
+    cat, rule = st.layer_cat[s.layer]
+    if cat is None or (cat == "ignore" and not rule.startswith("--layers")):
+        bcat, brule = _classify_block(s.block) if s.block else (None, "")
+        if bcat is not None:
+            cat, rule = bcat, brule
+    if cat is None:
+        if st.geometry_mode:
+            st.pending_geometry.append(s)
+        else:
+            out.ignored.append(s)
+            out.count("ignore", f"{rule} {s.layer!r} (walls come from named layers)")
+        return
+    if cat in ("door", "doorwindow"):
+        _door_layer_shape(s, cat, rule, st)
+        return
+    bucket = {
+        "wall": out.walls,
+        "furniture": out.furniture,
+        "stairs": out.stairs,
+        "elevator": out.elevators,
+        "ignore": out.ignored,
+        "label": out.ignored,
+        "boundary": out.boundaries,
+        "room_outline": out.boundaries,
+    }[cat]
+    bucket.append(s)
+    out.count(cat if cat != "label" else "ignore", rule)
+    if cat == "room_outline" and s.closed and len(s.points_m) >= 3:
+        x, y = interior_point(s.points_m)
+        out.labels.append(PlanText(s.layer, x, y, 0.0, s.layer, "LAYER", s.handle, s.block))
+        out.count("label", "room outline on a layer named like a room number")
+
+
+def _door_layer_shape(s: PlanShape, cat: str, rule: str, st: _Pass) -> None:
+    """A shape on a door (or door+window) layer: a swing, a marker, or a line for later."""
+    out = st.out
+    if s.block:
+        st.door_groups.setdefault((s.handle, s.block.split("/")[0]), []).append(s)
+    if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_LAYER_M):
+        st.swing_groups.add((s.handle, s.block.split("/")[0]))
+        out.doors.append(_swing_of(s, f"{rule}: swing arc"))
+        out.door_symbols.append(s)
+        out.count("door", f"{rule}: swing {s.dxftype}")
+    elif cat == "door" and s.arc is not None and s.arc.full and 0.2 <= s.arc.radius_m <= 1.0:
+        out.doors.append(
+            DoorSwing(s.arc.centre_x_m, s.arc.centre_y_m, s.arc.radius_m, (), f"{rule}: marker", s)
+        )
+        out.door_symbols.append(s)
+        out.count("door", f"{rule}: door marker {s.dxftype}")
+    else:
+        st.door_layer_lines.append(s)
+
+
+def _by_geometry(st: _Pass) -> None:
+    """Plans without named wall layers: door-sized swings, their leaves, block furniture, walls."""
+    out = st.out
+    for s in st.pending_geometry:
+        if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+            out.doors.append(_swing_of(s, f"geometry: {s.dxftype} of door size"))
+            out.door_symbols.append(s)
+            out.count("door", f"geometry: {s.dxftype} swing of door size (layer {s.layer!r})")
+    hinges = _door_points(out.doors)
+    for s in st.pending_geometry:
+        if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+            continue
+        if _is_leaf(s, hinges):
+            out.door_symbols.append(s)
+            out.count("door_symbol", "geometry: leaf hinged on a swing")
+        elif s.block:
+            out.furniture.append(s)
+            out.count("furniture", "geometry: block contents on an unrecognised layer")
+        elif s.dxftype == "HATCH":
+            out.ignored.append(s)
+            out.count("ignore", "geometry: hatch fill")
+        else:
+            out.walls.append(s)
+            out.count("wall", f"geometry: {s.dxftype} on unrecognised layer {s.layer!r}")
+
+
+def _door_layer_lines(st: _Pass) -> None:
+    """Lines on door layers: leaves and frames are symbols, a lone leaf is a door; on door+window
+    layers the rest is wall (windows)."""
+    out = st.out
     hinges = _door_points(out.doors)
     wall_ends = _wall_ends(out.walls)
-    for s in door_layer_lines:
-        cat, rule = layer_cat[s.layer]
+    for s in st.door_layer_lines:
+        cat, rule = st.layer_cat[s.layer]
         hinged = _is_leaf(s, hinges)
         if cat == "doorwindow" and not hinged:
             out.walls.append(s)
@@ -268,35 +302,41 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         else:
             out.count("door_symbol", f"{rule}: leaf or frame")
 
-    # door blocks drawn without a swing (sliding doors, plain leaves): the outline's long side
-    for key, shapes in door_groups.items():
-        if key in swing_groups:
+
+def _door_blocks(st: _Pass) -> None:
+    """Door blocks drawn without a swing (sliding doors, plain leaves): the outline's long side."""
+    for key, shapes in st.door_groups.items():
+        if key in st.swing_groups:
             continue
         door = _door_from_outline(shapes, f"door block {key[1]!r} without a swing")
         if door is not None:
-            out.doors.append(door)
-            out.count("door", "door block without a swing: its outline's long side")
+            st.out.doors.append(door)
+            st.out.count("door", "door block without a swing: its outline's long side")
 
+
+def _sort_texts(plan: FloorPlan, st: _Pass) -> None:
+    """Room labels (numbers and names, structured texts reduced to them) and rejected notes."""
+    out = st.out
     furniture_blocks = {s.block for s in out.furniture if s.block}
     for t in plan.texts:
-        cat, rule = layer_cat[t.layer]
-        if t.block and cat != "label" and (t.block in furniture_blocks or geometry_mode):
-            out.rejected_texts.append((t, f"text inside block {t.block!r}: names an object, not a room"))
-            out.count("rejected_text", "text inside a block (an object's name)")
-            continue
-        if cat in ("furniture", "door", "doorwindow", "stairs", "elevator") or (
+        cat, rule = st.layer_cat[t.layer]
+        why = counted = ""
+        if t.block and cat != "label" and (t.block in furniture_blocks or st.geometry_mode):
+            why, counted = (
+                f"text inside block {t.block!r}: names an object, not a room",
+                "text inside a block",
+            )
+        elif cat in ("furniture", "door", "doorwindow", "stairs", "elevator") or (
             cat == "ignore" and re.search(_TEXT_REJECT_LAYER_RX, _norm(t.layer))
         ):
-            out.rejected_texts.append((t, f"{rule}: not a room label"))
-            out.count("rejected_text", f"text on {cat} layer {t.layer!r}")
-            continue
-        if "label" in override_cats and cat != "label":
-            out.rejected_texts.append((t, "not on a --layers label layer"))
-            out.count("rejected_text", "not on a --layers label layer")
-            continue
-        if NOTE_LAYER_RX.search(t.layer):
-            out.rejected_texts.append((t, f"on notes layer {t.layer!r} (staff, axes, levels)"))
-            out.count("rejected_text", "text on a notes layer")
+            why, counted = f"{rule}: not a room label", f"text on {cat} layer {t.layer!r}"
+        elif "label" in st.override_cats and cat != "label":
+            why = counted = "not on a --layers label layer"
+        elif NOTE_LAYER_RX.search(t.layer):
+            why, counted = f"on notes layer {t.layer!r} (staff, axes, levels)", "text on a notes layer"
+        if why:
+            out.rejected_texts.append((t, why))
+            out.count("rejected_text", counted)
             continue
         label, why = room_label(t.text)
         ok, why2 = is_label_text(label) if label is not None else (False, why)
@@ -306,7 +346,6 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
             continue
         out.labels.append(t if label == t.text else replace(t, text=label or t.text))
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
-    return out
 
 
 def _wall_ends(walls: list[PlanShape]) -> np.ndarray:

@@ -8,6 +8,7 @@ connectors squares (elevator) or triangles (stairs). Axes are in metres with a l
 from __future__ import annotations
 
 import io
+from typing import Any
 
 import numpy as np
 
@@ -156,57 +157,7 @@ def _render(smap: SemanticMap, level: int | None, dpi: int) -> bytes:
     width_in = 9.0
     fig = Figure(figsize=(width_in * n, width_in * aspect + 1.6), dpi=dpi)
     for k, lvl in enumerate(levels):
-        ax = fig.add_subplot(1, n, k + 1)
-        rows, cols = lvl.shape
-        x0, y0 = lvl.origin_x_m, lvl.origin_y_m
-        x1, y1 = x0 + cols * lvl.resolution_m, y0 + rows * lvl.resolution_m
-        ax.imshow(render_level_rgb(lvl), extent=(x0, x1, y0, y1), interpolation="nearest")
-        for r in lvl.regions:
-            x, y = _text_point(lvl, r)
-            if r.kind == "room":
-                text = f"{r.label}\n{r.area_m2:.0f} m², {len(r.door_ids)} d"
-                ax.text(x, y, text, ha="center", va="center", fontsize=6.5, color="#202020")
-            elif r.kind == "hallway":
-                name = r.label or "hallway"
-                ax.text(
-                    x,
-                    y,
-                    f"{name}\n{len(r.door_ids)} doors",
-                    ha="center",
-                    va="center",
-                    fontsize=7,
-                    color="#0b2f6b",
-                    style="italic",
-                )
-            else:
-                ax.text(x, y, "?", ha="center", va="center", fontsize=7, color="#8b1a1a")
-        for p in smap.pois:
-            if p.level == lvl.level:
-                ax.plot(p.x_m, p.y_m, marker="*", markersize=11, color="#d4a000", markeredgecolor="black")
-                ax.annotate(p.name, (p.x_m, p.y_m), xytext=(5, 5), textcoords="offset points", fontsize=7)
-        for c in smap.connectors:
-            if lvl.level in c.levels:
-                mk = "s" if c.kind == "elevator" else "^"
-                ax.plot(c.x_m, c.y_m, marker=mk, markersize=10, color="#7b2cbf", markeredgecolor="black")
-                others = ",".join(str(v) for v in c.levels if v != lvl.level)
-                ax.annotate(
-                    f"{c.name} (to {others})",
-                    (c.x_m, c.y_m),
-                    xytext=(6, -10),
-                    textcoords="offset points",
-                    fontsize=7,
-                    color="#4a148c",
-                )
-        title = f"Level {lvl.level}" + (f" — {smap.name}" if smap.name else "")
-        ax.set_title(
-            f"{title}\n{len(lvl.rooms)} rooms, {len(lvl.hallways)} hallways, "
-            f"{len(lvl.unknown_areas)} unknown, "
-            f"{len(lvl.doors)} doors",
-            fontsize=10,
-        )
-        ax.set_xlabel("x (m, east)")
-        ax.set_ylabel("y (m, north)")
-        ax.tick_params(labelsize=7)
+        _draw_level(fig.add_subplot(1, n, k + 1), smap, lvl)
     handles = [
         Patch(color=_ROOM_COLOURS[0], label="room"),
         Patch(color=_HALLWAY, label="hallway"),
@@ -231,3 +182,57 @@ def _render(smap: SemanticMap, level: int | None, dpi: int) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
+
+
+def _draw_level(ax: Any, smap: SemanticMap, lvl: LevelMap) -> None:
+    """One level's grid, region labels, POIs and connectors on one axes."""
+    rows, cols = lvl.shape
+    x0, y0 = lvl.origin_x_m, lvl.origin_y_m
+    x1, y1 = x0 + cols * lvl.resolution_m, y0 + rows * lvl.resolution_m
+    ax.imshow(render_level_rgb(lvl), extent=(x0, x1, y0, y1), interpolation="nearest")
+    for r in lvl.regions:
+        x, y = _text_point(lvl, r)
+        if r.kind == "room":
+            text = f"{r.label}\n{r.area_m2:.0f} m², {len(r.door_ids)} d"
+            ax.text(x, y, text, ha="center", va="center", fontsize=6.5, color="#202020")
+        elif r.kind == "hallway":
+            name = r.label or "hallway"
+            ax.text(
+                x,
+                y,
+                f"{name}\n{len(r.door_ids)} doors",
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="#0b2f6b",
+                style="italic",
+            )
+        else:
+            ax.text(x, y, "?", ha="center", va="center", fontsize=7, color="#8b1a1a")
+    for p in smap.pois:
+        if p.level == lvl.level:
+            ax.plot(p.x_m, p.y_m, marker="*", markersize=11, color="#d4a000", markeredgecolor="black")
+            ax.annotate(p.name, (p.x_m, p.y_m), xytext=(5, 5), textcoords="offset points", fontsize=7)
+    for c in smap.connectors:
+        if lvl.level in c.levels:
+            mk = "s" if c.kind == "elevator" else "^"
+            ax.plot(c.x_m, c.y_m, marker=mk, markersize=10, color="#7b2cbf", markeredgecolor="black")
+            others = ",".join(str(v) for v in c.levels if v != lvl.level)
+            ax.annotate(
+                f"{c.name} (to {others})",
+                (c.x_m, c.y_m),
+                xytext=(6, -10),
+                textcoords="offset points",
+                fontsize=7,
+                color="#4a148c",
+            )
+    title = f"Level {lvl.level}" + (f" — {smap.name}" if smap.name else "")
+    ax.set_title(
+        f"{title}\n{len(lvl.rooms)} rooms, {len(lvl.hallways)} hallways, "
+        f"{len(lvl.unknown_areas)} unknown, "
+        f"{len(lvl.doors)} doors",
+        fontsize=10,
+    )
+    ax.set_xlabel("x (m, east)")
+    ax.set_ylabel("y (m, north)")
+    ax.tick_params(labelsize=7)
