@@ -77,7 +77,7 @@ class Kind:
     filename: str
     seeds: Callable[[Path], list[bytes]]
     argv: Callable[[Path, Path], list[str]]
-    grammar: str  # "json", "jsonl" or "text"
+    grammar: str  # a key of GRAMMARS
 
 
 # -- grammar-aware edits --------------------------------------------------------------------------
@@ -168,7 +168,39 @@ def grammar_text(data: bytes, rng: random.Random) -> bytes:
     return "\n".join(lines).encode("latin-1", "replace")
 
 
-GRAMMARS = {"json": grammar_json, "jsonl": grammar_jsonl, "text": grammar_text}
+_HEADER_VALUES = [0, 1, 3, 7, 8, 255, 65535, 2**31 - 1, 2**32 - 1, 20000, 100000]
+
+
+def grammar_wav(data: bytes, rng: random.Random) -> bytes:
+    """A RIFF/WAVE header with one field (channels, rate, byte rate, block align, bits, data
+    size) set to an extreme: what declares 1 Hz over 32 KB, or 8 kHz over 16 kHz speech."""
+    import struct
+
+    out = bytearray(data)
+    fields = [(22, "<H"), (24, "<I"), (28, "<I"), (32, "<H"), (34, "<H"), (40, "<I"), (4, "<I")]
+    for _ in range(rng.randint(1, 2)):
+        offset, fmt = rng.choice(fields)
+        limit = 2 ** (8 * struct.calcsize(fmt)) - 1
+        struct.pack_into(fmt, out, offset, min(limit, rng.choice(_HEADER_VALUES)))
+    return bytes(out)
+
+
+def grammar_png(data: bytes, rng: random.Random) -> bytes:
+    """A PNG whose IHDR says another size, depth or colour type, with a valid CRC, so the
+    decoder believes it (a 20000×20000 declared image in a few hundred bytes)."""
+    import struct
+    import zlib
+
+    out = bytearray(data)
+    field = rng.choice([(16, ">I"), (20, ">I"), (24, ">B"), (25, ">B")])
+    value = rng.choice([0, 1, 2, 16, 255, 20000, 65535, 2**31 - 1])
+    struct.pack_into(field[1], out, field[0], value if field[1] == ">I" else value % 256)
+    struct.pack_into(">I", out, 29, zlib.crc32(bytes(out[12:29])))
+    return bytes(out)
+
+
+GRAMMARS = {"json": grammar_json, "jsonl": grammar_jsonl, "text": grammar_text, "wav": grammar_wav,
+            "png": grammar_png}
 
 
 # -- seed files -----------------------------------------------------------------------------------
@@ -324,10 +356,10 @@ KINDS: dict[str, Kind] = {
         "depth.png",
         _png_seeds,
         lambda p, d: ["detect", str(p), "--fx", "130", "--fy", "130", "--cx", "80", "--cy", "60", "--json"],
-        "text",
+        "png",
     ),
     "wav": Kind(
-        "say.wav", _wav_seeds, lambda p, d: ["asr", str(p), "--backend", "pocketsphinx", "--json"], "text"
+        "say.wav", _wav_seeds, lambda p, d: ["asr", str(p), "--backend", "pocketsphinx", "--json"], "wav"
     ),
     "control_csv": Kind("control.csv", _const(CONTROL), lambda p, d: ["align", str(p), "--json"], "text"),
     "keys": Kind(
