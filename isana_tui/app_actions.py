@@ -112,7 +112,8 @@ class ActionsMixin:
         def chosen_start(map_path: str, start: str | None) -> None:
             from dataclasses import replace as dc_replace
 
-            options = dc_replace(self.options, map_path=map_path, from_place=start, to_place=None)
+            options = dc_replace(self.options, map_path=map_path, from_place=start, to_place=None,
+                                 trainee=getattr(self, "trainee", None))
             try:
                 session = self._new_trainer(options, self.session.backend)
             except (IsanaError, OSError) as err:

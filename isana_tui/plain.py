@@ -87,7 +87,8 @@ class PlainConsole:
                                  to_place=getattr(args, "to_place", None),
                                  scene_path=getattr(args, "obstacles", None),
                                  speech=args.speech, log_path=args.log,
-                                 no_log=getattr(args, "no_log", False))
+                                 no_log=getattr(args, "no_log", False),
+                                 trainee=getattr(args, "trainee", None))
         backend, print_lines = self._backend(args)
         self.session = TrainerSession(options, backend=backend,
                                       on_line=self._print_line if print_lines else None)

@@ -84,3 +84,16 @@ async def test_help_is_said_from_the_key_table_and_logged_as_a_request_for_help(
     assert spoken_help() in said
     records = [json.loads(line) for line in log.read_text().splitlines()]
     assert any(r.get("type") == "command" and r.get("action") == "help" for r in records)
+
+
+def test_plain_mode_records_the_trainee_too(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    log = tmp_path / "plain.jsonl"
+    env = dict(os.environ, ISANA_LOG_DIR=str(tmp_path))
+    subprocess.run([sys.executable, "-m", "isana", "tui", "--plain", "--no-speech", "--trainee",
+                    "Dana", "--log", str(log)], input="w\nquit\n", capture_output=True,
+                   text=True, env=env, timeout=120, check=True)
+    assert json.loads(log.read_text().splitlines()[0])["trainee"] == "Dana"
