@@ -15,7 +15,7 @@ priority queue on wall time on a background thread for interactive apps.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TextIO
+from typing import TextIO, cast
 
 from isana.errors import BackendUnavailable
 from isana.hmi.tts.base import SpeechBackend
@@ -92,4 +92,5 @@ def open_with_fallback(name: str, profile: VoiceProfile | str | None = None, *,
         return spare, str(err)
     if name in ("silent", "text"):
         return primary, None
-    return FallbackSpeech(primary, spare, on_fallback=on_fallback), None
+    wrapped: SpeechBackend = cast("SpeechBackend", FallbackSpeech(primary, spare, on_fallback=on_fallback))
+    return wrapped, None

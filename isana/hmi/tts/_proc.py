@@ -72,14 +72,11 @@ def spawn_quiet(argv: Sequence[str], *, stdin: int | IO[bytes] | None = subproce
     """Start ``argv`` with its streams away from the terminal, in a new or given process group."""
     if stderr is None:
         stderr = subprocess.DEVNULL
-    kwargs: dict[str, object] = {}
     if process_group is None:
-        kwargs["start_new_session"] = True
-    else:
-        kwargs["process_group"] = process_group
-    return subprocess.Popen(
-        list(argv), stdin=stdin, stdout=stdout, stderr=stderr, close_fds=True, env=env, **kwargs,
-    )
+        return subprocess.Popen(list(argv), stdin=stdin, stdout=stdout, stderr=stderr, close_fds=True,
+                                env=env, start_new_session=True)
+    return subprocess.Popen(list(argv), stdin=stdin, stdout=stdout, stderr=stderr, close_fds=True,
+                            env=env, process_group=process_group)
 
 
 def kill_group(proc: subprocess.Popen[bytes] | None, timeout_s: float = 1.0) -> None:

@@ -62,11 +62,12 @@ class EspeakSpeech:
     def __init__(self, profile: VoiceProfile | None = None, output: str | None = None,
                  sink: str | None = None, tail_s: float = 0.25) -> None:
         self.profile = profile or VoiceProfile()
-        self._espeak = shutil.which("espeak-ng") or shutil.which("espeak")
-        if self._espeak is None:
+        exe = shutil.which("espeak-ng") or shutil.which("espeak")
+        if exe is None:
             raise BackendUnavailable(
                 "espeak-ng is not installed: 'apt install espeak-ng', or use the 'text' speech backend"
             )
+        self._espeak: str = exe
         self.output = output or probe_audio_output()
         if self.output is None:
             raise BackendUnavailable(no_audio_message("espeak-ng"))
