@@ -176,6 +176,7 @@ class _Pass:
     door_layer_lines: list[PlanShape] = field(default_factory=list)
     door_groups: dict[tuple[str, str], list[PlanShape]] = field(default_factory=dict)
     swing_groups: set[tuple[str, str]] = field(default_factory=set)
+    stray_swings: list[tuple[PlanShape, str]] = field(default_factory=list)  # quarter arcs off door layers
 
 
 def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None = None) -> Classified:
@@ -193,6 +194,7 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         _sort_shape(s, st)
     if st.geometry_mode:
         _by_geometry(st)
+    _stray_swings(st)
     _door_layer_lines(st)
     _door_blocks(st)
     _sort_texts(plan, st)
@@ -207,6 +209,9 @@ def _sort_shape(s: PlanShape, st: _Pass) -> None:
         bcat, brule = _classify_block(s.block) if s.block else (None, "")
         if bcat is not None:
             cat, rule = bcat, brule
+    if not st.geometry_mode and cat in (None, "wall", "ignore") and _quarter_swing(s):
+        st.stray_swings.append((s, rule))  # decided once the walls are known
+        return
     if cat is None:
         if st.geometry_mode:
             st.pending_geometry.append(s)
@@ -281,6 +286,62 @@ def _by_geometry(st: _Pass) -> None:
             out.count("wall", f"geometry: {s.dxftype} on unrecognised layer {s.layer!r}")
 
 
+def _quarter_swing(s: PlanShape) -> bool:
+    """A door-wide arc swept about a right angle, not inside a block (a door swing's shape)."""
+    a = s.arc
+    return (
+        a is not None
+        and not a.full
+        and not s.block
+        and DOOR_RADIUS_GEOMETRY_M[0] <= a.radius_m <= DOOR_RADIUS_GEOMETRY_M[1]
+        and 70.0 <= a.sweep_deg <= 110.0
+    )
+
+
+def _spans_a_gap(a: PlanArc, ends: np.ndarray, tol_m: float = 0.3) -> bool:
+    """The arc's centre at one wall end (the hinge jamb) and one of its end points at another
+    (the far jamb, where the closed leaf reaches): a swing across a gap in a wall."""
+    if not len(ends):
+        return False
+    d_hinge = np.hypot(ends[:, 0] - a.centre_x_m, ends[:, 1] - a.centre_y_m)
+    if float(d_hinge.min()) > tol_m:
+        return False
+    for tx, ty in ((a.start_x_m, a.start_y_m), (a.end_x_m, a.end_y_m)):
+        d_tip = np.hypot(ends[:, 0] - tx, ends[:, 1] - ty)
+        if bool(np.any((d_tip <= tol_m) & (d_hinge > 0.5 * a.radius_m))):
+            return True
+    return False
+
+
+def _stray_swings(st: _Pass) -> None:
+    """Quarter arcs on wall, ignored or unknown layers hinged at a wall's end (a jamb) are doors
+    drawn on an unexpected layer; the others go where their layer says."""
+    out = st.out
+    ends = _wall_ends(out.walls)
+    for s, rule in st.stray_swings:
+        a = s.arc
+        assert a is not None
+        if _spans_a_gap(a, ends):
+            out.doors.append(_swing_of(s, f"geometry: swing of door size at a wall's end ({rule})"))
+            out.door_symbols.append(s)
+            out.count("door", "geometry: swing at a wall's end on a non-door layer")
+            continue
+        cat = st.layer_cat[s.layer][0]
+        (out.walls if cat == "wall" else out.ignored).append(s)
+        out.count(cat or "ignore", rule)
+    # the open leaves of those doors, drawn on the wall layer too, are door symbols, not walls
+    hinges = [h for h in _door_points_with_rule(out.doors) if "wall's end" in h[4]]
+    if hinges:
+        keep = []
+        for w in out.walls:
+            if len(w.points_m) == 2 and _is_leaf(w, [h[:4] for h in hinges]):
+                out.door_symbols.append(w)
+                out.count("door_symbol", "geometry: leaf hinged on a swing at a wall's end")
+            else:
+                keep.append(w)
+        out.walls = keep
+
+
 def _door_layer_lines(st: _Pass) -> None:
     """Lines on door layers: leaves and frames are symbols, a lone leaf is a door; on door+window
     layers the rest is wall (windows)."""
@@ -349,8 +410,13 @@ def _sort_texts(plan: FloorPlan, st: _Pass) -> None:
 
 
 def _wall_ends(walls: list[PlanShape]) -> np.ndarray:
-    """First and last points of every wall shape (where door openings begin)."""
-    ends = [s.points_m[[0, -1]] for s in walls if len(s.points_m) >= 2]
+    """First and last points of every wall shape, and the corners of small closed wall pieces
+    (a double-line wall's jambs): where door openings begin."""
+    ends = [
+        s.points_m if s.closed and len(s.points_m) <= 8 else s.points_m[[0, -1]]
+        for s in walls
+        if len(s.points_m) >= 2
+    ]
     return np.concatenate(ends) if ends else np.zeros((0, 2))
 
 
@@ -416,6 +482,12 @@ def interior_point(poly: np.ndarray) -> tuple[float, float]:
 
 def _door_points(doors: list[DoorSwing]) -> list[tuple[float, float, float, tuple[tuple[float, float], ...]]]:
     return [(d.hinge_x_m, d.hinge_y_m, d.radius_m, d.tips_m) for d in doors if d.marker is None]
+
+
+def _door_points_with_rule(
+    doors: list[DoorSwing],
+) -> list[tuple[float, float, float, tuple[tuple[float, float], ...], str]]:
+    return [(d.hinge_x_m, d.hinge_y_m, d.radius_m, d.tips_m, d.rule) for d in doors if d.marker is None]
 
 
 def _is_leaf(s: PlanShape, doors: list[tuple[float, float, float, tuple[tuple[float, float], ...]]]) -> bool:

@@ -123,3 +123,19 @@ def test_doors_as_other_curve_types_are_found(tmp_path: Path, style: str) -> Non
     lvl = build_semantic_map([read_floorplan(p)]).levels[0]
     assert len(lvl.doors) == 8
     assert sorted(len(r.door_ids) for r in lvl.rooms) == [1] * 8
+
+
+def test_door_swings_drawn_on_the_wall_layer_are_doors(tmp_path: Path) -> None:
+    """Swings and leaves on "A-WALL" (an unexpected layer): the swing hinged at a wall's end is a door."""
+    p = tmp_path / "swings_on_walls.dxf"
+    write_plan(PlanSpec(rooms_per_side=4, door_style="arc", furniture=False), p)
+    doc = ezdxf.readfile(p)
+    for e in doc.modelspace():
+        if e.dxf.layer == "A-DOOR":
+            e.dxf.layer = "A-WALL"
+    doc.saveas(p)
+    lvl = build_semantic_map([read_floorplan(p)]).levels[0]
+    assert len(lvl.doors) == 8
+    assert sorted(len(r.door_ids) for r in lvl.rooms) == [1] * 8
+    r101 = next(r for r in lvl.rooms if r.label == "R101")
+    assert 17 < r101.area_m2 < 21  # the leaf line did not become a wall splitting the room
