@@ -9,6 +9,7 @@ from pathlib import Path
 import ezdxf
 import pytest
 
+from isana.errors import MapError
 from isana.io.floorplan import read_floorplan
 from tests.hardening._cli import assert_bad_input, run_cli
 from tests.mapping.plangen import UNIT_CODES, PlanSpec, write_plan
@@ -123,3 +124,20 @@ def test_map_where_names_room_hallway_wall_and_outside(tmp_path: Path) -> None:
     assert where("--at", "2,2.5", "--drawing", "--level", "1") == room
     bad = run_cli("map", "where", out, "--at", "2,2.5", "--level", "7", "--json")
     assert_bad_input(bad, match="level")
+
+
+def test_a_plan_over_the_entity_limit_is_refused_and_big_ones_show_progress(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from isana.io import dxf_reader, floorplan
+
+    p = tmp_path / "plan.dxf"
+    write_plan(PlanSpec(rooms_per_side=3), p)
+    lines: list[str] = []
+    monkeypatch.setattr(floorplan, "PROGRESS_STEP", 10)
+    monkeypatch.setattr(dxf_reader, "PROGRESS_STEP", 10)
+    read_floorplan(p, progress=lines.append)
+    assert lines and all(p.name in ln and "entities" in ln for ln in lines)
+    monkeypatch.setattr(floorplan, "MAX_ENTITIES", 20)
+    with pytest.raises(MapError, match="more than the 20"):
+        read_floorplan(p)
