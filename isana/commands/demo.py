@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
         ns = argparse.Namespace(
             map=None, source="sim", from_place=args.from_place, to_place=args.to_place,
             obstacles=args.obstacles, plain=False, no_speech=False, speech=None, asr=None,
-            vosk_model=None, log=args.log, no_log=False, review=None, speed=1.0)
+            vosk_model=None, log=args.log, no_log=False, review=None, speed=1.0, trainee=None)
         return tui.run(ns)
     from isana.commands.sim import walk
 

@@ -58,14 +58,15 @@ def replay(args: argparse.Namespace, *, watchdog_s: float = 1.0) -> RunResult:
     """Replay the bag the flags name; bag time drives everything."""
     import sys
 
-    from isana.commands.sim import echo_line, pacer
+    from isana.commands.sim import checked_trainee, echo_line, pacer
     from isana.errors import SensorLost
     from isana.records import SourceStatsRecord
     from isana.session import SessionSpec, build_session, parse_speed
 
     factor = parse_speed(args.speed)
     spec = SessionSpec(source="bag", map_path=args.map, source_path=args.bag,
-                       to_place=args.to_place, log_path=args.log, trainee=args.trainee,
+                       to_place=args.to_place, log_path=args.log,
+                       trainee=checked_trainee(getattr(args, "trainee", None)),
                        align_path=args.align, depth_topic=args.depth_topic,
                        pose_topic=args.pose_topic, pose_frames=args.pose_frames,
                        header=(("speed", args.speed or "max"),))

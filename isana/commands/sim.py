@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from isana.runner import RunResult, TimedCommand
     from isana.types import Frame
 
-__all__ = ["echo_line", "load_keys", "pacer", "register", "run", "walk"]
+__all__ = ["checked_trainee", "echo_line", "load_keys", "pacer", "register", "run", "walk"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -79,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
     result = walk(args, source_name="sim", depth_size=(width, height))
     print(f"isana sim: {result.stopped_because} after {result.duration_s:.1f} s of simulated time, "
           f"{result.frames} frames", file=sys.stderr)
+    if args.log:
+        print(_timing_line(args.log), file=sys.stderr)
     return 0
 
 
@@ -92,7 +94,8 @@ def walk(args: argparse.Namespace, *, source_name: str,
     spec = SessionSpec(
         source="sim", map_path=args.map, from_place=args.from_place, to_place=args.to_place,
         keys=keys, scene_path=args.obstacles, log_path=args.log,
-        trainee=getattr(args, "trainee", None), follow_route=not keys, source_name=source_name,
+        trainee=checked_trainee(getattr(args, "trainee", None)), follow_route=not keys,
+        source_name=source_name,
         depth_size=depth_size,
         header=(("speed", args.speed or "max"), ("keys", str(args.keys) if keys else None)))
     session = build_session(spec)
@@ -124,6 +127,22 @@ def walk(args: argparse.Namespace, *, source_name: str,
             session.close()  # also when the run stopped on an error: what was logged stays readable
 
 
+def _timing_line(log_path: str) -> str:
+    """The speech-timing figures of the walk's log (docs/SPEECH.md, timing policy)."""
+    import json
+
+    from isana.sim.metrics import timing_figures
+
+    with open(log_path, encoding="utf-8") as fh:
+        figures = timing_figures(json.loads(line) for line in fh if line.strip())
+    first = ", ".join("never" if v is None else f"{v:.1f} s" for v in figures.first_direction_s)
+    answers = ", ".join(f"{a} {'never' if v is None else f'{v:.1f} s'}"
+                        for a, _, v in figures.answer_s)
+    return (f"isana sim: first direction after {first or 'no route'}; "
+            f"{len(figures.late)} reminders after their point"
+            + (f"; answers: {answers}" if answers else ""))
+
+
 def _words_walk(args: argparse.Namespace, depth_size: tuple[int, int]) -> int:
     """``--walker words``: the words-only follower walks; its figures on stderr."""
     import sys
@@ -142,6 +161,20 @@ def _words_walk(args: argparse.Namespace, depth_size: tuple[int, int]) -> int:
           f"{len(walk.late_utterances)} utterances after their point, longest blocked without a "
           f"word {walk.longest_blocked_silence_s:.1f} s, {walk.bumps} blocked steps", file=sys.stderr)
     return 0
+
+
+def checked_trainee(name: str | None) -> str | None:
+    """``--trainee``: 1 to ``MAX_TRAINEE_CHARS`` printable characters (as the app checks it)."""
+    from isana.commands.tui import MAX_TRAINEE_CHARS
+    from isana.errors import UsageError
+
+    if name is None:
+        return None
+    clean = name.strip()
+    if not clean or len(clean) > MAX_TRAINEE_CHARS or not clean.isprintable():
+        raise UsageError(f"--trainee {name!r}: give a name of 1 to {MAX_TRAINEE_CHARS} "
+                         "printable characters")
+    return clean
 
 
 def load_keys(path: str | Path) -> list[TimedCommand]:

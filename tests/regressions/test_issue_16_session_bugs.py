@@ -90,3 +90,10 @@ def test_sim_and_replay_write_the_trainee_and_an_absolute_map_path(isana_cli, tm
     header = json.loads(out.read_text().splitlines()[0])
     assert header["trainee"] == "Bo" and header["map"].startswith("/") and header["map"].endswith(
         "building.json")
+
+
+def test_a_blank_trainee_name_is_one_line_and_exit_2(isana_cli, tmp_path):
+    proc = isana_cli("sim", "--from", "Lobby", "--to", "101", "--headless", "--trainee", " ",
+                     "--log", str(tmp_path / "x.jsonl"))
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "--trainee" in proc.stderr and not (tmp_path / "x.jsonl").exists()
