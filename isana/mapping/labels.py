@@ -60,7 +60,9 @@ _AREA_RE = re.compile(  # a number with an area unit, or an area key before a nu
 )
 _BRACKETED_RE = re.compile(r"^\s*[(（\[【].*[)）\]】]\s*$")
 _TITLE_WORDS_RE = re.compile(
-    r"平面图|floor ?plan|grundriss|pianta|plan d[eu]|plantegning|planta", re.IGNORECASE
+    r"平面图|floor ?plan|grundriss|pianta|plan d[eu]|plantegning|planta|层平面"
+    r"|(^|\s)(floor|storey|story|level|etage|geschoss|stockwerk)\s*\d*\s*$",  # "TOP FLOOR", "LEVEL 2"
+    re.IGNORECASE,
 )
 
 

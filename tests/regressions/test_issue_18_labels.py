@@ -86,6 +86,8 @@ def test_numbers_and_names_come_out_of_structured_texts(text: str, label: str) -
         "Tel: 1234",
         "Note: wet floor",
         "新区综合教学楼B三层平面图 建筑面积：2995.31㎡",
+        "TOP FLOOR",
+        "SCHOOL YARD FLOOR",
     ],
 )
 def test_notes_are_never_room_names(note: str) -> None:
