@@ -219,7 +219,8 @@ class Navigator:
         elif state.stamp_ns - self._blocked_ns >= 1_000_000_000:  # at most once a second
             self._blocked_ns = state.stamp_ns
             text = words.book.text("blocked.obstacle" if obstacle else "blocked.wall")
-            events.append(spoken(say(text, Priority.WARNING, state.stamp_ns, key="blocked", ttl_s=1.0)))
+            events.append(spoken(replace(say(text, Priority.GUIDANCE, state.stamp_ns, key="blocked",
+                                             ttl_s=1.0), kind="confirm", requested=True)))
         return state
 
     def _confirm_rotation(self, state: EngineState, cmd: Command, words: Wording,

@@ -100,6 +100,7 @@ class RouteGuide:
         self._still = _Stillness()
         self._planner: Any = None
         self._blocked_ns = -(10**18)
+        self._blocked_at: Pose | None = None
 
     # ----------------------------------------------------------------- state
     @property
@@ -295,6 +296,13 @@ class RouteGuide:
         if wp.level != pose.level:
             return None
         x, y = self._way_point(pose, wp)
+        last, self._blocked_at = self._blocked_at, pose
+        if last is not None and last.distance_to(pose.x_m, pose.y_m) < 0.15 and self.smap is not None:
+            # the way on led into the wall again here: one step the body can take, toward it
+            from isana.guidance.way_out import open_step
+
+            step = open_step(self.smap.level(pose.level), (pose.x_m, pose.y_m), pose.yaw_rad, (x, y))
+            x, y = step if step is not None else (x, y)
         d = pose.distance_to(x, y)
         bearing = -_heading_error(pose, x, y)
         dist = w.distance(d, s.units, s.step_m)
@@ -307,8 +315,9 @@ class RouteGuide:
             way_text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style),
                               distance=dist)
         self._still.reset(pose, self._length_s(word + " " + way_text))
-        return Announcement(f"{word} {way_text}", Priority.WARNING, key="blocked", ttl_s=1.0,
-                            stamp_ns=pose.stamp_ns, kind="action",
+        # the answer to the user's own step: before any unsolicited talk, never cutting an answer
+        return Announcement(f"{word} {way_text}", Priority.GUIDANCE, key="blocked", ttl_s=1.0,
+                            stamp_ns=pose.stamp_ns, kind="confirm", requested=True,
                             supersedes=("approach", "guidance"))
 
     def _near_door(self, level: int, x_m: float, y_m: float) -> bool:
@@ -368,7 +377,8 @@ class RouteGuide:
 
         if self._planner is None:
             self._planner = RoutePlanner(self.smap)
-        return way_point(self._planner, pose.level, (pose.x_m, pose.y_m), (wp.x_m, wp.y_m)) \
+        return way_point(self._planner, pose.level, (pose.x_m, pose.y_m), (wp.x_m, wp.y_m),
+                         pose.yaw_rad) \
             or (wp.x_m, wp.y_m)
 
     def _length_s(self, text: str) -> float:

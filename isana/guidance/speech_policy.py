@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from isana.types import Announcement, Priority
 
-__all__ = ["ANSWER_KEYS", "is_requested", "rank", "cuts"]
+__all__ = ["ANSWER_KEYS", "cuts", "is_requested", "rank", "start_order"]
 
 #: keys the engine gives its replies to the user's keys and questions (where am I, what is
 #: around, how far, help, the destination list, a selection, a setting changed): an offer with
@@ -55,3 +55,10 @@ def cuts(new_rank: int, new_priority: Priority, new_requested: bool, current_ran
     if new_rank <= current_rank:
         return False
     return not (new_priority == Priority.LOCATION and not new_requested)
+
+
+def start_order(rank_: int, seq: int, requested: bool, kind: str) -> tuple[int, int]:
+    """Sort key of waiting messages (the largest starts): best rank first; within a rank first
+    in, first out, except that the user's newest question is answered first."""
+    newest_first = requested and kind != "confirm"
+    return (rank_, seq if newest_first else -seq)

@@ -21,10 +21,9 @@ Rules:
   said at all (``dropped``); critical and warning messages are never filtered by verbosity;
 * every utterance ends in exactly one of finished, interrupted, replaced, expired, dropped.
 
-Timing: when the voice reports a duration for a text (:meth:`Voice.duration_s`, the silent
-backend's words-per-minute model) the queue computes start and end times exactly on the
-caller's clock; otherwise it asks :meth:`Voice.is_speaking` whenever :meth:`SpeechQueue.advance`
-is called and records the end at that call's ``now_s``.
+Timing: with a voice that reports durations (the silent backend) start and end times are exact
+on the caller's clock; otherwise the end is seen at the :meth:`SpeechQueue.advance` call that
+finds :meth:`Voice.is_speaking` false. docs/SPEECH.md has the whole policy.
 """
 
 from __future__ import annotations
@@ -35,7 +34,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol, runtime_checkable
 
-from isana.guidance.speech_policy import cuts, is_requested, rank
+from isana.guidance.speech_policy import cuts, is_requested, rank, start_order
 from isana.types import Announcement, Priority
 
 __all__ = [
@@ -340,6 +339,7 @@ class SpeechQueue:
         cur = self._current
         # the user's newer question cuts the answer to an older one (not one of the same instant)
         newer_answer = cur is not None and item.requested and cur.requested \
+            and item.announcement.kind != "confirm" \
             and cur.start_t is not None and cur.start_t < now_s and item.rank >= cur.rank
         if cur is not None and (newer_answer or cuts(item.rank, item.priority, item.requested, cur.rank)):
             self._voice.stop()
@@ -480,7 +480,8 @@ class SpeechQueue:
         if self._current is not None:
             return
         while self._queue:
-            best = max(self._queue, key=lambda p: (p.rank, -p.seq))
+            best = max(self._queue, key=lambda p: start_order(p.rank, p.seq, p.requested,
+                                                              p.announcement.kind))
             self._queue.remove(best)
             if best.deadline_t is not None and at_s > best.deadline_t:
                 ttl_s = best.deadline_t - best.queued_t

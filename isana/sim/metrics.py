@@ -6,6 +6,7 @@ Pure: takes the log's records as dicts (one per JSON line) and returns numbers.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -29,6 +30,8 @@ class TimingFigures:
     first_direction_s: tuple[float | None, ...]
     answer_s: tuple[tuple[str, float, float | None], ...]
     """(action, time of the key, seconds until the answer started)."""
+    late: tuple[str, ...] = ()
+    """Reminders about a point ("In 3 steps, turn ...") that started after the walker reached it."""
 
     @property
     def worst_first_direction_s(self) -> float | None:
@@ -70,4 +73,35 @@ def timing_figures(records: Iterable[Mapping[str, Any]]) -> TimingFigures:
         hit = next((float(a["start_t"]) - t0 for a in said
                     if a.get("key") == key and float(a["queued_t"]) >= t0 - 1e-9), None)
         answers.append((str(r["action"]), t0, hit))
-    return TimingFigures(tuple(firsts), tuple(answers))
+    return TimingFigures(tuple(firsts), tuple(answers), tuple(_late(recs, said)))
+
+
+_IN_STEPS = re.compile(r"^In (\d+) steps?,", re.IGNORECASE)
+
+
+def _late(recs: list[Mapping[str, Any]], said: list[Mapping[str, Any]],
+          step_m: float = 0.7, reach_m: float = 1.0) -> list[str]:
+    """Reminders whose point (the route vertex about N steps from the walker when it was
+    offered) the walker reached (within the guide's 1 m) or left the floor of between the offer
+    and the start."""
+    poses = [r for r in recs if r.get("type") == "pose"]
+    routes = [r for r in recs if r.get("type") == "route"]
+    out: list[str] = []
+    for a in said:
+        m = _IN_STEPS.match(str(a["text"]))
+        if m is None or a.get("priority") != "guidance":
+            continue
+        q, s0 = float(a["queued_t"]), float(a["start_t"])
+        route = next((r for r in reversed(routes) if float(r["t"]) <= q + 1e-9), None)
+        at_q = next((p for p in reversed(poses) if float(p["t"]) <= q + 1e-9), None)
+        if route is None or at_q is None:
+            continue
+        wps = [w for w in route["waypoints"] if w["level"] == at_q["level"]]
+        if not wps:
+            continue
+        said_m = int(m.group(1)) * step_m
+        wp = min(wps, key=lambda w: abs(math.hypot(w["x_m"] - at_q["x_m"], w["y_m"] - at_q["y_m"]) - said_m))
+        if any(q <= float(p["t"]) <= s0 and (p["level"] != wp["level"] or math.hypot(
+                p["x_m"] - wp["x_m"], p["y_m"] - wp["y_m"]) < reach_m) for p in poses):
+            out.append(str(a["text"]))
+    return out

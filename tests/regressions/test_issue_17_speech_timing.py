@@ -33,6 +33,7 @@ def test_the_first_direction_is_heard_within_1_5_s_and_is_never_replaced(tmp_pat
     records = _walk(tmp_path, to)
     figures = timing_figures(records)
     assert figures.first_direction_s and figures.worst_first_direction_s <= 1.5
+    assert figures.late == (), "no reminder starts after its point (or on another floor)"
     first = next(r for r in _said(records) if "o'clock" in r["text"] or "straight ahead" in r["text"])
     assert first["end"] == "finished"
     assert first["start_t"] < next(r["start_t"] for r in _said(records)
