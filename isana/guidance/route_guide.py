@@ -18,13 +18,20 @@ from isana.guidance.pace import Stillness as _Stillness
 from isana.guidance.phrases import Phrasebook, clock_hour, load_phrasebook
 from isana.guidance.route_parts import (
     Part,
-    capital,
-    leg_len,
     place_words,
     placeholder,
     split,
-    turn_at,
     way,
+)
+from isana.guidance.route_talk import (
+    blocked_announcement,
+    describe_route,
+    how_far_text,
+    instructions_for,
+    leg_instruction,
+    near_door,
+    reminders,
+    reorient,
 )
 from isana.guidance.speech_queue import estimate_duration_s
 from isana.mapping.model import Connector, SemanticMap
@@ -138,24 +145,7 @@ class RouteGuide:
 
     def how_far_text(self, pose: Pose) -> str:
         """How far the destination and the next waypoint are, as one spoken line."""
-        w, s = self.words, self.settings
-        dest = self._dest_name()
-        if self.arrived:
-            return w.text("status.arrived", destination=dest)
-        remaining = self.remaining_m(pose)
-        to_go = len(self.route.waypoints) - self._next
-        text = w.text("status.how_far", destination=capital(dest),
-                      distance=w.distance(remaining, s.units, s.step_m),
-                      waypoints=w.count(to_go, "route.waypoint_one", "route.waypoints"))
-        wp = self.route.waypoints[self._next]
-        if self._riding is None and wp.level == pose.level:
-            # the way on: the waypoint, or the point to walk to first when a wall is in between
-            x, y = self._way_point(pose, wp)
-            d = pose.distance_to(x, y)
-            bearing = -_heading_error(pose, x, y) if d > 1e-6 else 0.0
-            text += " " + w.text("status.how_far_next", distance=w.distance(d, s.units, s.step_m),
-                                 direction=w.direction(bearing, s.direction_style))
-        return text
+        return how_far_text(self, pose)
 
     def remaining_m(self, pose: Pose) -> float:
         """Walking distance left: to the next waypoint, then along the route (rides count 0)."""
@@ -172,54 +162,8 @@ class RouteGuide:
 
     # ---------------------------------------------------------- description
     def describe(self, pose: Pose | None = None) -> list[Announcement]:
-        """What to say when the route starts: the overview, then the first instruction.
-
-        With ``pose`` the first instruction is relative to the user's heading ("Turn to 2
-        o'clock, then walk 12 steps"); without it, the distance only.
-        """
-        w, s = self.words, self.settings
-        stamp = pose.stamp_ns if pose is not None else 0
-        out: list[Announcement] = []
-        dest = self._dest_name()
-        if self.route.reason != "start":
-            out.append(self._say(w.text("route.new_route", destination=dest,
-                                        waypoints=self._waypoint_count(self._parts[0])), stamp,
-                                 key="overview"))
-        else:
-            parts = self._parts
-            if len(parts) == 1:
-                p = parts[0]
-                turns = w.count(self.route.turns, "route.turn_one", "route.turns", "route.turn_none")
-                key = "route.single" if self.destination else "route.single_unnamed"
-                text = w.text(key, destination=dest, waypoints=self._waypoint_count(p), turns=turns,
-                              distance=w.distance(self.route.length_m, s.units, s.step_m))
-                out.append(self._say(text, stamp, key="overview"))
-            else:
-                last_level = parts[-1].level
-                pieces = [w.text("route.destination_floor", floor=w.floor(last_level))]
-                for k, p in enumerate(parts):
-                    count = self._waypoint_count(p)
-                    if k < len(parts) - 1:
-                        conn = self._connector_words(p.connector)
-                        if k == 0:
-                            first = w.text("route.first_part", waypoints=count, connector=conn)
-                            pieces.append(capital(first))
-                        elif p.length_m > 0.5:
-                            pieces.append(w.text("route.between_part", waypoints=count, connector=conn))
-                        pieces.append(w.text("route.middle_part", connector=conn,
-                                             floor=w.floor(parts[k + 1].level)))
-                    else:
-                        pieces.append(w.text("route.last_part", waypoints=count, destination=dest))
-                out.append(self._say(" ".join(pieces), stamp, key="overview"))
-        out = [replace(a, kind="overview") for a in out]
-        if len(self.route.waypoints) == 1 or self.route.length_m < 1e-6:
-            return [*out, self._arrive(stamp)]
-        # the next action first (docs/SPEECH.md): the overview follows it
-        action = self._say(self._leg_instruction(0, pose, first=True), stamp)
-        self._last_text = action.text
-        if pose is not None:  # still while hearing it, and while the overview is said after it
-            self._still.reset(pose, self._length_s(action.text) + sum(self._length_s(a.text) for a in out))
-        return [action, *out]
+        """What to say when the route starts: the overview, then the first instruction."""
+        return describe_route(self, pose)
 
     # -------------------------------------------------------------- updates
     def update(self, pose: Pose) -> list[Announcement]:
@@ -284,50 +228,11 @@ class RouteGuide:
         return out
 
     def blocked(self, pose: Pose, *, obstacle: bool = False) -> Announcement | None:
-        """A step the walls stopped: a short word and the way on ("Wall. Door at 2 o'clock, 3
-        steps."), at most once a second; ``None`` when arrived, riding or said a moment ago."""
-        if self.arrived or self._riding is not None or self.next_waypoint is None:
-            return None
-        if pose.stamp_ns - self._blocked_ns < 1_000_000_000:
-            return None
-        self._blocked_ns = pose.stamp_ns
-        w, s = self.words, self.settings
-        wp = self.route.waypoints[self._next]
-        if wp.level != pose.level:
-            return None
-        x, y = self._way_point(pose, wp)
-        last, self._blocked_at = self._blocked_at, pose
-        if last is not None and last.distance_to(pose.x_m, pose.y_m) < 0.15 and self.smap is not None:
-            # the way on led into the wall again here: one step the body can take, toward it
-            from isana.guidance.way_out import open_step
-
-            step = open_step(self.smap.level(pose.level), (pose.x_m, pose.y_m), pose.yaw_rad, (x, y))
-            x, y = step if step is not None else (x, y)
-        d = pose.distance_to(x, y)
-        bearing = -_heading_error(pose, x, y)
-        dist = w.distance(d, s.units, s.step_m)
-        word = w.text("blocked.obstacle" if obstacle else "blocked.wall")
-        if self._near_door(pose.level, x, y):
-            way_text = w.text("blocked.door", where=w.where(bearing, s.direction_style), distance=dist)
-        elif abs(bearing) < _STRAIGHT_RAD:
-            way_text = w.text("blocked.way_ahead", distance=dist)
-        else:
-            way_text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style),
-                              distance=dist)
-        self._still.reset(pose, self._length_s(word + " " + way_text))
-        # the answer to the user's own step: before any unsolicited talk, never cutting an answer
-        return Announcement(f"{word} {way_text}", Priority.GUIDANCE, key="blocked", ttl_s=1.0,
-                            stamp_ns=pose.stamp_ns, kind="confirm", requested=True,
-                            supersedes=("approach", "guidance"))
+        """A step the walls stopped: a short word and the way on ("Wall. Door at 2 o'clock, 3"""
+        return blocked_announcement(self, pose, obstacle=obstacle)
 
     def _near_door(self, level: int, x_m: float, y_m: float) -> bool:
-        if self.smap is None:
-            return False
-        try:
-            doors = self.smap.level(level).doors
-        except KeyError:
-            return False
-        return any(math.hypot(d.x_m - x_m, d.y_m - y_m) <= max(0.8, d.width_m) for d in doors)
+        return near_door(self, level, x_m, y_m)
 
     def obstacle_alert(self, x_m: float, y_m: float, radius_m: float, pose: Pose, *,
                        kind: Literal["on_route", "beside", "predicted"] = "on_route") -> Announcement:
@@ -385,18 +290,7 @@ class RouteGuide:
         return estimate_duration_s(text, self.settings.words_per_minute)
 
     def _reorient(self, pose: Pose) -> Announcement:
-        """For a user who has stood still too long: which way to walk from here, around a wall
-        or a jamb in the way when the waypoint is not in clear sight."""
-        w, s = self.words, self.settings
-        wp = self.route.waypoints[self._next]
-        x, y = self._way_point(pose, wp)
-        dist = w.distance(pose.distance_to(x, y), s.units, s.step_m)
-        bearing = -_heading_error(pose, x, y)
-        if abs(bearing) < _STRAIGHT_RAD:
-            text = w.text("step.ahead_walk", distance=dist)
-        else:
-            text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
-        return self._say(text, pose.stamp_ns)
+        return reorient(self, pose)
 
     def _dest_name(self) -> str:
         if self.destination:
@@ -430,33 +324,7 @@ class RouteGuide:
         return place_words(self.words, region.label)
 
     def _leg_instruction(self, index: int, pose: Pose | None, *, first: bool = False) -> str:
-        """The instruction for the leg from waypoint ``index`` to ``index + 1``."""
-        w, s = self.words, self.settings
-        wps = self.route.waypoints
-        a, b = wps[index], wps[index + 1]
-        if pose is not None and pose.level == a.level:
-            # from where the user stands to the leg's end, relative to where the user faces now:
-            # walking the words (this direction, this distance) ends at the waypoint
-            dist_m = pose.distance_to(b.x_m, b.y_m)
-            if dist_m > 1e-6:
-                leg_yaw = math.atan2(b.y_m - pose.y_m, b.x_m - pose.x_m)
-            elif math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) > 1e-6:
-                leg_yaw = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
-            else:
-                leg_yaw = pose.yaw_rad
-            bearing = -math.remainder(leg_yaw - pose.yaw_rad, 2 * math.pi)
-            known = True
-        else:
-            dist_m = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
-            bearing, known = 0.0, False
-        dist = w.distance(dist_m, s.units, s.step_m)
-        if not known:
-            if index + 1 == len(wps) - 1:
-                return w.text("step.walk_only", distance=dist, destination=self._dest_name())
-            return w.text("step.walk_first", distance=dist)
-        if abs(bearing) < _STRAIGHT_RAD:
-            return w.text("step.ahead_walk", distance=dist)
-        return w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
+        return leg_instruction(self, index, pose, first=first)
 
     def _overshot(self, pose: Pose, d: float) -> bool:
         """Past the waypoint along the current leg without coming within reach of it."""
@@ -473,75 +341,4 @@ class RouteGuide:
         return ((pose.x_m - a.x_m) * dx + (pose.y_m - a.y_m) * dy) / den >= 1.0
 
     def _reminders(self, pose: Pose) -> list[Announcement]:
-        w, s = self.words, self.settings
-        wps = self.route.waypoints
-        wp = wps[self._next]
-        d = pose.distance_to(wp.x_m, wp.y_m)
-        leg = leg_len(wps, self._next - 1) if self._next > 0 else d
-        speed = self._pace.speed_mps
-        # said early enough to end before the point: lead = pace x (utterance + a margin)
-        lead_m = s.waypoint_reach_m + speed * (estimate_duration_s("In 10 steps, turn to 10 o'clock.",
-                                                                   s.words_per_minute) + 0.5)
-        due = [t for t in sorted(s.announce_distances_m, reverse=True)
-               if t not in self._reminded and d <= max(t, lead_m) and leg >= 1.5 * t]
-        if not due:
-            return []
-        # a reminder that would fall within one utterance's walk of this one is not said again
-        self._reminded.update(t for t in s.announce_distances_m
-                              if t >= due[-1] or max(t, lead_m) >= d - lead_m)
-        dist = w.distance(d, s.units, s.step_m)
-        if self._next == len(wps) - 1:
-            text = w.text("step.approach_arrival", distance=dist, destination=self._dest_name())
-        elif wps[self._next + 1].level != wp.level:
-            text = w.text("step.approach_connector", distance=dist,
-                          connector=self._connector_words(self._connector_after(self._next)))
-        else:
-            after = wps[self._next + 1]
-            turn = turn_at(wps[self._next - 1], wp, after) if self._next > 0 else 0.0
-            if abs(turn) < _STRAIGHT_RAD:
-                return []
-            soon = w.turn(-turn, s.direction_style, soon=True)
-            text = w.text("step.approach_turn", distance=dist, soon=soon)
-        # dropped rather than said after the point: it must start while it can still end in time
-        ttl_s = min(s.approach_ttl_s, (d - s.waypoint_reach_m) / speed
-                    - estimate_duration_s(text, s.words_per_minute))
-        if ttl_s < 0:
-            return []
-        return [Announcement(text, Priority.GUIDANCE, key="approach", ttl_s=ttl_s,
-                             stamp_ns=pose.stamp_ns, kind="action")]
-
-
-def instructions_for(guide: RouteGuide) -> tuple[str, ...]:
-    """Every instruction of a guide's route in order, from its geometry (no pose needed)."""
-    w, s = guide.words, guide.settings
-    wps = guide.route.waypoints
-    out: list[str] = []
-    if len(wps) == 1 or guide.route.length_m < 1e-6:
-        return (w.text("step.arrived", destination=guide._dest_name()),)
-    for k, part in enumerate(guide._parts):
-        idx = part.indices
-        for j in range(len(idx) - 1):
-            i = idx[j]
-            a, b = wps[i], wps[i + 1]
-            dist = w.distance(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m), s.units, s.step_m)
-            prefix = ""
-            if j == 0 and k > 0:
-                prefix = w.text("step.on_floor", floor=w.floor(part.level)) + " "
-            if j == 0:
-                if i + 1 == len(wps) - 1 and k == 0:
-                    text = w.text("step.walk_only", distance=dist, destination=guide._dest_name())
-                else:
-                    text = w.text("step.walk_first", distance=dist)
-            else:
-                turn = turn_at(wps[i - 1], a, b)
-                if abs(turn) < _STRAIGHT_RAD:
-                    text = w.text("step.ahead_walk", distance=dist)
-                else:
-                    text = w.text("step.turn_then_walk", turn=w.turn(-turn, s.direction_style), distance=dist)
-            out.append(prefix + text)
-        if part.connector is not None or k < len(guide._parts) - 1:
-            nxt = guide._parts[k + 1].level
-            out.append(w.text("step.at_connector", connector=guide._connector_words(part.connector),
-                              way=way(w, part.level, nxt), floor=w.floor(nxt)))
-    out.append(w.text("step.arrived", destination=guide._dest_name()))
-    return tuple(out)
+        return reminders(self, pose)
