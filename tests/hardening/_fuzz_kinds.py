@@ -14,6 +14,7 @@ import io
 import json
 import math
 import random
+import re
 import resource
 import sys
 import wave
@@ -106,11 +107,38 @@ def _edit_json_value(value: object, rng: random.Random, depth: int = 0) -> objec
     return rng.choice(EXTREME_JSON)
 
 
+_NUMBER = re.compile(rb"-?\d+(\.\d+)?([eE][-+]?\d+)?")
+BOMBS = [
+    b"1e400",
+    b"-1e400",
+    b"9" * 5000,
+    b"NaN",
+    b"Infinity",
+    b"-Infinity",
+    b"1e308",
+    b"-1",
+    b"0",
+    b"99999999999999999999",
+    b"[" * 50000 + b"]" * 50000,
+    b"2e-400",
+]
+
+
+def _bomb_number(text: bytes, rng: random.Random) -> bytes:
+    """One number of a JSON text replaced by a bomb: an overflow, a 5,000-digit integer, a
+    non-standard literal or 50,000 nested lists."""
+    spans = [m.span() for m in _NUMBER.finditer(text)]
+    if not spans:
+        return text
+    a, b = rng.choice(spans)
+    return text[:a] + rng.choice(BOMBS) + text[b:]
+
+
 def _dump(value: object, rng: random.Random) -> str:
-    text = json.dumps(value)
-    if rng.random() < 0.2:  # literals Python's json writes but JSON forbids, and number bombs
-        text = text.replace("0.5", rng.choice(["NaN", "Infinity", "1e400", "-Infinity"]), 1)
-    return text
+    text = json.dumps(value).encode()
+    if rng.random() < 0.5:
+        text = _bomb_number(text, rng)
+    return text.decode()
 
 
 def grammar_json(data: bytes, rng: random.Random) -> bytes:
@@ -146,7 +174,8 @@ def grammar_text(data: bytes, rng: random.Random) -> bytes:
     dropped, repeated or swapped, separators changed."""
     lines = data.decode("latin-1").split("\n")
     for _ in range(rng.randint(1, 4)):
-        i = rng.randrange(len(lines))
+        numeric_lines = [k for k, line in enumerate(lines) if any(ch.isdigit() for ch in line)]
+        i = rng.choice(numeric_lines) if numeric_lines and rng.random() < 0.7 else rng.randrange(len(lines))
         op = rng.random()
         if op < 0.5:
             tokens = lines[i].replace(",", " , ").split(" ")
@@ -199,8 +228,13 @@ def grammar_png(data: bytes, rng: random.Random) -> bytes:
     return bytes(out)
 
 
-GRAMMARS = {"json": grammar_json, "jsonl": grammar_jsonl, "text": grammar_text, "wav": grammar_wav,
-            "png": grammar_png}
+GRAMMARS = {
+    "json": grammar_json,
+    "jsonl": grammar_jsonl,
+    "text": grammar_text,
+    "wav": grammar_wav,
+    "png": grammar_png,
+}
 
 
 # -- seed files -----------------------------------------------------------------------------------
