@@ -188,7 +188,7 @@ def iter_records(lines: Iterable[str]) -> Iterator[tuple[int, dict[str, Any] | N
             continue
         try:
             obj = json.loads(line)
-        except json.JSONDecodeError:
+        except (ValueError, RecursionError):  # not JSON, a 5,000-digit integer, nesting too deep
             yield lineno, None
             continue
         if not isinstance(obj, dict) or "type" not in obj or not isinstance(obj.get("t"), (int, float)):
