@@ -128,7 +128,7 @@ def blocked_announcement(guide: RouteGuide, pose: Pose, *, obstacle: bool = Fals
                           distance=dist)
     guide._still.reset(pose, guide._length_s(word + " " + way_text))
     # the answer to the user's own step: before any unsolicited talk, never cutting an answer
-    return Announcement(f"{word} {way_text}", Priority.GUIDANCE, key="blocked", ttl_s=1.0,
+    return Announcement(f"{word} {way_text}", Priority.GUIDANCE, key="blocked", ttl_s=3.0,
                         stamp_ns=pose.stamp_ns, kind="confirm", requested=True,
                         supersedes=("approach", "guidance"))
 
