@@ -5,7 +5,7 @@ pitches in room tone, clean and in babble / HVAC hum / street noise at 20, 10 an
 out-of-grammar sentences; destinations from the demo building. Two systems in the same run on the
 same audio:
 
-- ``isana``: the recognizer as shipped (hum high-pass, steady-noise subtraction, per-action
+- ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, per-action
   thresholds, confirmation of destinations that could be a mishearing);
 - ``before``: the recognizer of the previous release (no front-end cleaning, one threshold 0.27
   for every command, no confirmation: every navigation starts at once).
@@ -20,6 +20,7 @@ audio time: the machine is shared, so CPU time, not wall time; < 0.1 = faster th
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 import time
@@ -33,14 +34,36 @@ from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer  # noqa: E
 from tests.voice.evalset import HELDOUT, TUNING, demo_destinations, evaluate, load_set  # noqa: E402
 
 
+class Before:
+    """The previous release: one threshold, no front-end cleaning, its confidence, no confirmation."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        import isana.hmi.asr.pocketsphinx_backend as ps
+
+        self._ps = ps
+        self._rec = PocketSphinxRecognizer(names, min_confidence=0.27, state_margin=0.0, highpass_hz=0.0,
+                                           denoise=0.0)
+
+    def recognize_pcm(self, samples, rate_hz):
+        ps = self._ps
+        names = ("CONFIDENCE_COVER_POWER", "CONFIDENCE_PATH_POWER", "CONFIDENCE_SNR_SLOPE", "MIN_SPEECH_DB")
+        saved = [getattr(ps, n) for n in names]
+        for n, v in zip(names, (1.0, 2.0, 0.02, float("-inf"))):
+            setattr(ps, n, v)
+        try:
+            rec = self._rec.recognize_pcm(samples, rate_hz)
+        finally:
+            for n, v in zip(names, saved):
+                setattr(ps, n, v)
+        return dataclasses.replace(rec, confirm_first=False)  # it started every route at once
+
+    def close(self) -> None:
+        self._rec.close()
+
+
 def systems(names: Sequence[str]) -> dict:
     """name -> recognizer factory, the shipped one first."""
-    return {
-        "isana": lambda: PocketSphinxRecognizer(names),
-        "before": lambda: PocketSphinxRecognizer(names, min_confidence=0.27, state_margin=0.0, sure_above=2.0,
-                                                 highpass_hz=0.0,
-                                                 denoise=0.0),
-    }
+    return {"isana": lambda: PocketSphinxRecognizer(names), "before": lambda: Before(names)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

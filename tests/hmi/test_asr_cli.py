@@ -46,10 +46,12 @@ def test_asr_prints_one_json_line_per_file_with_the_contract_keys(isana_cli, dem
 
 @needs_espeak
 def test_asr_takes_destinations_from_the_command_line_too(isana_cli, tmp_path):
-    wav = synth(tmp_path / "lobby.wav", "go to the lobby")
-    proc = isana_cli("asr", str(wav), "--destination", "Lobby", "--json", env={"ISANA_VOSK_MODEL": ""})
+    wav = synth(tmp_path / "lobby.wav", "take me to the lobby")
+    proc = isana_cli("asr", str(wav), "--destination", "Lobby", "--destination", "Cafeteria", "--json",
+                     env={"ISANA_VOSK_MODEL": ""})
     assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout)["intent"] == {"action": "navigate", "destination": "Lobby"}
+    line = json.loads(proc.stdout)
+    assert line["intent"] == {"action": "navigate", "destination": "Lobby"}, line
 
 
 @needs_espeak

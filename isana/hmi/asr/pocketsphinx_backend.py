@@ -14,13 +14,15 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
   words let out-of-grammar speech hide in them ("repeat please please").
 - quiet room tone is added before and after the samples, so speech clipped at the edges
   (push-to-talk released early) still starts and ends in silence.
-- confidence, in [0, 1] = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)), where
+- confidence, in [0, 1] = worst word × covered × path² × exp(slope · (SNR − 40 dB)), where
   *worst word* is the lowest per-second acoustic score of a word relative to the best senone of
   each frame (near 1 when the word explains the audio as well as any sound would), *covered* the
   share of loud frames the words take rather than silence or noise fillers (out-of-grammar
   speech forced onto a short command leaves much of itself to "silence"), *path* the whole
-  path's per-second score, and the SNR term (peak minus floor frame energy) stops noise from
-  flattening every score into acceptance. Below ``min_confidence`` the answer is a rejection.
+  path's per-second score; the SNR term (peak minus floor frame energy) has slope 0 since the
+  tuning-set grid search. Below the action's threshold (:class:`~isana.hmi.asr.decision.AcceptPolicy`:
+  higher for state-changing commands) the answer is a rejection.
+- a 250 Hz high-pass first (hum, fan rumble); no speech above the floor (< 8 dB) is no command.
 """
 
 from __future__ import annotations
@@ -50,20 +52,26 @@ __all__ = [
 ]
 
 #: Utterances whose confidence is below this are rejected (tuned on tests/voice/tuning_set.toml).
-DEFAULT_MIN_CONFIDENCE = 0.28
+DEFAULT_MIN_CONFIDENCE = 0.328
 #: Extra confidence cancel / stop / reset / confirm / rides need (tuned on the tuning set).
-DEFAULT_STATE_MARGIN = 0.05
+DEFAULT_STATE_MARGIN = 0.02
 #: A destination heard with at least this confidence (and no close neighbour) needs no confirmation.
 DEFAULT_SURE_ABOVE = 0.6
-#: Hum and rumble cut-off, and the strength of the steady-noise subtraction (tuning set: HVAC at
-#: 10 dB 5 -> 14 of 31 right, babble 3 -> 6, clean 27 -> 26).
+#: Hum and rumble cut-off (tuning set, HVAC at 10 dB: 5 -> 11 of 31 right, babble 3 -> 5, clean
+#: 27 -> 27). Steady-noise subtraction is an option, off: with it HVAC went to 14 but clean fell to
+#: 26, and quiet clean speech ("where am i") came out as other commands.
 DEFAULT_HIGHPASS_HZ = 250.0
-DEFAULT_DENOISE = 1.0
+DEFAULT_DENOISE = 0.0
+#: Peak-to-floor frame energy below which there is no speech to recognize (silence, hiss).
+MIN_SPEECH_DB = 8.0
 
-#: Confidence = worst word × covered × path² × exp(0.02 · (SNR − 40 dB)); see the docstring.
+#: Confidence = worst word × covered × path² × exp(slope · (SNR − 40 dB)), slope 0 (the speech-
+#: presence check does the SNR term's old job); see the docstring.
+#: Powers, slope and thresholds: a grid search on tests/voice/tuning_set.toml (best mean accuracy
+#: over clean / 20 / 10 dB with >= 90 % of its out-of-grammar sentences rejected).
 CONFIDENCE_COVER_POWER = 1.0
 CONFIDENCE_PATH_POWER = 2.0
-CONFIDENCE_SNR_SLOPE = 0.02
+CONFIDENCE_SNR_SLOPE = 0.0
 CONFIDENCE_SNR_REF_DB = 40.0
 
 #: Decoder configuration beyond the bundled model's defaults (see the module docstring).
@@ -185,6 +193,10 @@ class PocketSphinxRecognizer(RecognizerBase):
             pcm = highpass(pcm, self.highpass_hz)
         if self.denoise > 0:
             pcm = suppress_stationary_noise(pcm, self.denoise)
+        own = _frame_energy_db(pcm)
+        if own.size == 0 or float(np.subtract(*np.percentile(own, [99, 10]))) < MIN_SPEECH_DB:
+            # nothing above the floor (silence, steady hiss): no command, and no decoding either
+            return Recognition("", None, 0.0, duration_s=duration_s)
         pcm = self._pad(pcm)
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
