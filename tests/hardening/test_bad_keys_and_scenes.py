@@ -66,3 +66,15 @@ def test_a_bad_scene_file_is_refused_in_one_line(case: str, tmp_path: Path) -> N
 ])
 def test_a_bad_sim_flag_is_refused_in_one_line(args: tuple[str, ...], match: str, tmp_path: Path) -> None:
     assert_bad_input(run_cli("sim", *args, "--headless", "--log", tmp_path / "log.jsonl"), match=match)
+
+
+@pytest.mark.parametrize(("bomb", "match"), [("9" * 5000, "5000 digits"),
+                                             ("[" * 50000 + "]" * 50000, "nested too deeply"),
+                                             ("1e400", "out of range")])
+def test_a_number_or_nesting_bomb_in_a_scene_is_refused_in_one_line(bomb: str, match: str,
+                                                                    tmp_path: Path) -> None:
+    """Issue 22 (found by the per-kind fuzz): ValueError / RecursionError escaped as exit 1."""
+    scene = tmp_path / "scene.json"
+    scene.write_text('{"schema": 1, "obstacles": [{"kind": "chair", "level": 1, "at": [' + bomb + ", 1]}]}")
+    assert_bad_input(run_cli("sim", "--from", "Lobby", "--to", "101", "--obstacles", scene, "--headless",
+                             "--log", tmp_path / "l.jsonl"), "scene.json", match=match)
