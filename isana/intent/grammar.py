@@ -13,6 +13,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from isana.errors import InputFileError
 from isana.resources import VOICES_DIR
@@ -302,6 +303,19 @@ def _load_grammar(path: Path) -> Grammar:
 
     wake = data.get("wake", {})
     filler = data.get("filler", {})
+    return Grammar(
+        path=path,
+        wake=seqs(wake.get("words", ["isana"]), "wake.words"),
+        filler_before=seqs(filler.get("before", []), "filler.before"),
+        filler_after=seqs(filler.get("after", []), "filler.after"),
+        actions=actions,
+        digits=_digit_words(data.get("numbers", {}).get("digits", []), path),
+        **_destination_rules(data),
+    )
+
+
+def _destination_rules(data: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``[destinations]`` and ``[pronunciations]`` tables as :class:`Grammar` fields."""
     dest = data.get("destinations", {})
     synonyms: dict[str, tuple[tuple[str, ...], ...]] = {}
     for group in dest.get("synonyms", []):
@@ -309,28 +323,23 @@ def _load_grammar(path: Path) -> Grammar:
         for form in forms:
             if len(form) == 1:
                 synonyms[form[0]] = forms
-    abbreviations = {k.lower(): tuple(v.lower().split()) for k, v in dest.get("abbreviations", {}).items()}
-    letters = {k.lower(): tuple(v.lower().split()) for k, v in dest.get("letters", {}).items()}
     pronunciations: dict[str, tuple[str, ...]] = {}
     for word, prons in data.get("pronunciations", {}).items():
         listed = [prons] if isinstance(prons, str) else prons
         pronunciations[word.lower()] = tuple(p.upper() for p in listed)
-    digits = _digit_words(data.get("numbers", {}).get("digits", []), path)
-    return Grammar(
-        path=path,
-        wake=seqs(wake.get("words", ["isana"]), "wake.words"),
-        filler_before=seqs(filler.get("before", []), "filler.before"),
-        filler_after=seqs(filler.get("after", []), "filler.after"),
-        actions=actions,
-        room_words=tuple(w.lower() for w in dest.get("room_words", ["room"])),
-        article=str(dest.get("article", "the")).lower(),
-        synonyms=synonyms,
-        abbreviations=abbreviations,
-        letters=letters,
-        pronunciations=pronunciations,
-        digits=digits,
-        room_suffixes=tuple(w.lower() for w in dest.get("room_suffixes", [])),
-    )
+    return {
+        "room_words": tuple(w.lower() for w in dest.get("room_words", ["room"])),
+        "article": str(dest.get("article", "the")).lower(),
+        "synonyms": synonyms,
+        "abbreviations": _word_table(dest.get("abbreviations", {})),
+        "letters": _word_table(dest.get("letters", {})),
+        "pronunciations": pronunciations,
+        "room_suffixes": tuple(w.lower() for w in dest.get("room_suffixes", [])),
+    }
+
+
+def _word_table(table: Mapping[str, str]) -> dict[str, tuple[str, ...]]:
+    return {k.lower(): tuple(v.lower().split()) for k, v in table.items()}
 
 
 def _digit_words(raw: object, path: Path) -> tuple[tuple[str, ...], ...]:
