@@ -345,3 +345,34 @@ def test_every_demo_building_destination_is_sayable(repo_root):
     assert rec.unsayable_words == ()
     for name in dict.fromkeys(names):
         assert parse_intent(f"take me to {name}", names) == Intent("navigate", name)
+
+
+# ------------------------------------------------------------------ accept, reject, confirm first
+
+
+def test_state_changing_commands_need_a_higher_margin_than_questions():
+    from isana.hmi.asr.decision import STATE_CHANGING, AcceptPolicy
+
+    policy = AcceptPolicy(0.5, state_margin=0.2, sure_above=0.9)
+    assert {"cancel", "stop", "reset", "confirm"} <= STATE_CHANGING
+    assert policy.accepts(Intent("where_am_i"), 0.6) and not policy.accepts(Intent("cancel"), 0.6)
+    assert policy.accepts(Intent("cancel"), 0.7) and not policy.accepts(None, 1.0)
+    words = {"text": "cancel", "result": [{"word": "cancel", "conf": 0.6}]}
+    assert recognition_from_vosk_result(words, DESTS).rejected  # Vosk: 0.5 + 0.2 for cancel
+    words = {"text": "where am i", "result": [{"word": w, "conf": 0.6} for w in ("where", "am", "i")]}
+    assert recognition_from_vosk_result(words, DESTS).intent == Intent("where_am_i")
+
+
+def test_a_destination_is_confirmed_unless_heard_beyond_doubt_and_unlike_any_other():
+    words = ["go", "to", "six", "oh", "one"]
+    sure = {"text": " ".join(words), "result": [{"word": w, "conf": 1.0} for w in words]}
+    rec = recognition_from_vosk_result(sure, DESTS)
+    assert rec.intent == Intent("navigate", "601") and rec.confirm_first  # 601 sounds like 612, 101
+    go_lobby = ("go", "to", "the", "lobby")
+    lobby = {"text": "go to the lobby", "result": [{"word": w, "conf": 1.0} for w in go_lobby]}
+    rec = recognition_from_vosk_result(lobby, DESTS)
+    assert rec.intent == Intent("navigate", "Lobby") and not rec.confirm_first
+    unsure = {"text": "go to the lobby", "result": [{"word": w, "conf": 0.9} for w in go_lobby]}
+    assert recognition_from_vosk_result(unsure, DESTS).confirm_first
+    where = {"text": "where am i", "result": [{"word": w, "conf": 0.9} for w in ("where", "am", "i")]}
+    assert not recognition_from_vosk_result(where, DESTS).confirm_first  # only destinations are confirmed
