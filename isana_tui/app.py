@@ -264,8 +264,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         lines = main_facts(s.engine, s.state, title=title, speech=self.speech_name,
                            listening=self.listening,
                            last_said=self.transcript[-1].text if self.transcript else None,
-                           place_text=self._place_text,
-                           degrees=not isinstance(s, FieldSession))
+                           place_text=self._place_text)
         if isinstance(s, FieldSession):
             lines.insert(1, self._progress_line(s))
         return lines

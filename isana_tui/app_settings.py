@@ -92,7 +92,9 @@ class SettingsMixin:
             return
         if announce:
             extra = " It is written into the next session's log." if name == "Trainee" else ""
-            self.session.notice(f"{name}: {value}.{extra}")
+            from isana_tui.preferences import value_words
+
+            self.session.notice(f"{name}: {value_words(value)}.{extra}")
         if save:
             from isana_tui.preferences import FREE_TEXT, KNOWN, save_preferences
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from isana.geometry import bearing_to_clock, map_to_user
+from isana.geometry import map_to_user
 from isana.pipeline import Engine, EngineState
 
 __all__ = ["distance_words", "main_facts", "obstacle_facts"]
@@ -25,12 +25,11 @@ def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[s
 
 
 def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, listening: bool,
-               last_said: str | None, place_text: str | None,
-               degrees: bool = True) -> list[str]:
+               last_said: str | None, place_text: str | None) -> list[str]:
     """Every fact of the trainer's main screen, one a line, most stable first.
 
-    ``degrees=False`` (the field console, where a hand-held camera turns all the time) words
-    the heading as a compass point only, so the line changes only when that point does.
+    The heading is a compass point only, so the line changes only when that point does (a
+    hand-held camera in the field console turns all the time).
     """
     mode = "Navi-aid" if state.mode == "navi" else "Idle"
     facts = [title]
@@ -42,9 +41,10 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
         facts.append(f"Where: {place_text}")
     pose = state.pose
     if pose is not None:
+        # the compass word only: map yaw counts degrees counter-clockwise from east, which no
+        # listener expects; a compass point is what a trainee can use
         heading = round(math.degrees(pose.yaw_rad)) % 360
-        facts.append(f"Level {pose.level}, facing {_compass(heading)}"
-                     + (f" ({heading} degrees)" if degrees else ""))
+        facts.append(f"Level {pose.level}, facing {_compass(heading)}")
     if state.mode == "navi" and state.route is not None:
         guide: Any = engine.guide
         route = state.route
@@ -57,7 +57,7 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
             if nxt.level != pose.level:
                 facts.append(f"Next: take the connector to level {nxt.level}")
             else:
-                facts.append(f"Next waypoint: {bearing_to_clock(math.atan2(x_r, z_f))} o'clock, "
+                facts.append(f"Next waypoint: {engine.wording.direction(math.atan2(x_r, z_f))}, "
                              f"{distance_words(engine, dist)}")
         if state.haptic is not None:
             facts.append(f"Cane: {state.haptic.as_text()}")

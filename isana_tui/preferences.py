@@ -15,8 +15,8 @@ from typing import Any
 
 from isana.errors import InputFileError
 
-__all__ = ["FREE_TEXT", "KNOWN", "MAX_BYTES", "load_preferences", "preferences_path",
-           "save_preferences"]
+__all__ = ["FREE_TEXT", "KNOWN", "MAX_BYTES", "VALUE_WORDS", "load_preferences", "preferences_path",
+           "save_preferences", "value_words"]
 
 #: setting -> allowed values (the settings screen's options)
 KNOWN: dict[str, tuple[str, ...]] = {
@@ -30,6 +30,15 @@ KNOWN: dict[str, tuple[str, ...]] = {
     "Cane tone": ("off", "on"),
     "Replay progress": ("every 30 s", "every 10 s", "every 60 s", "off"),
 }
+#: how a stored value is said and shown, where the stored word is not itself plain English
+VALUE_WORDS: dict[str, str] = {"leftright": "left or right", "clock": "clock positions"}
+
+
+def value_words(value: str) -> str:
+    """A setting's value as words a listener understands ("left or right", not "leftright")."""
+    return VALUE_WORDS.get(value, value)
+
+
 #: settings typed as free text (at most this many characters)
 FREE_TEXT: dict[str, int] = {"Trainee": 80}
 #: a settings file is a few hundred bytes; anything over this is not one

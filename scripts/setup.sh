@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 want_dev=0
 [ "${1:-}" = "--dev" ] && want_dev=1
 
-packages=(espeak-ng sox pulseaudio speech-dispatcher tmux fenrir fonts-wqy-zenhei)
+packages=(espeak-ng sox pulseaudio speech-dispatcher speech-dispatcher-espeak-ng tmux fenrir fonts-wqy-zenhei)
 missing=()
 for pkg in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

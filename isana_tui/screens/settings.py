@@ -6,7 +6,7 @@ from typing import ClassVar
 
 from textual.binding import BindingType
 
-from isana_tui.preferences import FREE_TEXT, KNOWN
+from isana_tui.preferences import FREE_TEXT, KNOWN, value_words
 from isana_tui.screens.base import FactScreen, bindings_for
 
 __all__ = ["SettingsScreen"]
@@ -26,7 +26,7 @@ class SettingsScreen(FactScreen):
     def build_lines(self) -> list[str]:
         lines = ["Settings screen. Up and Down choose, Left and Right change, Enter on Trainee "
                  "types a name. Escape goes back."]
-        lines += [f"{name}: {self.isana.setting_value(name) or 'none'}" for name in self.names]
+        lines += [f"{name}: {value_words(self.isana.setting_value(name)) or 'none'}" for name in self.names]
         return lines
 
     def initial_cursor(self) -> int:

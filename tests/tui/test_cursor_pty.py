@@ -93,7 +93,7 @@ def test_the_cursor_follows_the_marked_line_on_every_screen(tmp_path, demo_log, 
         app.send("o")
         app.wait_for("Settings screen")
         app.send("Down", "Right")
-        app.wait_for("Directions: leftright")
+        app.wait_for("Directions: left or right")
         _on_mark(app, "settings changed")
         app.send("Escape")
         app.wait_for("Mode: Idle")
