@@ -87,11 +87,17 @@ class SpeechSink:
         self.now_s = max(self.now_s, now_s)
         return self.now_s
 
-    def offer(self, ann: Announcement, now_s: float) -> None:
-        """Queue an announcement at ``now_s``."""
+    def offer(self, ann: Announcement, now_s: float, *, start: bool = True) -> None:
+        """Queue an announcement at ``now_s``. ``start=False``: more of the same step follow;
+        the next :meth:`advance` starts the best of them, so a real voice is never handed one
+        only to be cut by the next of the same instant."""
         now_s = self._clock(now_s)
-        self.queue.offer(ann, now_s)
-        self._drain(now_s)
+        self.queue.offer(ann, now_s, start=start)
+        if start:
+            self._drain(now_s)
+        else:
+            for rec in self.queue.take_records():
+                self._emit(rec)
 
     def advance(self, now_s: float) -> None:
         """Let the queue run up to ``now_s``."""
@@ -189,14 +195,19 @@ class SessionRunner:
 
     # -- event handling -----------------------------------------------------------------
     def handle(self, events: Iterable[Event]) -> None:
-        """Send events to the log and the speech queue (and the voice, for volume)."""
+        """Send events to the log and the speech queue (and the voice, for volume).
+
+        The announcements of one step are offered together and the best of them starts after
+        the last (a real voice is never handed one only to be cut by the next)."""
+        offered_t: float | None = None
         for ev in events:
             self.counts[ev.kind] = self.counts.get(ev.kind, 0) + 1
             t = self.t_of(ev.stamp_ns)
             body = ev.body
             match body:
                 case Say(announcement=ann):
-                    self.speech.offer(ann, t)
+                    self.speech.offer(ann, t, start=False)
+                    offered_t = t
                 case Repeat():
                     self.speech.repeat(t)
                 case SetVerbosity(level=level):
@@ -210,6 +221,8 @@ class SessionRunner:
                     self._log(body.at(t))
                 case _:
                     assert_never(body)
+        if offered_t is not None:
+            self.speech.advance(offered_t)
 
     def _log(self, record: LogRecord) -> None:
         """Write a record; a failed write (disk full) drops the log and is kept in

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from isana.types import Announcement, Priority
 
-__all__ = ["ANSWER_KEYS", "cuts", "is_requested", "rank", "start_order"]
+__all__ = ["ANSWER_KEYS", "cuts", "estimate_duration_s", "is_requested", "rank", "start_order"]
 
 #: keys the engine gives its replies to the user's keys and questions (where am I, what is
 #: around, how far, help, the destination list, a selection, a setting changed): an offer with
@@ -62,3 +62,14 @@ def start_order(rank_: int, seq: int, requested: bool, kind: str) -> tuple[int, 
     in, first out, except that the user's newest question is answered first."""
     newest_first = requested and kind != "confirm"
     return (rank_, seq if newest_first else -seq)
+
+
+def estimate_duration_s(text: str, words_per_minute: float = 170.0, lead_s: float = 0.4) -> float:
+    """Seconds a voice takes for ``text``: ``lead_s`` plus 60/wpm per whitespace-separated word.
+
+    The ``silent`` backend's deterministic model (CONTRACT.md ``isana speak``); the guide's
+    lead distances use it too.
+    """
+    if words_per_minute <= 0:
+        raise ValueError(f"words_per_minute must be positive, got {words_per_minute}")
+    return lead_s + len(text.split()) * 60.0 / words_per_minute

@@ -34,7 +34,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol, runtime_checkable
 
-from isana.guidance.speech_policy import cuts, is_requested, rank, start_order
+from isana.guidance.speech_policy import cuts, estimate_duration_s, is_requested, rank, start_order
 from isana.types import Announcement, Priority
 
 __all__ = [
@@ -64,16 +64,6 @@ DEFAULT_VERBOSITY_FLOOR: Mapping[Priority, int] = {
 
 #: priorities that verbosity never silences (safety first).
 _NEVER_FILTERED = frozenset({Priority.CRITICAL, Priority.WARNING})
-
-
-def estimate_duration_s(text: str, words_per_minute: float = 170.0, lead_s: float = 0.4) -> float:
-    """Seconds a voice takes for ``text``: ``lead_s`` plus 60/wpm per whitespace-separated word.
-
-    The ``silent`` backend's deterministic model (CONTRACT.md ``isana speak``).
-    """
-    if words_per_minute <= 0:
-        raise ValueError(f"words_per_minute must be positive, got {words_per_minute}")
-    return lead_s + len(text.split()) * 60.0 / words_per_minute
 
 
 @runtime_checkable
@@ -296,11 +286,14 @@ class SpeechQueue:
     # -- the calls ---------------------------------------------------------------------------
 
     def offer(self, announcement: Announcement, now_s: float, *, min_verbosity: int | None = None,
-              requested: bool = False) -> int:
+              requested: bool = False, start: bool = True) -> int:
         """Offer an announcement at ``now_s``; returns its ``seq``.
 
         ``requested`` marks an answer to the user (a key or a voice query): verbosity and rate
         limits never filter it. ``min_verbosity`` overrides the priority's verbosity floor.
+        ``start=False`` starts nothing yet: more offers of the same instant follow, and the
+        next :meth:`advance` starts the best of them (a real voice is never handed a message
+        only to be stopped at once).
         """
         ttl_s = announcement.ttl_s
         if ttl_s is not None and not (math.isfinite(ttl_s) and ttl_s >= 0):
@@ -322,7 +315,8 @@ class SpeechQueue:
         reason = "" if requested else self._filter_reason(item, min_verbosity)
         if reason:
             self._done.append(item.close("dropped", now_s, reason=reason))
-            self._start_next(now_s)  # what the tick held back for this offer
+            if start:
+                self._start_next(now_s)  # what the tick held back for this offer
             return item.seq
         if item.key is not None:
             self._last_accepted_s[item.key] = now_s
@@ -353,7 +347,8 @@ class SpeechQueue:
                                             reason=f"higher priority #{item.seq}"))
                 if cur.announcement.kind == "action":  # the next action is never lost
                     self._say_again(cur, now_s)
-        self._start_next(now_s)
+        if start:
+            self._start_next(now_s)
         return item.seq
 
     def _say_again(self, cut: _Pending, now_s: float) -> None:
@@ -367,6 +362,11 @@ class SpeechQueue:
     def advance(self, now_s: float) -> list[UtteranceRecord]:
         """Bring the queue to ``now_s`` and hand out every record that ended by then."""
         self._tick(now_s)
+        done, self._done = self._done, []
+        return done
+
+    def take_records(self) -> list[UtteranceRecord]:
+        """Hand out the records that ended so far without moving the clock or starting anything."""
         done, self._done = self._done, []
         return done
 
