@@ -56,11 +56,11 @@ class _Harness:
         self.runner.submit([Command(Action.BLOCKED_STEP, source="key", stamp_ns=stamp_ns, text=what)],
                            stamp_ns)
 
-    def _offer_noting_point(self, ann: Any, now_s: float) -> None:
+    def _offer_noting_point(self, ann: Any, now_s: float, *, start: bool = True) -> None:
         guide = self.runner.engine.guide
         if guide is not None and ann.key == "approach" and guide.next_waypoint is not None:
             self.points[(ann.text, round(now_s, 6))] = (guide.next_index, guide.next_waypoint)
-        self._offer(ann, now_s)
+        self._offer(ann, now_s, start=start)
 
     def _spoken(self, text: str, rec: Any) -> None:
         if self.echo is not None:
