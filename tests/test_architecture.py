@@ -221,11 +221,11 @@ def _sizes() -> list[str]:
     return big
 
 
-#: files other engineers are splitting this session (issue 16); the rule holds everywhere else
-BEING_SPLIT = ("isana/commands/map.py", "isana/guidance/route_guide.py", "isana/intent/grammar.py",
-               "isana/localization/align.py", "isana/mapping/classify.py", "isana/mapping/render.py",
-               "isana/perception/detector.py", "isana/planning/astar.py", "isana/planning/planner.py",
-               "isana/resources/demo/make_demo.py")
+#: files still over the limits at the end of the session, all owned by others (issue 16 asks for
+#: them to be split): align/detector (CAMERAS), classify (MAPS), astar/planner (planning kernels
+#: and planner, unassigned), make_demo (the demo building's build script); the rule holds elsewhere
+BEING_SPLIT = ("isana/localization/align.py", "isana/mapping/classify.py", "isana/perception/detector.py",
+               "isana/planning/astar.py", "isana/planning/planner.py", "isana/resources/demo/make_demo.py")
 
 
 def test_modules_functions_and_classes_are_small_outside_the_files_being_split():
