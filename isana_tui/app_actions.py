@@ -189,9 +189,12 @@ class ActionsMixin:
 
     def _heard(self, result: Any) -> None:
         """A recognised utterance, back on the UI thread: shown, spoken and executed."""
-        if result.intent is None or not result.text:
+        from isana.hmi.asr import voice_command
+
+        cmd = voice_command(result) if result.text else None
+        if cmd is None:
             self.session.notice("I did not understand.")
-        else:
+        else:  # the recognizer's own command: a destination it may have misheard is confirmed first
             self.session.notice(f"Heard: {result.text}.")
-            self.session.say_phrase(result.text, source="voice")
+            self.session.submit(cmd)
         self.refresh_main()

@@ -26,6 +26,7 @@ __all__ = ["DEFAULT_START", "FieldSession", "SessionOptions", "TrainerSession",
 
 #: trainer keys that ride the elevator or stairs the trainee stands at: +1 up a floor, -1 down
 RIDE_KEYS = {"pageup": +1, "pagedown": -1}
+RIDE_ACTIONS = {Action.RIDE_UP: +1, Action.RIDE_DOWN: -1}
 #: at most this much simulated time is caught up in one advance (a stalled UI does not stall speech)
 MAX_CATCH_UP_S = 1.0
 
@@ -331,8 +332,12 @@ class TrainerSession(_Session):
             return super().press(key)
 
     def submit(self, cmd: Command) -> None:
-        """Run one command now; walking keys move the walker and take one frame at once."""
+        """Run one command now; walking keys move the walker and take one frame at once; a
+        spoken ride ("go upstairs") rides the connector as Page Up / Page Down do."""
         with self._lock:
+            if cmd.action in RIDE_ACTIONS:
+                self._ride(RIDE_ACTIONS[cmd.action])
+                return
             super().submit(cmd)
             if cmd.action in WALK_ACTIONS:
                 self._frame()

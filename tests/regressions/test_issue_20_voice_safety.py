@@ -38,7 +38,8 @@ def heard(tmp_path_factory):
 
     texts = ["cancel", "confirm", "reset", "take me to the restroom", "go to room six oh nine",
              "what time is it", "play some music", "where is my phone", "tell me a joke",
-             "good morning everyone", "how old are you", "order a pizza"]
+             "good morning everyone", "how old are you", "order a pizza",
+             "take me to room one oh five", "guide me to the lobby", "navigate to the water fountain"]
     d = tmp_path_factory.mktemp("issue20")
     wavs = [_wav(d / f"u{k}.wav", t) for k, t in enumerate(texts)]
     proc = run_isana("asr", *map(str, wavs), "--json", env={"ISANA_VOSK_MODEL": ""})  # no --map
@@ -70,3 +71,16 @@ def test_out_of_grammar_speech_never_starts_a_route_and_most_is_rejected(heard):
         assert not (line["intent"] and line["intent"]["action"] == "navigate" and not line["confirm_first"])
     rejected = sum(heard[t]["intent"] is None for t in oog)
     assert rejected >= 5, {t: heard[t]["intent"] for t in oog}  # issue: 2 of 7 rejected
+
+
+def test_a_plain_navigation_in_the_default_voice_is_heard_and_asked_back(heard):
+    """A navigation is the command a trainee says most: it must not be rejected for scoring
+    below a question's bar (every one was, at the full bar); being unsure costs a question."""
+    navigations = ("take me to room one oh five", "guide me to the lobby", "navigate to the water fountain",
+                   "go to room six oh nine", "take me to the restroom")
+    heard_ones = [text for text in navigations if heard[text]["intent"] is not None]
+    assert len(heard_ones) >= 4, {t: heard[t] for t in navigations}  # at the full bar: 1 of 5
+    for text in heard_ones:
+        line = heard[text]
+        assert line["intent"] is not None and line["intent"]["action"] == "navigate", (text, line)
+        assert line["confirm_first"] is True, (text, line)

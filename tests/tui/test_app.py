@@ -338,8 +338,8 @@ async def test_a_live_source_that_goes_quiet_is_said_as_camera_lost(tmp_path, mo
         assert any(t.startswith("Camera lost") for t in said(app))
 
 
-async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path, monkeypatch):
-    """Real espeak-ng speech through the real PocketSphinx recognizer, fed as a fake microphone."""
+def _speak_into_a_fake_microphone(tmp_path, monkeypatch, phrase: str) -> None:
+    """Real espeak-ng speech of ``phrase`` (with room tone around it) as the microphone."""
     import shutil
     import subprocess
     import wave
@@ -348,8 +348,8 @@ async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path
 
     if shutil.which("espeak-ng") is None:
         pytest.skip("espeak-ng is not installed")
-    wav = tmp_path / "where.wav"
-    subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", "where am I"], check=True,
+    wav = tmp_path / "phrase.wav"
+    subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", phrase], check=True,
                    capture_output=True)
     with wave.open(str(wav)) as fh:
         rate = fh.getframerate()
@@ -376,18 +376,41 @@ async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path
             pass
 
     monkeypatch.setattr(mic, "sounddevice_stream", lambda device=None: FakeStream)
+
+
+async def _talk(pilot, app, until: str) -> None:
+    await pilot.press("v")
+    await pilot.pause()
+    assert any("Listening" in t for t in said(app)), said(app)
+    await pilot.press("v")
+    for _ in range(50):
+        await pilot.pause(0.1)
+        if any(until in t for t in said(app)):
+            break
+
+
+async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path, monkeypatch):
+    """Real espeak-ng speech through the real PocketSphinx recognizer, fed as a fake microphone."""
+    _speak_into_a_fake_microphone(tmp_path, monkeypatch, "where am I")
     app, _ = make_app(tmp_path)
     async with app.run_test() as pilot:
-        await pilot.press("v")
-        await pilot.pause()
-        assert any("Listening" in t for t in said(app)), said(app)
-        await pilot.press("v")
-        for _ in range(50):
-            await pilot.pause(0.1)
-            if any(t.startswith("You are in the Lobby,") for t in said(app)):
-                break
+        await _talk(pilot, app, "You are in the Lobby,")
         assert any(t.startswith("Heard: where am i") for t in said(app)), said(app)
         assert any(t.startswith("You are in the Lobby,") for t in said(app))
+
+
+async def test_a_spoken_destination_is_confirmed_before_the_route_starts(tmp_path, monkeypatch):
+    """Issue 20: a destination heard by voice (room numbers close to each other) is asked back;
+    the route starts only after Enter."""
+    _speak_into_a_fake_microphone(tmp_path, monkeypatch, "take me to room one oh five")
+    app, _ = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await _talk(pilot, app, "press Enter")
+        assert any("press Enter" in t for t in said(app)), said(app)
+        assert app.session.state.mode == "idle"
+        await pilot.press("enter")
+        await pilot.pause(0.3)
+        assert app.session.state.mode == "navi", said(app)
 
 
 def test_a_full_disk_mid_session_is_said_once_and_guidance_goes_on(tmp_path):

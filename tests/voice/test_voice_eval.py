@@ -58,9 +58,10 @@ def test_a_fixed_held_out_subset_meets_its_floors(recognizer) -> None:
     clean, noisy = tallies["clean"], tallies["10 dB"]
     report = "\n".join(tallies["all"].failures)
     assert tallies["all"].wrong_destination_unconfirmed == 0, report
-    assert clean.right >= 3, report  # measured 4/10
-    assert noisy.right >= 3, report  # measured 4/10 (street noise at 10 dB)
-    assert tallies["all"].rejected_oog >= 11, report  # measured 12/12
+    # measured with navigations accepted at half the bar (they are asked back): 12/20 right,
+    # 4/12 out-of-grammar rejected (the rest heard as destinations and asked back, never taken)
+    assert clean.right + noisy.right >= 10, report
+    assert tallies["all"].rejected_oog >= 3, report
 
 
 @needs_espeak
@@ -69,8 +70,9 @@ def test_the_whole_held_out_set(recognizer) -> None:
     tallies = evaluate(recognizer, load_set(HELDOUT))
     report = "\n".join(tallies["all"].failures)
     assert tallies["all"].wrong_destination_unconfirmed == 0, report
-    # measured (docs/VOICE.md): clean 20/32, 20 dB 48/96, 10 dB 30/96, 5 dB 14/96; 198/200 rejected
-    assert tallies["clean"].accuracy >= 0.55, report
-    assert tallies["10 dB"].accuracy >= 0.25, report
-    assert tallies["all"].rejection >= 0.95, report
+    # measured (docs/VOICE.md): clean 22/32, 20 dB 56/96, 10 dB 34/96, 5 dB 17/96; 107/200
+    # out-of-grammar rejected (the others are asked back as destinations: 0 taken unconfirmed)
+    assert tallies["clean"].accuracy >= 0.6, report
+    assert tallies["10 dB"].accuracy >= 0.3, report
+    assert tallies["all"].rejection >= 0.5, report
     assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"

@@ -32,9 +32,16 @@ class AcceptPolicy:
     min_confidence: float
     state_margin: float = 0.0
     sure_above: float = 1.01
+    #: a destination is asked back below ``sure_above`` anyway, so a navigation needs only this
+    #: share of ``min_confidence``: a doubtful one costs a "no", a rejected one a repeat. Long
+    #: navigate phrases score lower than short questions (the worst of more words): at the full
+    #: bar the default en-us voice at 150 wpm had every "take me to room ..." rejected.
+    navigate_share: float = 0.5
 
     def threshold(self, action: str) -> float:
         """The confidence an utterance of ``action`` needs to be accepted."""
+        if action == "navigate":
+            return self.min_confidence * self.navigate_share
         return self.min_confidence + (self.state_margin if action in STATE_CHANGING else 0.0)
 
     def accepts(self, intent: Intent | None, confidence: float) -> bool:
