@@ -18,6 +18,7 @@ from textual.app import App
 from textual.binding import Binding, BindingType
 
 from isana.errors import IsanaError
+from isana.types import Action, Command
 from isana_tui.app_actions import ActionsMixin
 from isana_tui.app_settings import SettingsMixin
 from isana_tui.facts import main_facts
@@ -300,10 +301,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         from isana_tui.keys import spoken_help
 
         self.push_screen(HelpScreen())
-        # the engine records the request for help (the review counts them) and says its short
-        # summary; the key table then says every key of the main screen
-        self.session.press("h")
-        self.session.notice(spoken_help())
+        # the engine records the request for help (the review counts them) and says every key
+        # of the main screen from the key table, then the voice commands: help is said once
+        self.session.submit(Command(Action.HELP, source="key", key="h", text=spoken_help()))
 
     def action_transcript(self) -> None:
         self.push_screen(TranscriptScreen())

@@ -250,7 +250,9 @@ class Navigator:
 
     def _help(self, state: EngineState, cmd: Command, words: Wording,
               events: list[Event]) -> EngineState:
-        _info(events, words.phrase("help.keys"), state.stamp_ns, "help")
+        # an app that knows its own keys sends their full list as the command's text (said
+        # instead of the short summary, so help is said once, whole)
+        _info(events, cmd.text or words.phrase("help.keys"), state.stamp_ns, "help")
         _info(events, words.phrase("help.voice"), state.stamp_ns, "help_voice")
         return state
 
