@@ -19,8 +19,10 @@ import os
 import re
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import ezdxf
 from ezdxf.math import OCS
@@ -167,6 +169,9 @@ def _cut(walls, doors):  # type: ignore[no-untyped-def]
     return out
 
 
+Scale = Callable[[tuple[float, float]], tuple[float, float]]
+
+
 def draw_level(level: int, path: Path) -> None:
     """Write one floor's DXF."""
     scale = 1000.0 if level == 6 else 1.0  # level 6 in millimetres, level 1 in metres
@@ -188,7 +193,23 @@ def draw_level(level: int, path: Path) -> None:
         return (p[0] * scale, p[1] * scale)
 
     doors = _doors(level)
-    # exterior wall: one LWPOLYLINE (open at the lobby entrance on level 1)
+    _draw_walls(msp, level, doors, s)
+    # a door block: hinge at the origin, closed leaf along +x, swinging to +y (entities on layer 0)
+    blk = doc.blocks.new("DOOR-SWING-0900")
+    r = DOOR_W * scale
+    blk.add_arc((0, 0), r, 0, 90)
+    blk.add_line((0, 0), (0, r))
+    for k, dr in enumerate(doors):
+        _draw_door(msp, dr, k, scale)
+    _draw_furniture(doc, msp, level, s, scale)
+    _draw_labels(msp, level, s, scale)
+    _draw_stairs_and_elevator(msp, level, s, scale)
+    _save_fixed(doc, path)
+
+
+def _draw_walls(msp: Any, level: int, doors: Any, s: Scale) -> None:
+    """The exterior wall (one LWPOLYLINE, open at the lobby entrance on level 1) and the
+    interior walls cut at the doors, as a mix of LWPOLYLINEs and LINEs."""
     if level == 6:
         msp.add_lwpolyline(
             [s(p) for p in [(0, 0), (35, 0), (35, 32), (0, 32)]], close=True, dxfattribs={"layer": "A-WALL"}
@@ -205,15 +226,9 @@ def draw_level(level: int, path: Path) -> None:
         else:
             msp.add_line(s(a), s(b), dxfattribs={"layer": "A-WALL"})
 
-    # a door block: hinge at the origin, closed leaf along +x, swinging to +y (entities on layer 0)
-    blk = doc.blocks.new("DOOR-SWING-0900")
-    r = DOOR_W * scale
-    blk.add_arc((0, 0), r, 0, 90)
-    blk.add_line((0, 0), (0, r))
-    for k, dr in enumerate(doors):
-        _draw_door(msp, dr, k, scale)
 
-    # furniture: a desk block and loose tables and chairs
+def _draw_furniture(doc: Any, msp: Any, level: int, s: Scale, scale: float) -> None:
+    """A desk block and loose tables and chairs, stall partitions, bookcases against walls."""
     desk = doc.blocks.new("DESK-1600")
     desk.add_lwpolyline([(0, 0), (1.6 * scale, 0), (1.6 * scale, 0.8 * scale), (0, 0.8 * scale)], close=True)
     desk.add_circle((0.8 * scale, 1.2 * scale), 0.25 * scale)
@@ -248,7 +263,9 @@ def draw_level(level: int, path: Path) -> None:
                 dxfattribs={"layer": "I-FURN"},
             )
 
-    # room labels: TEXT (centred on an align point) or formatted MTEXT, plus area notes
+
+def _draw_labels(msp: Any, level: int, s: Scale, scale: float) -> None:
+    """Room labels: TEXT (centred on an align point) or formatted MTEXT, plus area notes."""
     h = 0.35 * scale
     for k, (label, (lx, ly), (x0, y0, x1, y1)) in enumerate(_rooms(level)):
         if k % 3 == 0:
@@ -276,7 +293,9 @@ def draw_level(level: int, path: Path) -> None:
         s((0, 33))
     )
 
-    # stairs: treads wall to wall (they must not split the stair room) and an arrow
+
+def _draw_stairs_and_elevator(msp: Any, level: int, s: Scale, scale: float) -> None:
+    """Stair treads wall to wall (they must not split the stair room), an arrow, the elevator car."""
     for i in range(17):
         y = 10.0 + 0.3 * i
         msp.add_line(s((8, y)), s((11.5, y)), dxfattribs={"layer": "A-FLOR-STRS"})
@@ -287,7 +306,6 @@ def draw_level(level: int, path: Path) -> None:
     msp.add_text(
         "UP" if level == 1 else "DN", height=0.25 * scale, dxfattribs={"layer": "A-FLOR-STRS"}
     ).set_placement(s((10.2, 10.3)))
-    # elevator car with its cross
     ex0, ey0, ex1, ey1 = 11.8, 8.4, 13.7, 10.7
     msp.add_lwpolyline(
         [s(p) for p in [(ex0, ey0), (ex1, ey0), (ex1, ey1), (ex0, ey1)]],
@@ -296,7 +314,11 @@ def draw_level(level: int, path: Path) -> None:
     )
     msp.add_line(s((ex0, ey0)), s((ex1, ey1)), dxfattribs={"layer": "A-FLOR-EVTR"})
     msp.add_line(s((ex0, ey1)), s((ex1, ey0)), dxfattribs={"layer": "A-FLOR-EVTR"})
-    ezdxf.options.write_fixed_meta_data_for_testing = True  # same bytes on every run (no dates, GUIDs)
+
+
+def _save_fixed(doc: Any, path: Path) -> None:
+    """Save with the same bytes on every run (no dates, GUIDs)."""
+    ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
         doc.saveas(path)
     finally:
@@ -306,6 +328,7 @@ def draw_level(level: int, path: Path) -> None:
         re.sub(r"(\d+\.\d+\.\d+ @ )\d{4}-\d\d-\d\dT[0-9:.+]+", r"\g<1>2000-01-01T00:00:00+00:00", text),
         encoding="utf-8",
     )
+
 
 
 def _draw_door(msp, dr: DoorSpec, k: int, scale: float) -> None:  # type: ignore[no-untyped-def]
