@@ -101,13 +101,21 @@ def _ros1_records(fh: BinaryIO) -> Iterator[tuple[dict[str, bytes], bytes]]:
         yield header, _read_exact(fh, data_len)
 
 
-def _ros1_decompress(kind: str, data: bytes, size: int) -> bytes:
-    if kind == "none":
+def _decompress(kind: str, data: bytes, size: int) -> bytes:
+    """A chunk's bytes, decompressed by the codec its header names (ROS1: none/bz2/lz4;
+    MCAP: ""/zstd/lz4), checked against the size the header gave."""
+    if kind in ("none", ""):
         raw = data
     elif kind == "bz2":
         import bz2
 
         raw = bz2.decompress(data)
+    elif kind == "zstd":
+        try:
+            from compression import zstd  # type: ignore[import-not-found]
+        except ImportError:
+            from backports import zstd  # type: ignore[import-not-found,no-redef]
+        raw = zstd.decompress(data)
     elif kind == "lz4":
         import lz4.frame  # type: ignore[import-untyped]
 
@@ -152,7 +160,7 @@ def salvage_ros1(fh: BinaryIO) -> SalvagedBag:
                 kind = header["compression"].decode()
                 out.compression = kind
                 (size,) = struct.unpack("<I", header["size"])
-                raw = _ros1_decompress(kind, data, size)
+                raw = _decompress(kind, data, size)
                 chunk = SalvagedBag(connections=out.connections)
                 import io
 
@@ -184,26 +192,6 @@ def _mcap_records(fh: BinaryIO) -> Iterator[tuple[int, bytes]]:
             return
         (length,) = struct.unpack("<Q", _read_exact(fh, 8))
         yield op[0], _read_exact(fh, length)
-
-
-def _mcap_decompress(kind: str, data: bytes, size: int) -> bytes:
-    if kind == "":
-        raw = data
-    elif kind == "zstd":
-        try:
-            from compression import zstd  # type: ignore[import-not-found]
-        except ImportError:
-            from backports import zstd  # type: ignore[import-not-found,no-redef]
-        raw = zstd.decompress(data)
-    elif kind == "lz4":
-        import lz4.frame
-
-        raw = bytes(lz4.frame.decompress(data))
-    else:
-        raise _Cut(f"unknown chunk compression {kind!r}")
-    if len(raw) != size:
-        raise _Cut("a chunk of the wrong size")
-    return raw
 
 
 def _mcap_take(op: int, rec: bytes, out: SalvagedBag, schemas: dict[int, tuple[str, str, str]]) -> None:
@@ -246,7 +234,7 @@ def salvage_mcap(fh: BinaryIO) -> SalvagedBag:
                 kind, pos = _mcap_str(rec, 28)
                 out.compression = kind or "none"
                 (n,) = struct.unpack_from("<Q", rec, pos)
-                raw = _mcap_decompress(kind, rec[pos + 8:pos + 8 + n], size)
+                raw = _decompress(kind, rec[pos + 8:pos + 8 + n], size)
                 chunk = SalvagedBag(connections=out.connections)
                 for inner_op, inner in _mcap_records(io.BytesIO(raw)):
                     _mcap_take(inner_op, inner, chunk, schemas)
