@@ -15,7 +15,17 @@ from typing import Protocol, runtime_checkable
 
 from isana.types import Frame
 
-__all__ = ["LOGGER", "FrameSource", "SourceStats"]
+__all__ = ["CAMERA_INFO_TYPE", "IMAGE_TYPE", "LOGGER", "POSE_TYPES", "FrameSource", "SourceStats"]
+
+#: ROS 2 message types the live sources (MCAP follower, rosbridge) read
+IMAGE_TYPE = "sensor_msgs/msg/Image"
+CAMERA_INFO_TYPE = "sensor_msgs/msg/CameraInfo"
+POSE_TYPES = (
+    "geometry_msgs/msg/PoseStamped",
+    "geometry_msgs/msg/PoseWithCovarianceStamped",
+    "nav_msgs/msg/Odometry",
+    "geometry_msgs/msg/TransformStamped",
+)
 
 LOGGER = logging.getLogger("isana.io.sources")
 

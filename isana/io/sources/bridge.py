@@ -21,20 +21,15 @@ from typing import Any
 import numpy as np
 
 from isana.errors import BackendUnavailable, SensorLost
-from isana.io.sources.base import SourceStats
+from isana.io.sources.base import CAMERA_INFO_TYPE, IMAGE_TYPE, POSE_TYPES, SourceStats
 from isana.io.sources.sync import FrameSynchroniser
 from isana.types import Frame
 
 __all__ = ["RosbridgeSource", "message_from_json"]
 
-_IMAGE = "sensor_msgs/msg/Image"
-_CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
-_POSE_TYPES = (
-    "geometry_msgs/msg/PoseStamped",
-    "geometry_msgs/msg/PoseWithCovarianceStamped",
-    "nav_msgs/msg/Odometry",
-    "geometry_msgs/msg/TransformStamped",
-)
+_IMAGE = IMAGE_TYPE
+_CAMERA_INFO = CAMERA_INFO_TYPE
+_POSE_TYPES = POSE_TYPES
 
 
 def _namespace(value: Any) -> Any:

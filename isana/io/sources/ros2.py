@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from isana.errors import BagError, SensorLost
-from isana.io.sources.base import SourceStats
+from isana.io.sources.base import CAMERA_INFO_TYPE, IMAGE_TYPE, POSE_TYPES, SourceStats
 from isana.io.sources.sync import FrameSynchroniser, TfChainTracker
 from isana.types import Frame
 
@@ -33,15 +33,10 @@ MCAP_MAGIC = b"\x89MCAP0\r\n"
 _OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 1, 2, 3, 4, 5, 6, 15
 
 _TF_TYPES = ("tf2_msgs/msg/TFMessage", "tf/msg/tfMessage")
-_IMAGE = "sensor_msgs/msg/Image"
+_IMAGE = IMAGE_TYPE
 _COMPRESSED = "sensor_msgs/msg/CompressedImage"
-_CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
-_POSE_TYPES = (
-    "geometry_msgs/msg/PoseStamped",
-    "geometry_msgs/msg/PoseWithCovarianceStamped",
-    "nav_msgs/msg/Odometry",
-    "geometry_msgs/msg/TransformStamped",
-)
+_CAMERA_INFO = CAMERA_INFO_TYPE
+_POSE_TYPES = POSE_TYPES
 
 
 @dataclass(frozen=True, slots=True)
