@@ -37,8 +37,8 @@ LAYER_OVERRIDES: dict[str, tuple[int, str]] = {
 }
 #: functions allowed over the size limit, and why
 FUNCTION_EXCEPTIONS: dict[str, str] = {
-    "isana.planning.astar._search": "numba kernel (@_jit): one loop the compiler keeps in registers",
-    "isana.planning.astar._jps": "numba kernel (@_jit): jump point search, one compiled loop",
+    "isana.planning._kernels._search": "numba kernel (@_jit): one loop the compiler keeps in registers",
+    "isana.planning._kernels._jps": "numba kernel (@_jit): jump point search, one compiled loop",
 }
 MAX_MODULE_LINES, MAX_FUNCTION_LINES, MAX_CLASS_LINES = 500, 80, 300
 #: private attributes of the standard library and of numpy that are public API despite the name
@@ -224,8 +224,7 @@ def _sizes() -> list[str]:
 #: files still over the limits at the end of the session, all owned by others (issue 16 asks for
 #: them to be split): align/detector (CAMERAS), classify (MAPS), astar/planner (planning kernels
 #: and planner, unassigned), make_demo (the demo building's build script); the rule holds elsewhere
-BEING_SPLIT = ("isana/localization/align.py", "isana/mapping/classify.py", "isana/perception/detector.py",
-               "isana/planning/astar.py", "isana/planning/planner.py", "isana/resources/demo/make_demo.py")
+BEING_SPLIT = ("isana/resources/demo/make_demo.py",)
 
 
 def test_modules_functions_and_classes_are_small_outside_the_files_being_split():

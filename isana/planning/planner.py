@@ -9,7 +9,6 @@ kept between plans, so a re-plan around a new obstacle costs little more than th
 
 from __future__ import annotations
 
-import heapq
 import math
 from collections import OrderedDict
 from collections.abc import Sequence
@@ -21,6 +20,7 @@ import numpy as np
 from isana.errors import PlanningError
 from isana.mapping.model import Connector, LevelMap, SemanticMap
 from isana.planning.astar import GridSearch
+from isana.planning.floors import cheapest_chain, connector_usable, ride_cost
 from isana.planning.grid import blocked_disc_cells, nearest_free_cell, traversable
 from isana.planning.prune import count_turns, polyline_length, prune_path
 from isana.types import Route, Waypoint
@@ -303,19 +303,6 @@ class RoutePlanner:
         return blocked_disc_cells(lvl.shape, cell_discs, keep_clear)
 
     # ------------------------------------------------------------ multi-floor
-    def _connector_usable(self, c: Connector) -> bool:
-        return not (self.settings.avoid_stairs and c.kind == "stairs")
-
-    def _transition_cost(self, c: Connector, from_level: int, to_level: int) -> float:
-        if c.kind == "elevator":
-            return self.settings.elevator_cost_m
-        order = sorted(c.levels)
-        try:
-            span = abs(order.index(to_level) - order.index(from_level))
-        except ValueError:
-            span = abs(to_level - from_level)
-        return self.settings.stairs_cost_m_per_level * max(1, span)
-
     def _distance_m(self, level: int, a: tuple[float, float], b_cell: tuple[int, int]) -> float:
         """Grid distance (m) on the static grid from point ``a`` to the cell ``b_cell``."""
         grids = self.grids(level)
@@ -332,7 +319,7 @@ class RoutePlanner:
         self._snap(self.grids(start.level), start.x_m, start.y_m, "start")  # clear refusals first
         self._snap(self.grids(goal.level), goal.x_m, goal.y_m, "goal")
         conns = [c for c in self.smap.connectors if len(c.levels) >= 2]
-        usable = [c for c in conns if self._connector_usable(c)]
+        usable = [c for c in conns if connector_usable(self.settings, c)]
         legs = self._route_through(start, goal, usable, extra_blocked)
         if legs is not None:
             return legs
@@ -348,7 +335,7 @@ class RoutePlanner:
 
     def _route_through(self, start: Waypoint, goal: Waypoint, conns: list[Connector],
                        extra_blocked: Sequence[tuple[float, float, float]]) -> list[Leg] | None:
-        # nodes: ("S",), ("G",), (connector index, level); Dijkstra on walking-equivalent metres
+        # the connectors' cells per level, then the cheapest chain (floors.cheapest_chain)
         nodes_on: dict[int, list[int]] = {}
         cells: dict[tuple[int, int], tuple[int, int]] = {}
         for i, c in enumerate(conns):
@@ -362,48 +349,11 @@ class RoutePlanner:
                 nodes_on.setdefault(lv, []).append(i)
         goal_grids = self.grids(goal.level)
         goal_cell = self._snap(goal_grids, goal.x_m, goal.y_m, "goal")
-        dist: dict[tuple[Any, ...], float] = {("S",): 0.0}
-        prev: dict[tuple[Any, ...], tuple[Any, ...]] = {}
-        heap: list[tuple[float, tuple[Any, ...]]] = [(0.0, ("S",))]
-        done: set[tuple[Any, ...]] = set()
-        while heap:
-            d, node = heapq.heappop(heap)
-            if node in done:
-                continue
-            done.add(node)
-            if node == ("G",):
-                break
-            if node == ("S",):
-                level, here = start.level, (start.x_m, start.y_m)
-            else:
-                ci, level = node
-                here = (conns[ci].x_m, conns[ci].y_m)
-            nbrs: list[tuple[tuple[Any, ...], float]] = []
-            for j in nodes_on.get(level, []):
-                if node != ("S",) and j == node[0]:
-                    continue
-                nbrs.append(((j, level), self._distance_m(level, here, cells[(j, level)])))
-            if level == goal.level:
-                nbrs.append((("G",), self._distance_m(level, here, goal_cell)))
-            if node != ("S",):
-                ci, level = node
-                for lv in conns[ci].levels:
-                    if lv != level and (ci, lv) in cells:
-                        nbrs.append(((ci, lv), self._transition_cost(conns[ci], level, lv)))
-            for nb, w in nbrs:
-                if not math.isfinite(w):
-                    continue
-                nd = d + w
-                if nd < dist.get(nb, math.inf) - 1e-9:
-                    dist[nb] = nd
-                    prev[nb] = node
-                    heapq.heappush(heap, (nd, nb))
-        if ("G",) not in done:
+        chain = cheapest_chain(start, goal, conns, cells, nodes_on, goal_cell=goal_cell,
+                               distance_m=self._distance_m,
+                               ride=lambda c, lv_from, lv_to: ride_cost(self.settings, c, lv_from, lv_to))
+        if chain is None:
             return None
-        chain: list[tuple[Any, ...]] = [("G",)]
-        while chain[-1] != ("S",):
-            chain.append(prev[chain[-1]])
-        chain.reverse()
         # walk the chain: consecutive nodes on one level form a leg; a level change is a ride
         legs: list[Leg] = []
         pos_level, pos_xy = start.level, (start.x_m, start.y_m)
