@@ -211,6 +211,34 @@ def align_points(
     ``floor_span_m`` (the floor's larger side) adds a warning when the map points cover less
     than a quarter of it: the rotation error grows with the distance from the points.
     """
+    P, L = _checked_pairs(src, dst)
+    R, scale, t = _fit_transform(P, L, allow_scale)
+    theta = math.atan2(R[1, 0], R[0, 0])
+    pred = scale * (P @ R.T) + t
+    residuals = np.hypot(pred[:, 0] - L[:, 0], pred[:, 1] - L[:, 1])
+    rms = float(math.sqrt(float(np.mean(residuals * residuals))))
+    Lc = L - L.mean(axis=0)
+    spread = float(math.sqrt(float(np.mean(np.sum(Lc * Lc, axis=1)))))
+    outliers = _find_outliers(residuals, outlier_m)
+    warnings = _fit_warnings(L, residuals, outliers, spread=spread, min_spread_m=min_spread_m,
+                             floor_span_m=floor_span_m)
+    return Alignment(
+        theta_rad=theta,
+        tx_m=float(t[0]),
+        ty_m=float(t[1]),
+        scale=scale,
+        rms_m=rms,
+        n=len(P),
+        residuals_m=tuple(float(r) for r in residuals),
+        outliers=outliers,
+        spread_m=spread,
+        warnings=tuple(warnings),
+    )
+
+
+def _checked_pairs(src: Sequence[Sequence[float]] | np.ndarray,
+                   dst: Sequence[Sequence[float]] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Source and map points as N×2 arrays, one map point per source point, two distinct in each."""
     P = _as_points(src, "source")
     L = _as_points(dst, "map")
     if len(P) != len(L):
@@ -223,7 +251,11 @@ def align_points(
                 f"control points: {len(pts)} given but fewer than 2 distinct {frame} points "
                 f"(points closer than {MERGE_TOL_M * 1000:g} mm are merged); record at least two "
                 "points a few metres apart")
-    n = len(P)
+    return P, L
+
+
+def _fit_transform(P: np.ndarray, L: np.ndarray, allow_scale: bool) -> tuple[np.ndarray, float, np.ndarray]:
+    """Rotation matrix, scale and translation of the least-squares fit (Kabsch / Umeyama)."""
     p_bar = P.mean(axis=0)
     l_bar = L.mean(axis=0)
     Pc = P - p_bar
@@ -241,12 +273,12 @@ def align_points(
             raise AlignmentError("control points: the best similarity has no positive scale; "
                                  "check that source and map points correspond")
     t = l_bar - scale * (R @ p_bar)
-    theta = math.atan2(R[1, 0], R[0, 0])
-    pred = scale * (P @ R.T) + t
-    residuals = np.hypot(pred[:, 0] - L[:, 0], pred[:, 1] - L[:, 1])
-    rms = float(math.sqrt(float(np.mean(residuals * residuals))))
-    spread = float(math.sqrt(float(np.mean(np.sum(Lc * Lc, axis=1)))))
-    outliers = _find_outliers(residuals, outlier_m)
+    return R, scale, t
+
+
+def _fit_warnings(L: np.ndarray, residuals: np.ndarray, outliers: tuple[int, ...], *, spread: float,
+                  min_spread_m: float, floor_span_m: float | None) -> list[str]:
+    """Sentences for the user: points bunched together, covering little of the floor, or fitting badly."""
     warnings: list[str] = []
     if spread < min_spread_m:
         warnings.append(
@@ -261,18 +293,7 @@ def align_points(
     if outliers:
         shown = ", ".join(f"{i + 1} ({residuals[i]:.2f} m)" for i in outliers[:5])
         warnings.append(f"control point(s) {shown} fit badly: check or re-record them")
-    return Alignment(
-        theta_rad=theta,
-        tx_m=float(t[0]),
-        ty_m=float(t[1]),
-        scale=scale,
-        rms_m=rms,
-        n=n,
-        residuals_m=tuple(float(r) for r in residuals),
-        outliers=outliers,
-        spread_m=spread,
-        warnings=tuple(warnings),
-    )
+    return warnings
 
 
 def _find_outliers(residuals: np.ndarray, outlier_m: float | None) -> tuple[int, ...]:

@@ -9,16 +9,30 @@ decision is counted under the rule that made it, so a map can say why a shape is
 
 from __future__ import annotations
 
-import math
 import re
 from collections import Counter
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from isana.mapping.door_shapes import (
+    DOOR_RADIUS_GEOMETRY_M,
+    DOOR_RADIUS_LAYER_M,
+    DoorSwing,
+    door_from_outline,
+    door_points,
+    door_points_with_rule,
+    door_sized,
+    is_leaf,
+    leaf_door,
+    quarter_swing,
+    spans_a_gap,
+    swing_of,
+    wall_ends,
+)
 from isana.mapping.labels import NOTE_LAYER_RX, room_label
 from isana.mapping.layers import classify_layer
-from isana.mapping.plan import FloorPlan, PlanArc, PlanShape, PlanText
+from isana.mapping.plan import FloorPlan, PlanShape, PlanText
 
 __all__ = [
     "Classified",
@@ -28,10 +42,6 @@ __all__ = [
     "is_label_text",
 ]
 
-# Door sizes (metres): a leaf of 0.6-1.3 m is a door; layers that say "door" are trusted wider.
-DOOR_RADIUS_GEOMETRY_M = (0.5, 1.4)
-DOOR_RADIUS_LAYER_M = (0.35, 1.8)
-DOOR_SWEEP_DEG = (8.0, 200.0)
 _BLOCK_RULES: tuple[tuple[str, str], ...] = (
     ("door", r"door|\btür|tuer|dør|porte|puerta|porta|deur|门"),
     ("wall", r"window|fenster|vindue|ventana|窗|mullion|\bwin|wall|glaz"),
@@ -74,18 +84,6 @@ _NOTES = {
     "n/a",
     "x",
 }
-
-
-@dataclass(frozen=True, slots=True)
-class DoorSwing:
-    """A recognised door: a swing arc (hinge = centre) or a marker shape (filled as the door)."""
-
-    hinge_x_m: float
-    hinge_y_m: float
-    radius_m: float
-    tips_m: tuple[tuple[float, float], ...]  # candidate closed-leaf tips (arc end points)
-    rule: str
-    marker: PlanShape | None = None  # circles / full ellipses on door layers (the paper's style)
 
 
 @dataclass(slots=True)
@@ -147,23 +145,6 @@ def is_label_text(text: str) -> tuple[bool, str]:
     return True, "text"
 
 
-def _door_sized(arc: PlanArc, lo_hi: tuple[float, float]) -> bool:
-    lo, hi = lo_hi
-    if not (lo <= arc.radius_m <= hi):
-        return False
-    if arc.full:
-        return False
-    return DOOR_SWEEP_DEG[0] <= arc.sweep_deg <= DOOR_SWEEP_DEG[1]
-
-
-def _swing_of(shape: PlanShape, rule: str) -> DoorSwing:
-    a = shape.arc
-    assert a is not None
-    return DoorSwing(
-        a.centre_x_m, a.centre_y_m, a.radius_m, ((a.start_x_m, a.start_y_m), (a.end_x_m, a.end_y_m)), rule
-    )
-
-
 @dataclass(slots=True)
 class _Pass:
     """What one classification pass has learnt so far."""
@@ -209,7 +190,7 @@ def _sort_shape(s: PlanShape, st: _Pass) -> None:
         bcat, brule = _classify_block(s.block) if s.block else (None, "")
         if bcat is not None:
             cat, rule = bcat, brule
-    if not st.geometry_mode and cat in (None, "wall", "ignore") and _quarter_swing(s):
+    if not st.geometry_mode and cat in (None, "wall", "ignore") and quarter_swing(s):
         st.stray_swings.append((s, rule))  # decided once the walls are known
         return
     if cat is None:
@@ -245,9 +226,9 @@ def _door_layer_shape(s: PlanShape, cat: str, rule: str, st: _Pass) -> None:
     out = st.out
     if s.block:
         st.door_groups.setdefault((s.handle, s.block.split("/")[0]), []).append(s)
-    if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_LAYER_M):
+    if s.arc is not None and door_sized(s.arc, DOOR_RADIUS_LAYER_M):
         st.swing_groups.add((s.handle, s.block.split("/")[0]))
-        out.doors.append(_swing_of(s, f"{rule}: swing arc"))
+        out.doors.append(swing_of(s, f"{rule}: swing arc"))
         out.door_symbols.append(s)
         out.count("door", f"{rule}: swing {s.dxftype}")
     elif cat == "door" and s.arc is not None and s.arc.full and 0.2 <= s.arc.radius_m <= 1.0:
@@ -264,15 +245,15 @@ def _by_geometry(st: _Pass) -> None:
     """Plans without named wall layers: door-sized swings, their leaves, block furniture, walls."""
     out = st.out
     for s in st.pending_geometry:
-        if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
-            out.doors.append(_swing_of(s, f"geometry: {s.dxftype} of door size"))
+        if s.arc is not None and door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+            out.doors.append(swing_of(s, f"geometry: {s.dxftype} of door size"))
             out.door_symbols.append(s)
             out.count("door", f"geometry: {s.dxftype} swing of door size (layer {s.layer!r})")
-    hinges = _door_points(out.doors)
+    hinges = door_points(out.doors)
     for s in st.pending_geometry:
-        if s.arc is not None and _door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
+        if s.arc is not None and door_sized(s.arc, DOOR_RADIUS_GEOMETRY_M):
             continue
-        if _is_leaf(s, hinges):
+        if is_leaf(s, hinges):
             out.door_symbols.append(s)
             out.count("door_symbol", "geometry: leaf hinged on a swing")
         elif s.block:
@@ -286,43 +267,16 @@ def _by_geometry(st: _Pass) -> None:
             out.count("wall", f"geometry: {s.dxftype} on unrecognised layer {s.layer!r}")
 
 
-def _quarter_swing(s: PlanShape) -> bool:
-    """A door-wide arc swept about a right angle, not inside a block (a door swing's shape)."""
-    a = s.arc
-    return (
-        a is not None
-        and not a.full
-        and not s.block
-        and DOOR_RADIUS_GEOMETRY_M[0] <= a.radius_m <= DOOR_RADIUS_GEOMETRY_M[1]
-        and 70.0 <= a.sweep_deg <= 110.0
-    )
-
-
-def _spans_a_gap(a: PlanArc, ends: np.ndarray, tol_m: float = 0.3) -> bool:
-    """The arc's centre at one wall end (the hinge jamb) and one of its end points at another
-    (the far jamb, where the closed leaf reaches): a swing across a gap in a wall."""
-    if not len(ends):
-        return False
-    d_hinge = np.hypot(ends[:, 0] - a.centre_x_m, ends[:, 1] - a.centre_y_m)
-    if float(d_hinge.min()) > tol_m:
-        return False
-    for tx, ty in ((a.start_x_m, a.start_y_m), (a.end_x_m, a.end_y_m)):
-        d_tip = np.hypot(ends[:, 0] - tx, ends[:, 1] - ty)
-        if bool(np.any((d_tip <= tol_m) & (d_hinge > 0.5 * a.radius_m))):
-            return True
-    return False
-
-
 def _stray_swings(st: _Pass) -> None:
     """Quarter arcs on wall, ignored or unknown layers hinged at a wall's end (a jamb) are doors
     drawn on an unexpected layer; the others go where their layer says."""
     out = st.out
-    ends = _wall_ends(out.walls)
+    ends = wall_ends(out.walls)
     for s, rule in st.stray_swings:
         a = s.arc
         assert a is not None
-        if _spans_a_gap(a, ends):
-            out.doors.append(_swing_of(s, f"geometry: swing of door size at a wall's end ({rule})"))
+        if spans_a_gap(a, ends):
+            out.doors.append(swing_of(s, f"geometry: swing of door size at a wall's end ({rule})"))
             out.door_symbols.append(s)
             out.count("door", "geometry: swing at a wall's end on a non-door layer")
             continue
@@ -330,11 +284,11 @@ def _stray_swings(st: _Pass) -> None:
         (out.walls if cat == "wall" else out.ignored).append(s)
         out.count(cat or "ignore", rule)
     # the open leaves of those doors, drawn on the wall layer too, are door symbols, not walls
-    hinges = [h for h in _door_points_with_rule(out.doors) if "wall's end" in h[4]]
+    hinges = [h for h in door_points_with_rule(out.doors) if "wall's end" in h[4]]
     if hinges:
         keep = []
         for w in out.walls:
-            if len(w.points_m) == 2 and _is_leaf(w, [h[:4] for h in hinges]):
+            if len(w.points_m) == 2 and is_leaf(w, [h[:4] for h in hinges]):
                 out.door_symbols.append(w)
                 out.count("door_symbol", "geometry: leaf hinged on a swing at a wall's end")
             else:
@@ -346,17 +300,17 @@ def _door_layer_lines(st: _Pass) -> None:
     """Lines on door layers: leaves and frames are symbols, a lone leaf is a door; on door+window
     layers the rest is wall (windows)."""
     out = st.out
-    hinges = _door_points(out.doors)
-    wall_ends = _wall_ends(out.walls)
+    hinges = door_points(out.doors)
+    ends = wall_ends(out.walls)
     for s in st.door_layer_lines:
         cat, rule = st.layer_cat[s.layer]
-        hinged = _is_leaf(s, hinges)
+        hinged = is_leaf(s, hinges)
         if cat == "doorwindow" and not hinged:
             out.walls.append(s)
             out.count("wall", f"{rule}: window (not hinged on a door)")
             continue
         out.door_symbols.append(s)
-        leaf = None if hinged or s.block else _leaf_door(s, wall_ends, f"{rule}: leaf line without a swing")
+        leaf = None if hinged or s.block else leaf_door(s, ends, f"{rule}: leaf line without a swing")
         if leaf is not None:
             out.doors.append(leaf)
             out.count("door", f"{rule}: leaf line without a swing")
@@ -369,7 +323,7 @@ def _door_blocks(st: _Pass) -> None:
     for key, shapes in st.door_groups.items():
         if key in st.swing_groups:
             continue
-        door = _door_from_outline(shapes, f"door block {key[1]!r} without a swing")
+        door = door_from_outline(shapes, f"door block {key[1]!r} without a swing")
         if door is not None:
             st.out.doors.append(door)
             st.out.count("door", "door block without a swing: its outline's long side")
@@ -409,52 +363,6 @@ def _sort_texts(plan: FloorPlan, st: _Pass) -> None:
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
 
 
-def _wall_ends(walls: list[PlanShape]) -> np.ndarray:
-    """First and last points of every wall shape, and the corners of small closed wall pieces
-    (a double-line wall's jambs): where door openings begin."""
-    ends = [
-        s.points_m if s.closed and len(s.points_m) <= 8 else s.points_m[[0, -1]]
-        for s in walls
-        if len(s.points_m) >= 2
-    ]
-    return np.concatenate(ends) if ends else np.zeros((0, 2))
-
-
-def _leaf_door(s: PlanShape, wall_ends: np.ndarray, rule: str) -> DoorSwing | None:
-    """A door drawn as its leaf only (a two-point line of door width): the hinge is the end at a
-    wall's end; the closed leaf lies along the wall, either way round, or where it is drawn."""
-    if len(s.points_m) != 2 or s.closed or not len(wall_ends):
-        return None
-    a, b = s.points_m[0], s.points_m[1]
-    length = float(math.hypot(*(b - a)))
-    if not (DOOR_RADIUS_GEOMETRY_M[0] <= length <= DOOR_RADIUS_GEOMETRY_M[1]):
-        return None
-    da = float(np.hypot(*(wall_ends - a).T).min())
-    db = float(np.hypot(*(wall_ends - b).T).min())
-    if min(da, db) > 0.3:
-        return None
-    hinge, tip = (a, b) if da <= db else (b, a)
-    vx, vy = tip - hinge
-    tips = ((float(hinge[0] - vy), float(hinge[1] + vx)), (float(hinge[0] + vy), float(hinge[1] - vx)))
-    return DoorSwing(float(hinge[0]), float(hinge[1]), length, (*tips, (float(tip[0]), float(tip[1]))), rule)
-
-
-def _door_from_outline(shapes: list[PlanShape], rule: str) -> DoorSwing | None:
-    """A door across the long side of a door block's outline, when that side is door-sized."""
-    import cv2
-
-    pts = np.concatenate([s.points_m for s in shapes]).astype(np.float32)
-    if len(pts) < 2:
-        return None
-    (cx, cy), (w, h), angle = cv2.minAreaRect(pts)
-    length = max(w, h)
-    if not (DOOR_RADIUS_LAYER_M[0] <= length <= DOOR_RADIUS_LAYER_M[1]):
-        return None
-    a = math.radians(angle if w >= h else angle + 90.0)
-    ux, uy = math.cos(a) * length / 2, math.sin(a) * length / 2
-    return DoorSwing(float(cx - ux), float(cy - uy), float(length), ((float(cx + ux), float(cy + uy)),), rule)
-
-
 def interior_point(poly: np.ndarray) -> tuple[float, float]:
     """A point inside a polygon: its centroid when inside, else the middle of the widest
     inside stretch of the horizontal line through the centroid."""
@@ -478,45 +386,3 @@ def interior_point(poly: np.ndarray) -> tuple[float, float]:
         return cx, cy
     lo, hi = max(pairs, key=lambda p: p[1] - p[0])
     return float((lo + hi) / 2), cy
-
-
-def _door_points(doors: list[DoorSwing]) -> list[tuple[float, float, float, tuple[tuple[float, float], ...]]]:
-    return [(d.hinge_x_m, d.hinge_y_m, d.radius_m, d.tips_m) for d in doors if d.marker is None]
-
-
-def _door_points_with_rule(
-    doors: list[DoorSwing],
-) -> list[tuple[float, float, float, tuple[tuple[float, float], ...], str]]:
-    return [(d.hinge_x_m, d.hinge_y_m, d.radius_m, d.tips_m, d.rule) for d in doors if d.marker is None]
-
-
-def _is_leaf(s: PlanShape, doors: list[tuple[float, float, float, tuple[tuple[float, float], ...]]]) -> bool:
-    """A door leaf: a line or thin outline from a swing's hinge to one of the swing's end points.
-
-    Wall pieces that merely start at a hinge run away from the swing, so they never reach a tip.
-    """
-    if not doors or len(s.points_m) < 2:
-        return False
-    pts = s.points_m
-    lo = pts.min(axis=0)
-    hi = pts.max(axis=0)
-    span = float(math.hypot(*(hi - lo)))
-    for hx, hy, r, tips in doors:
-        if span > 1.25 * r or span < 0.5 * r:
-            continue
-        tol = max(0.08, 0.1 * r)
-        if np.hypot(pts[:, 0] - hx, pts[:, 1] - hy).min() > tol:
-            continue
-        if any(np.hypot(pts[:, 0] - tx, pts[:, 1] - ty).min() <= tol for tx, ty in tips) and (
-            not s.closed or _thin(pts)
-        ):
-            return True
-    return False
-
-
-def _thin(pts: np.ndarray) -> bool:
-    c = pts - pts.mean(axis=0)
-    if len(c) < 3:
-        return True
-    sv = np.linalg.svd(c, compute_uv=False)
-    return bool(sv[1] <= 0.2 * sv[0])

@@ -390,6 +390,32 @@ class ObstacleDetector:
         points = np.stack([rays.floor_a * sub, rays.floor_b * sub, sub], axis=-1)
         return self._floor.update(points, prior)
 
+    def _checked_floor(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
+                       roll_rad: float, pitch_rad: float, camera_height_m: float | None) -> FloorPlane:
+        """:meth:`estimate_floor` for :meth:`detect`, once the image and the pose prior are checked."""
+        check_depth_array(depth, intrinsics)
+        height = self._settings.camera_height_m if camera_height_m is None else float(camera_height_m)
+        if not (math.isfinite(depth_scale_m) and depth_scale_m > 0):
+            raise DepthError(f"depth scale {depth_scale_m!r} must be a positive number of metres per unit")
+        if not (math.isfinite(roll_rad) and math.isfinite(pitch_rad) and math.isfinite(height)
+                and height > 0):
+            raise DepthError(f"camera pose prior (roll {roll_rad!r}, pitch {pitch_rad!r} rad, "
+                             f"height {height!r} m) must be finite, the height positive")
+        return self.estimate_floor(depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad,
+                                   pitch_rad=pitch_rad, camera_height_m=height)
+
+    def _seen_histogram(self, horizontal: OccupancyMap, walls: np.ndarray | None, per_column: np.ndarray,
+                        fov: tuple[float, float]) -> PolarHistogram:
+        """The VFH of the top view (known walls closing directions too), free only where seen."""
+        g = self._grid
+        seen_cells = per_column[1:-1, 1:-1].ravel() > 0
+        seen = np.bincount(self._cell_sector[seen_cells], minlength=self._n_sectors + 1)[:self._n_sectors] > 0
+        vfh_map = horizontal
+        if walls is not None:
+            vfh_map = replace(horizontal, occupied=horizontal.occupied | walls.reshape(g.nz, g.nx))
+        histogram = self._vfh.histogram(vfh_map, fov)
+        return replace(histogram, seen=histogram.seen & seen, free=histogram.free & seen)
+
     def detect(self, depth: np.ndarray, intrinsics: Intrinsics, *, depth_scale_m: float,
                roll_rad: float = 0.0, pitch_rad: float = 0.0, stamp_ns: int = 0,
                camera_height_m: float | None = None,
@@ -411,17 +437,8 @@ class ObstacleDetector:
         g = self._grid
         plane = None
         if s.estimate_floor:
-            check_depth_array(depth, intrinsics)
-            height = s.camera_height_m if camera_height_m is None else float(camera_height_m)
-            if not (math.isfinite(depth_scale_m) and depth_scale_m > 0):
-                raise DepthError(f"depth scale {depth_scale_m!r} must be a positive number of metres "
-                                 "per unit")
-            if not (math.isfinite(roll_rad) and math.isfinite(pitch_rad) and math.isfinite(height)
-                    and height > 0):
-                raise DepthError(f"camera pose prior (roll {roll_rad!r}, pitch {pitch_rad!r} rad, "
-                                 f"height {height!r} m) must be finite, the height positive")
-            plane = self.estimate_floor(depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad,
-                                        pitch_rad=pitch_rad, camera_height_m=height)
+            plane = self._checked_floor(depth, intrinsics, depth_scale_m=depth_scale_m, roll_rad=roll_rad,
+                                        pitch_rad=pitch_rad, camera_height_m=camera_height_m)
             roll_rad, pitch_rad = plane.roll_pitch_rad
             camera_height_m = plane.height_m
         padded, floor, valid_fraction = self.count_voxels(
@@ -444,8 +461,6 @@ class ObstacleDetector:
                                   g.cell_m, g.x0_m, g.z0_m)
         vertical = OccupancyMap(stamp_ns, "vertical", front_counts, front_kept.reshape(g.ny, g.nx) > 0,
                                 g.cell_m, g.x0_m, g.y0_m)
-        seen_cells = per_column[1:-1, 1:-1].ravel() > 0
-        seen_sectors = np.bincount(self._cell_sector[seen_cells], minlength=self._n_sectors + 1)
         rays = self._rays_for(intrinsics)
         rot = camera_to_user_rotation(roll_rad, pitch_rad)
         ray_x = rot[0, 0] * rays.border_a + rot[0, 1] * rays.border_b + rot[0, 2]
@@ -455,12 +470,7 @@ class ObstacleDetector:
         ray_y = rot[1, 0] * rays.border_a + rot[1, 1] * rays.border_b + rot[1, 2]
         obstacles = mark_truncated(obstacles, fov, (ray_x, ray_y, ray_z), height_m=height_m,
                                    sector_deg=s.vfh_sector_deg, cell_m=s.voxel_m)
-        vfh_map = horizontal
-        if walls is not None:
-            vfh_map = replace(horizontal, occupied=horizontal.occupied | walls.reshape(g.nz, g.nx))
-        histogram = self._vfh.histogram(vfh_map, fov)
-        histogram = replace(histogram, seen=histogram.seen & (seen_sectors[:self._n_sectors] > 0),
-                            free=histogram.free & (seen_sectors[:self._n_sectors] > 0))
+        histogram = self._seen_histogram(horizontal, walls, per_column, fov)
         return Detection(
             stamp_ns=stamp_ns,
             obstacles=tuple(obstacles),
