@@ -89,7 +89,7 @@ def _unpack(obj: Any, shape: tuple[int, int], where: str) -> np.ndarray:
         raw = z.decompress(base64.b64decode(obj["data"], validate=True), want + 1)
         if len(raw) > want or z.unconsumed_tail:
             raise MapError(f"{where}: the grid holds more data than its {shape[0]} × {shape[1]} cells")
-    except (KeyError, ValueError, zlib.error, TypeError) as err:
+    except (KeyError, ValueError, zlib.error, TypeError, OverflowError) as err:
         raise MapError(f"{where}: the grid data is damaged ({err})") from None
     if dtype == "bool":
         bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=n) if len(raw) * 8 >= n else None
@@ -252,16 +252,19 @@ def load_map(path: str | Path) -> SemanticMap:
     p = Path(path)
     if not p.is_file():
         raise MapError(f"{p}: no such map file; build one with 'isana map build PLAN.dxf -o {p.name}'")
+    from isana.io.limits import load_json
+
     try:
-        obj = json.loads(p.read_text(encoding="utf-8"))
+        raw = p.read_bytes().decode("utf-8")  # decoded here: json would guess UTF-16 from bytes
     except UnicodeDecodeError:
-        raise MapError(
-            f"{p}: not a map file (not UTF-8 text); expected JSON from 'isana map build'"
-        ) from None
-    except json.JSONDecodeError as err:
-        raise MapError(f"{p}: not a map file (invalid JSON at line {err.lineno}: {err.msg})") from None
+        raise MapError(f"{p}: not a map file (not UTF-8 text); "
+                       "expected JSON from 'isana map build'") from None
     except OSError as err:
         raise MapError(f"{p}: cannot read the map ({err.strerror or err})") from None
+    # the input limits refuse deep nesting, huge integers and 1e400 in one line (no
+    # RecursionError or OverflowError from a damaged or hostile file)
+    obj = load_json(raw, f"{p}: not a map file", what="map file from 'isana map build'",
+                    error=MapError, allow_constants=True)  # fields are range-checked by name
     return map_from_dict(obj, str(p))
 
 
@@ -301,7 +304,7 @@ def map_from_dict(obj: Any, where: str = "map") -> SemanticMap:
         )
     except MapError:
         raise
-    except (KeyError, TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError, OverflowError) as err:
         raise MapError(f"{where}: a map entry is malformed ({type(err).__name__}: {err})") from None
     for c in connectors:
         if c.kind not in ("elevator", "stairs"):
@@ -318,7 +321,7 @@ def _check_total_cells(levels: Any, where: str) -> None:
     for lv in levels:
         try:
             rows, cols = (int(v) for v in lv["shape"])
-        except (KeyError, TypeError, ValueError):
+        except (KeyError, TypeError, ValueError, OverflowError):
             continue  # reported with its level below
         total += max(rows, 0) * max(cols, 0)
     if total > MAX_TOTAL_CELLS:
@@ -389,7 +392,7 @@ def _level_from(lv: Any, where: str) -> LevelMap:
         )
     except MapError:
         raise
-    except (KeyError, TypeError, ValueError, IndexError) as err:
+    except (KeyError, TypeError, ValueError, IndexError, OverflowError) as err:
         raise MapError(f"{where}: malformed level ({type(err).__name__}: {err})") from None
     for i, r in enumerate(regions):
         if r.region_id != i or r.kind not in ("room", "hallway", "unknown"):

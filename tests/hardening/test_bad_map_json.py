@@ -56,7 +56,7 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], str | bytes], str]] = {
     "empty file": (lambda d: "", "not a map file"),
     "binary junk": (lambda d: JUNK, "not a map file"),
     "UTF-16": (lambda d: json.dumps(d).encode("utf-16"), "not UTF-8"),
-    "truncated": (lambda d: json.dumps(d)[:2000], "invalid JSON"),
+    "truncated": (lambda d: json.dumps(d)[:2000], "(not valid|invalid) JSON"),
     "a JSON list": (lambda d: "[]", "not an ISANA map"),
     "a scene file instead": (lambda d: '{"schema": 1, "obstacles": []}', "not an ISANA map"),
     "a newer version": (_edit(lambda d: d.__setitem__("version", 2)), "version 2"),

@@ -45,7 +45,7 @@ def test_unknown_top_level_keys_such_as_alignment_are_kept(demo_path: Path, tmp_
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        (b"", "invalid JSON"),
+        (b"", "(not valid|invalid) JSON"),
         (b"\xff\xfe\x00binary", "not UTF-8"),
         (b"[1, 2]", "not an ISANA map"),
         (b'{"format": "isana-map", "version": 99, "levels": []}', "version 99 is not supported"),
