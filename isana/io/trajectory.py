@@ -30,6 +30,9 @@ POSE_TYPES: dict[str, tuple[str, ...]] = {
 }
 _BAG_SUFFIXES = (".bag", ".mcap", ".db3")
 _TIME_COLUMNS = ("t", "t_s", "time", "timestamp", "stamp_s", "stamp_ns", "#timestamp")
+#: positions farther than this from the origin are no trajectory of a walk (1e308 would overflow
+#: the alignment's squares); the Earth's circumference, generous for any map frame
+MAX_POSITION_M = 4.0e7
 
 
 def split_source(text: str) -> tuple[Path, str | None]:
@@ -184,6 +187,10 @@ def read_trajectory(source: str | Path, topic: str | None = None) -> Trajectory:
         raise InputFileError(f"{path}: no poses")
     if not (np.all(np.isfinite(traj.stamps_s)) and np.all(np.isfinite(traj.positions_m))):
         raise InputFileError(f"{path}: stamps and positions must be finite numbers")
+    far = float(np.max(np.abs(traj.positions_m))) if traj.positions_m.size else 0.0
+    if far > MAX_POSITION_M:
+        raise InputFileError(f"{path}: a position {far:.3g} m from the origin; expected a trajectory "
+                             f"within {MAX_POSITION_M:g} m (is a column in another unit?)")
     if not math.isfinite(float(traj.stamps_s[0])):
         raise InputFileError(f"{path}: bad first stamp")
     return traj
