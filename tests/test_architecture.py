@@ -221,18 +221,6 @@ def _sizes() -> list[str]:
     return big
 
 
-#: files still over the limits at the end of the session, all owned by others (issue 16 asks for
-#: them to be split): align/detector (CAMERAS), classify (MAPS), astar/planner (planning kernels
-#: and planner, unassigned), make_demo (the demo building's build script); the rule holds elsewhere
-BEING_SPLIT = ("isana/resources/demo/make_demo.py",)
-
-
-def test_modules_functions_and_classes_are_small_outside_the_files_being_split():
-    assert [s for s in _sizes() if not s.startswith(BEING_SPLIT)] == []
-
-
-@pytest.mark.xfail(strict=False, reason="still over the limits, being split by their owners: "
-                   + ", ".join(BEING_SPLIT))
 def test_modules_functions_and_classes_are_small():
     assert _sizes() == []
 

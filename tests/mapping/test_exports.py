@@ -18,6 +18,7 @@ MODULES = [
     "isana.mapping.build",
     "isana.mapping.classify",
     "isana.mapping.connectors",
+    "isana.mapping.door_shapes",
     "isana.mapping.editor",
     "isana.mapping.labels",
     "isana.mapping.layers",

@@ -8,7 +8,8 @@ import inspect
 import pytest
 
 MODULES = ["isana.planning", "isana.planning.astar", "isana.planning.grid", "isana.planning.prune",
-           "isana.planning.planner", "isana.planning.replan", "isana.planning.movingai"]
+           "isana.planning.planner", "isana.planning.replan", "isana.planning.movingai",
+           "isana.planning.floors"]
 
 
 @pytest.mark.parametrize("name", MODULES)
