@@ -43,6 +43,28 @@ def _swap(heap_n, heap_f, heap_g, pos, i, j):  # noqa: PLR0917  # pragma: no cov
 
 
 @_jit
+def _relax(heap_n, heap_f, heap_g, pos, seen, g, parent,  # noqa: PLR0917  # pragma: no cover - compiled
+           v, u, gv, hv, known, stamp, size):
+    """Give ``v`` the cost ``gv`` through ``u``: first seen this search, or a better path; it
+    enters the open heap (or moves up in it) at f = gv + hv. Returns the heap's new size."""
+    if not known:
+        seen[v] = stamp
+        pos[v] = -1
+    g[v] = gv
+    parent[v] = u
+    i = pos[v]
+    if i < 0:
+        i = size
+        size += 1
+        heap_n[i] = v
+        pos[v] = i
+    heap_f[i] = gv + hv
+    heap_g[i] = gv
+    _sift_up(heap_n, heap_f, heap_g, pos, i)
+    return size
+
+
+@_jit
 def _sift_up(heap_n, heap_f, heap_g, pos, i):  # pragma: no cover - compiled
     while i > 0:
         p = (i - 1) >> 1
@@ -193,20 +215,7 @@ def _search(free, width, start, goal, mode, field, n_lm, g, parent, seen, pos, s
                 hv = (a + b) + (sqrt2 - 2.0) * min(a, b)
             else:
                 hv = 0.0
-            if not known:
-                seen[v] = stamp
-                pos[v] = -1
-            g[v] = gv
-            parent[v] = u
-            i = pos[v]
-            if i < 0:
-                i = size
-                size += 1
-                heap_n[i] = v
-                pos[v] = i
-            heap_f[i] = gv + hv
-            heap_g[i] = gv
-            _sift_up(heap_n, heap_f, heap_g, pos, i)
+            size = _relax(heap_n, heap_f, heap_g, pos, seen, g, parent, v, u, gv, hv, known, stamp, size)
     return np.inf, expanded
 
 
@@ -407,20 +416,7 @@ def _jps(free, width, start, goal, g, parent, seen, pos, stamp,  # noqa: PLR0917
             a = abs(vr - gr)
             b = abs(vc - gc)
             hv = (a + b) + (sqrt2 - 2.0) * min(a, b)
-            if not known:
-                seen[v] = stamp
-                pos[v] = -1
-            g[v] = gv
-            parent[v] = u
-            i = pos[v]
-            if i < 0:
-                i = size
-                size += 1
-                heap_n[i] = v
-                pos[v] = i
-            heap_f[i] = gv + hv
-            heap_g[i] = gv
-            _sift_up(heap_n, heap_f, heap_g, pos, i)
+            size = _relax(heap_n, heap_f, heap_g, pos, seen, g, parent, v, u, gv, hv, known, stamp, size)
     return np.inf, expanded
 
 
