@@ -43,6 +43,23 @@ def _swap(heap_n, heap_f, heap_g, pos, i, j):  # noqa: PLR0917  # pragma: no cov
 
 
 @_jit
+def _pop(heap_n, heap_f, heap_g, pos, size):  # pragma: no cover - compiled
+    """Take the best open node (the heap's top) off the heap and close it; returns
+    (node, its g, the heap's new size)."""
+    u = heap_n[0]
+    gu = heap_g[0]
+    size -= 1
+    if size > 0:
+        heap_n[0] = heap_n[size]
+        heap_f[0] = heap_f[size]
+        heap_g[0] = heap_g[size]
+        pos[heap_n[0]] = 0
+        _sift_down(heap_n, heap_f, heap_g, pos, size, 0)
+    pos[u] = -2
+    return u, gu, size
+
+
+@_jit
 def _relax(heap_n, heap_f, heap_g, pos, seen, g, parent,  # noqa: PLR0917  # pragma: no cover - compiled
            v, u, gv, hv, known, stamp, size):
     """Give ``v`` the cost ``gv`` through ``u``: first seen this search, or a better path; it
@@ -130,16 +147,7 @@ def _search(free, width, start, goal, mode, field, n_lm, g, parent, seen, pos, s
     size = 1
     expanded = 0
     while size > 0:
-        u = heap_n[0]
-        gu = heap_g[0]
-        size -= 1
-        if size > 0:
-            heap_n[0] = heap_n[size]
-            heap_f[0] = heap_f[size]
-            heap_g[0] = heap_g[size]
-            pos[heap_n[0]] = 0
-            _sift_down(heap_n, heap_f, heap_g, pos, size, 0)
-        pos[u] = -2
+        u, gu, size = _pop(heap_n, heap_f, heap_g, pos, size)
         expanded += 1
         if u == goal:
             return gu, expanded
@@ -303,16 +311,7 @@ def _jps(free, width, start, goal, g, parent, seen, pos, stamp,  # noqa: PLR0917
     dirs_x = np.empty(8, np.int64)
     dirs_y = np.empty(8, np.int64)
     while size > 0:
-        u = heap_n[0]
-        gu = heap_g[0]
-        size -= 1
-        if size > 0:
-            heap_n[0] = heap_n[size]
-            heap_f[0] = heap_f[size]
-            heap_g[0] = heap_g[size]
-            pos[heap_n[0]] = 0
-            _sift_down(heap_n, heap_f, heap_g, pos, size, 0)
-        pos[u] = -2
+        u, gu, size = _pop(heap_n, heap_f, heap_g, pos, size)
         expanded += 1
         if u == goal:
             return gu, expanded
