@@ -18,7 +18,6 @@ from textual.app import App
 from textual.binding import Binding, BindingType
 
 from isana.errors import IsanaError
-from isana.types import Action, Command
 from isana_tui.app_actions import ActionsMixin
 from isana_tui.app_settings import SettingsMixin
 from isana_tui.facts import main_facts
@@ -303,7 +302,8 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self.push_screen(HelpScreen())
         # the engine records the request for help (the review counts them) and says every key
         # of the main screen from the key table, then the voice commands: help is said once
-        self.session.submit(Command(Action.HELP, source="key", key="h", text=spoken_help()))
+        self.session.engine.navigator.help_keys = spoken_help()
+        self.session.press("h")
 
     def action_transcript(self) -> None:
         self.push_screen(TranscriptScreen())

@@ -84,6 +84,9 @@ class Navigator:
         self.destinations: list[PlaceRef] = []
         #: the verbosity the last +/- asked for (the engine's settings follow it)
         self.verbosity = 1
+        #: the front end's own key list (the app's key table), said for help instead of the
+        #: short summary of the wording, so help is said once and whole
+        self.help_keys: str | None = None
         self._blocked_ns = -(10**18)
         if smap is not None:
             self.replace_map(smap)
@@ -250,9 +253,7 @@ class Navigator:
 
     def _help(self, state: EngineState, cmd: Command, words: Wording,
               events: list[Event]) -> EngineState:
-        # an app that knows its own keys sends their full list as the command's text (said
-        # instead of the short summary, so help is said once, whole)
-        _info(events, cmd.text or words.phrase("help.keys"), state.stamp_ns, "help")
+        _info(events, self.help_keys or words.phrase("help.keys"), state.stamp_ns, "help")
         _info(events, words.phrase("help.voice"), state.stamp_ns, "help_voice")
         return state
 
