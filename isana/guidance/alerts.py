@@ -1,7 +1,11 @@
 """The alerts stage: obstacles ahead, position lost or found, camera lost, battery low.
 
 Each alert is a log record (``alert``) and an announcement; obstacle alerts of one kind are
-not repeated within ``alert_repeat_s`` (the stage remembers when each kind was last said).
+not repeated within ``alert_repeat_s`` (the stage remembers when each kind was last said), and
+not at all for the same obstacle while the user comes no nearer to it (until ``alert_hold_s``):
+a trainee who stopped as told needs the way around it, and a "Stop." said again every few
+seconds would cut that instruction each time it is said (the words-only walk to room 607 stood
+before a chair for minutes hearing only "Stop.").
 Words come from :class:`~isana.guidance.wording.Wording`, so units and the direction style
 (clock or left/right) hold here as everywhere.
 """
@@ -26,6 +30,10 @@ __all__ = ["LOCATION_TTL_S", "Alerts", "spoken"]
 LOCATION_TTL_S = 4.0
 #: an obstacle this far (metres) either side of its footprint still counts as "ahead"
 AHEAD_MARGIN_M = 0.4
+#: an obstacle within this distance (metres, on the map) of the one last said is the same one
+SAME_OBSTACLE_M = 0.5
+#: the same obstacle is said again only once the user came this much nearer (metres)
+NEARER_M = 0.3
 
 
 def spoken(ann: Announcement) -> Event:
@@ -42,6 +50,8 @@ class Alerts:
     def __init__(self, settings: NavigatorSettings) -> None:
         self.settings = settings
         self._last_ns: dict[str, int] = {}
+        #: per kind: where (on the map) and how near the obstacle last said was
+        self._last_seen: dict[str, tuple[float | None, float | None, float]] = {}
         self.battery_warned = False
 
     def obstacles(self, obstacles: Sequence[Obstacle], stamp_ns: int, words: Wording) -> list[Event]:
@@ -57,10 +67,10 @@ class Alerts:
                 kind, priority = "obstacle_warning", Priority.WARNING
             else:
                 continue
-            last = self._last_ns.get(kind)
-            if last is not None and s_from_ns(stamp_ns - last) < nav.alert_repeat_s:
+            if not self._worth_saying(kind, obs, near_edge_m, stamp_ns):
                 return []
             self._last_ns[kind] = stamp_ns
+            self._last_seen[kind] = (obs.map_x_m, obs.map_y_m, near_edge_m)
             what = words.phrase("alerts.head_level" if obs.head_level else "alerts.obstacle")
             text = words.phrase(f"alerts.{kind}", what=what, distance=words.distance(near_edge_m),
                                 where=words.where(obs.bearing_rad))
@@ -68,6 +78,25 @@ class Alerts:
                                                 range_m=near_edge_m)),
                     spoken(say(text, priority, stamp_ns, key="obstacle", ttl_s=2.0))]
         return []
+
+    def _worth_saying(self, kind: str, obs: Obstacle, near_edge_m: float, stamp_ns: int) -> bool:
+        """Not within ``alert_repeat_s`` of the last of its kind; the same obstacle again only
+        when the user came :data:`NEARER_M` nearer or ``alert_hold_s`` passed."""
+        nav = self.settings
+        last = self._last_ns.get(kind)
+        if last is None:
+            return True
+        since_s = s_from_ns(stamp_ns - last)
+        if since_s < nav.alert_repeat_s:
+            return False
+        if since_s >= nav.alert_hold_s:
+            return True
+        x, y, was_m = self._last_seen.get(kind, (None, None, math.inf))
+        if x is None or y is None or obs.map_x_m is None or obs.map_y_m is None:
+            same = True  # no map position: judged by the distance alone
+        else:
+            same = math.hypot(obs.map_x_m - x, obs.map_y_m - y) <= SAME_OBSTACLE_M
+        return not same or near_edge_m <= was_m - NEARER_M
 
     def localization_lost(self, stamp_ns: int, words: Wording) -> list[Event]:
         """No pose for a while during navigation: stand still."""

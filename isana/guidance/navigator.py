@@ -57,6 +57,8 @@ class NavigatorSettings:
     warning_range_m: float = 2.5
     #: a warning about the same obstacle side is not repeated within this time
     alert_repeat_s: float = 4.0
+    #: the same obstacle, the user no nearer to it, is said again only after this time
+    alert_hold_s: float = 20.0
     #: standing obstacles stay in the navigation graph this long after they were last seen
     obstacle_memory_s: float = 60.0
     #: a track slower than this counts as standing (m/s)

@@ -41,18 +41,7 @@ def test_the_words_alone_lead_to_a_few_destinations_on_both_floors(to):
     _check(to)
 
 
-#: destinations the words do not yet lead to: on the way to 607 a scripted obstacle of the demo
-#: scene stands in the doorway; "Stop. Obstacle 1 step ahead." keeps cutting the way on
-_NOT_YET = {"607"}
-
-
-def _swept() -> list:
-    return [pytest.param(to, marks=pytest.mark.xfail(reason="issue 17: not reached by the words yet",
-                                                      strict=False)) if to in _NOT_YET else to
-            for to in _destinations()]
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("to", _swept())
+@pytest.mark.parametrize("to", _destinations())
 def test_the_words_alone_lead_to_every_destination_of_the_demo_building(to):
     _check(to)
