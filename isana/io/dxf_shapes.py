@@ -211,7 +211,10 @@ def mtext_entity(e: Any, layer: str) -> LocalText:
     text = e.plain_text(split=False)
     height = float(e.dxf.get("char_height", 1.0) or 1.0)
     lines = [ln for ln in text.splitlines() if ln.strip()] or [""]
-    width = float(e.dxf.get("width", 0.0) or 0.0) or 0.6 * height * max(len(ln) for ln in lines)
+    # the text's own width: the reference column (``width``) is only where it wraps, often far wider
+    drawn = 0.6 * height * max(len(ln) for ln in lines)
+    column = float(e.dxf.get("width", 0.0) or 0.0)
+    width = min(column, drawn) if column > 0 else drawn
     tot_h = height * 1.6 * len(lines)
     att = int(e.dxf.get("attachment_point", 1) or 1)
     col = (att - 1) % 3  # 0 left, 1 centre, 2 right

@@ -359,8 +359,23 @@ def _sort_texts(plan: FloorPlan, st: _Pass) -> None:
             out.rejected_texts.append((t, why2))
             out.count("rejected_text", why2)
             continue
-        out.labels.append(t if label == t.text else replace(t, text=label or t.text))
+        lt = t if label == t.text else replace(t, text=label or t.text)
+        if _drawn_twice(lt, out.labels):
+            out.rejected_texts.append((t, "the same label drawn twice at one place"))
+            out.count("rejected_text", "label drawn twice")
+            continue
+        out.labels.append(lt)
         out.count("label", f"{t.dxftype} ({rule})" if cat == "label" else f"{t.dxftype} on layer {t.layer!r}")
+
+
+def _drawn_twice(t: PlanText, labels: list[PlanText]) -> bool:
+    """A label with the same text within a text height (at least 0.1 m) of one already kept."""
+    near = max(t.height_m, 0.1)
+    key = " ".join(t.text.lower().split())
+    return any(
+        abs(o.x_m - t.x_m) <= near and abs(o.y_m - t.y_m) <= near and " ".join(o.text.lower().split()) == key
+        for o in labels
+    )
 
 
 def interior_point(poly: np.ndarray) -> tuple[float, float]:

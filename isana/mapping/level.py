@@ -23,6 +23,7 @@ from isana.mapping.outline import close_gaps, seal_outline
 from isana.mapping.plan import FloorPlan, PlanText
 from isana.mapping.raster import GridFrame, dilate, draw_polylines, fill_polygons
 from isana.mapping.regions import label_regions
+from isana.mapping.split import split_shared_regions
 
 __all__ = ["LABEL_SNAP_M", "LevelBuild", "MIN_UNKNOWN_AREA_M2", "SLIVER_HALF_WIDTH_M", "build_level_grids"]
 
@@ -79,6 +80,7 @@ def build_level_grids(
     issues += gap_issues
     comp = _components(cls, walls1b, doors1b, frame, level, issues)
     comp_labels = _seed_labels(cls, comp, frame, level, issues)
+    comp = _split(comp, comp_labels, frame, level, issues)
     door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
     entries = _kinds(comp, comp_labels, door_comps, door_min, level, issues)
     comp_to_region = np.full(comp.n, -1, dtype=np.int32)
@@ -204,6 +206,41 @@ def _seed_labels(
             continue
         out.setdefault(cid, []).append(t)
     return out
+
+
+def _split(
+    comp: _Components,
+    comp_labels: dict[int, list[PlanText]],
+    frame: GridFrame,
+    level: int,
+    issues: list[MapIssue],
+) -> _Components:
+    """Regions holding labels of two places are cut at the narrowest passage between them."""
+    n, splits = split_shared_regions(comp.comps, comp.n, comp_labels, frame, comp.bad)
+    if not splits:
+        return comp
+    for sp in splits:
+        issues.append(
+            MapIssue(
+                "split_region",
+                f"{', '.join(map(repr, sp.labels_a))} and {', '.join(map(repr, sp.labels_b))} shared one "
+                f"region; it is split across the {sp.cut_m:.1f} m passage between them (no wall or door "
+                "is drawn there)",
+                level,
+                round(sp.x_m, 2),
+                round(sp.y_m, 2),
+            )
+        )
+    more = n - comp.n
+    sizes = np.bincount(comp.comps.ravel(), minlength=n)
+    return _Components(
+        comp.comps,
+        n,
+        np.concatenate([comp.outside, np.zeros(more, dtype=bool)]),
+        np.concatenate([comp.sliver, np.zeros(more, dtype=bool)]),
+        (sizes + 0.5 * _wall_edges(comp.comps, n)) * frame.resolution_m**2,
+        _centroids(comp.comps, n, frame),
+    )
 
 
 def _kinds(  # noqa: PLR0917 - one stage's inputs

@@ -59,11 +59,63 @@ def test_a_small_gap_in_a_wall_is_closed_and_reported(tmp_path: Path) -> None:
     assert [r.label for r in smap.levels[0].rooms] == ["101", "102"]
 
 
-def test_a_wide_opening_joins_two_labels_and_says_so(tmp_path: Path) -> None:
+def test_an_undrawn_opening_narrower_than_a_double_door_splits_the_two_rooms(tmp_path: Path) -> None:
     smap = _build(_room_plan(tmp_path, gap_m=1.2))
-    assert "two_labels" in codes(smap)
+    assert "two_labels" not in codes(smap)
+    issue = next(i for i in smap.issues if i.code == "split_region")
+    assert "'101'" in issue.message and "'102'" in issue.message and "1.2 m" in issue.message
+    assert issue.x_m == pytest.approx(5.0, abs=0.3) and issue.y_m == pytest.approx(3.4, abs=0.3)
+    rooms = smap.levels[0].rooms
+    assert [r.label for r in rooms] == ["101", "102"]
+    assert [r.area_m2 for r in rooms] == [pytest.approx(20.0, rel=0.05)] * 2
+
+
+def _open_space(tmp_path: Path, labels: tuple[tuple[str, float, float], ...]) -> Path:
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 4), (0, 4)], close=True, dxfattribs={"layer": "A-WALL"})
+    for text, x, y in labels:
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, y))
+    p = tmp_path / "open.dxf"
+    doc.saveas(p)
+    return p
+
+
+def test_two_labels_in_one_open_space_are_reported_not_split(tmp_path: Path) -> None:
+    smap = _build(_open_space(tmp_path, (("101", 2.5, 2.0), ("102", 7.5, 2.0))))
+    assert "split_region" not in codes(smap)
     msg = next(i.message for i in smap.issues if i.code == "two_labels")
     assert "'101'" in msg and "'102'" in msg
+    assert len(smap.levels[0].rooms) == 1
+
+
+def test_a_number_beside_a_name_is_never_split_off(tmp_path: Path) -> None:
+    smap = _build(_open_space(tmp_path, (("101", 0.5, 3.2), ("Office", 0.5, 2.6))))
+    assert "split_region" not in codes(smap)
+    assert len(smap.levels[0].rooms) == 1
+
+
+def test_a_niche_off_a_corridor_is_its_own_room(tmp_path: Path) -> None:
+    """A kitchen niche (2.5 m × 2 m) open onto a corridor by 1.4 m, nothing drawn across it."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    corridor = [(5, 2), (0, 2), (0, 0), (12, 0), (12, 2), (7.5, 2)]
+    msp.add_lwpolyline(corridor, dxfattribs=w)  # open where the niche is
+    msp.add_lwpolyline([(5, 2), (5, 4), (7.5, 4), (7.5, 2)], dxfattribs=w)  # the niche above it
+    msp.add_line((5, 2), (5.5, 2), dxfattribs=w)
+    msp.add_line((6.9, 2), (7.5, 2), dxfattribs=w)
+    for text, x, y in (("Corridor", 1.0, 1.0), ("Kitchen", 6.0, 3.2)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, y))
+    p = tmp_path / "niche.dxf"
+    doc.saveas(p)
+    smap = _build(p)
+    assert "split_region" in codes(smap) and "two_labels" not in codes(smap)
+    areas = {r.label: r.area_m2 for r in smap.levels[0].rooms}
+    assert areas["Kitchen"] == pytest.approx(5.0, rel=0.1)
+    assert areas["Corridor"] == pytest.approx(24.0, rel=0.05)
 
 
 def test_a_door_standing_in_open_floor_is_reported(tmp_path: Path) -> None:
