@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import fnmatch
 import re
+from dataclasses import dataclass
 
-__all__ = ["classify_layer", "layer_tokens"]
+__all__ = ["Iso13567", "classify_layer", "iso13567_fields", "layer_tokens"]
 
 # (category, token regex (whole token), Chinese characters regex (searched)); first match wins
 _RULES: tuple[tuple[str, str, str], ...] = (
@@ -100,6 +101,65 @@ _CJK = re.compile(r"[\u3400-\u9fff\uf900-\ufaff]+")
 _SPLIT = re.compile(r"[^0-9a-zà-ÿßæøåäöüœ\u0100-\u024f]+")
 
 
+@dataclass(frozen=True, slots=True)
+class Iso13567:
+    """The fields of an ISO 13567-2 layer name (fixed width, unused positions padded with - or _).
+
+    Mandatory: agent responsible (2 characters, "A-" architect), element (6, a code of a
+    classification such as CI/SfB "21" external walls or Uniclass "G25" walls), presentation (2:
+    E element graphics, T text, D dimensions, H hatching, ...). Optional, in order: status (1:
+    N new, E existing, R remove, T temporary), sector (4), phase (1), projection (1), scale (1),
+    work package (2), then user-defined.
+    """
+
+    agent: str
+    element: str
+    presentation: str
+    status: str
+
+
+_ISO_NAME = re.compile(r"^[A-Z0-9][A-Z0-9_-]{7,}$")
+# element codes (padding removed) by their leading characters; first match wins.
+# CI/SfB table 1: (21) external walls, (22) internal walls, (28) frames and columns, (24) stairs
+# and ramps, (31)/(32) openings in external/internal walls (windows, doors), (66) transport
+# (lifts), (7-) fittings, (8-) loose furniture and equipment, (23) floors, (27) roofs, (35)/(37)
+# ceilings and roof openings, (4-) finishes, (5-)/(6-) services, (9-) external works.
+# Uniclass 1997 table G: G25 walls, G24 stairs, G32 windows and doors (fabric openings).
+_ISO_ELEMENTS: tuple[tuple[str, str], ...] = (
+    (r"2[128]|G25", "wall"),
+    (r"24|G24", "stairs"),
+    (r"3[12]|G32", "doorwindow"),
+    (r"66", "elevator"),
+    (r"[78]", "furniture"),
+    (r"23|27|3[3-9]|[4569]", "ignore"),
+)
+
+
+def iso13567_fields(name: str) -> Iso13567 | None:
+    """The ISO 13567 fields of a layer name, or None when it is not written that way.
+
+    Such a name is one upper-case word of letters, digits and padding (- or _), at least 8
+    characters and padded somewhere ("--"), so AIA/NCS names ("A-WALL-FULL") are not taken.
+    """
+    if not _ISO_NAME.match(name) or not ("--" in name or "__" in name):
+        return None
+    pad = "-_"
+    element = name[2:8].strip(pad)
+    if not element or any(ch in pad for ch in element):
+        return None
+    return Iso13567(name[0:2].strip(pad), element, name[8:10].strip(pad), name[10:11].strip(pad))
+
+
+def _iso13567_category(f: Iso13567) -> str | None:
+    """The category an ISO 13567 name gives: dimensions and hatching are never walls."""
+    if f.presentation[:1] in ("D", "H", "T", "A", "J"):
+        return "ignore"  # dimensions, hatching, text, annotation, sheet frames: no outlines
+    for rx, cat in _ISO_ELEMENTS:
+        if re.match(rx, f.element):
+            return cat
+    return None
+
+
 def layer_tokens(name: str) -> list[str]:
     """Lower-case word tokens of a layer name (CJK runs dropped; they are matched separately)."""
     s = _CJK.sub(" ", name)
@@ -134,6 +194,13 @@ def classify_layer(name: str, overrides: tuple[tuple[str, str], ...] = ()) -> tu
         return "boundary", f"layer {name!r} named after a room"
     if re.match(_ROOM_TYPE_NAMES, low):
         return "boundary", f"layer name {name!r} (a room type)"
+    iso = iso13567_fields(stripped)
+    iso_cat = _iso13567_category(iso) if iso is not None else None
+    if iso is not None and iso_cat is not None:
+        return iso_cat, (
+            f"layer {name!r} by ISO 13567 (agent {iso.agent or '-'}, element {iso.element}, "
+            f"presentation {iso.presentation or '-'})"
+        )
     tokens = layer_tokens(name)
     joined = " ".join(tokens)
     if re.search(r"\b(room|raum|rum)\s?(names?|no|nr|num|numbers?|texts?|tags?|bez|navn)\b", joined):
