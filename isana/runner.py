@@ -181,6 +181,8 @@ class SessionRunner:
         self._last_frame_ns = start_ns
         self._speech_records: list[Any] = []
         speech.on_record = self._on_utterance
+        if hasattr(speech.queue, "render"):  # direction words worded when they are spoken
+            speech.queue.render = self._render_now
 
     # -- time ---------------------------------------------------------------------------
     def begin(self, start_ns: int) -> None:
@@ -234,6 +236,14 @@ class SessionRunner:
         except LogWriteError as err:
             self.log_error = err
             self.log = None
+
+    def _render_now(self, ann: Announcement) -> str | None:
+        """The words of a message as they are true when it starts (the guide words its
+        heading-relative messages again from the pose then; ``None`` drops a stale one)."""
+        guide = self.engine.guide
+        if guide is None:
+            return ann.text
+        return guide.render_now(ann.text, self.state.pose)
 
     def _on_utterance(self, rec: Any) -> None:
         pose = self.state.pose

@@ -33,6 +33,7 @@ from isana.guidance.route_talk import (
     reminders,
     reorient,
 )
+from isana.guidance.speak_time import SpeakTime
 from isana.guidance.speech_queue import estimate_duration_s
 from isana.mapping.model import Connector, SemanticMap
 from isana.types import Announcement, Pose, Priority, Route, Waypoint
@@ -108,6 +109,8 @@ class RouteGuide:
         self._planner: Any = None
         self._blocked_ns = -(10**18)
         self._blocked_at: Pose | None = None
+        #: how each heading-relative message not yet spoken is worded again when it starts
+        self.speak_time = SpeakTime()
 
     # ----------------------------------------------------------------- state
     @property
@@ -145,7 +148,12 @@ class RouteGuide:
 
     def how_far_text(self, pose: Pose) -> str:
         """How far the destination and the next waypoint are, as one spoken line."""
-        return how_far_text(self, pose)
+        return self.speak_time.note(how_far_text(self, pose), pose, lambda p: how_far_text(self, p))
+
+    def render_now(self, text: str, pose: Pose | None) -> str | None:
+        """The words of a message of this guide as they are true at ``pose`` (when it starts
+        to be spoken); ``None``: no longer true, drop it."""
+        return self.speak_time.render(text, pose)
 
     def remaining_m(self, pose: Pose) -> float:
         """Walking distance left: to the next waypoint, then along the route (rides count 0)."""
@@ -186,7 +194,7 @@ class RouteGuide:
                 return out
             self._next = here + 1
             text = w.text("step.on_floor", floor=w.floor(pose.level))
-            out.append(self._say(text + " " + self._leg_instruction(here, pose), stamp))
+            out.append(self._say(self._noted_leg(here, pose, text + " "), stamp))
             self._still.reset(pose, self._length_s(out[-1].text))
             return out
         self._pace.update(pose)
@@ -222,7 +230,7 @@ class RouteGuide:
             self._next += 1
             self._reminded.clear()
             out = [a for a in out if a.key != "guidance"]
-            out.append(self._say(self._leg_instruction(self._next - 1, pose), stamp))
+            out.append(self._say(self._noted_leg(self._next - 1, pose), stamp))
             self._still.reset(pose, self._length_s(out[-1].text))
         out.extend(self._reminders(pose))
         return out
@@ -325,6 +333,16 @@ class RouteGuide:
 
     def _leg_instruction(self, index: int, pose: Pose | None, *, first: bool = False) -> str:
         return leg_instruction(self, index, pose, first=first)
+
+    def _noted_leg(self, index: int, pose: Pose, prefix: str = "", *, first: bool = False) -> str:
+        """The leg's instruction, worded again from where the user is when it is spoken (or
+        dropped once the user is past that leg)."""
+        def again(p: Pose) -> str | None:
+            if self.arrived or self._riding is not None or self._next != index + 1:
+                return None
+            return prefix + self._leg_instruction(index, p, first=first)
+
+        return self.speak_time.note(prefix + self._leg_instruction(index, pose, first=first), pose, again)
 
     def _overshot(self, pose: Pose, d: float) -> bool:
         """Past the waypoint along the current leg without coming within reach of it."""

@@ -66,7 +66,9 @@ def describe_route(guide: RouteGuide, pose: Pose | None = None) -> list[Announce
     if len(guide.route.waypoints) == 1 or guide.route.length_m < 1e-6:
         return [*out, guide._arrive(stamp)]
     # the next action first (docs/SPEECH.md): the overview follows it
-    action = guide._say(guide._leg_instruction(0, pose, first=True), stamp)
+    first_words = guide._leg_instruction(0, pose, first=True) if pose is None \
+        else guide._noted_leg(0, pose, first=True)
+    action = guide._say(first_words, stamp)
     guide._last_text = action.text
     if pose is not None:  # still while hearing it, and while the overview is said after it
         guide._still.reset(pose, guide._length_s(action.text) + sum(guide._length_s(a.text) for a in out))
@@ -103,7 +105,7 @@ def blocked_announcement(guide: RouteGuide, pose: Pose, *, obstacle: bool = Fals
     if pose.stamp_ns - guide._blocked_ns < 1_000_000_000:
         return None
     guide._blocked_ns = pose.stamp_ns
-    w, s = guide.words, guide.settings
+    w = guide.words
     wp = guide.route.waypoints[guide._next]
     if wp.level != pose.level:
         return None
@@ -115,37 +117,51 @@ def blocked_announcement(guide: RouteGuide, pose: Pose, *, obstacle: bool = Fals
 
         step = open_step(guide.smap.level(pose.level), (pose.x_m, pose.y_m), pose.yaw_rad, (x, y))
         x, y = step if step is not None else (x, y)
-    d = pose.distance_to(x, y)
-    bearing = -_heading_error(pose, x, y)
-    dist = w.distance(d, s.units, s.step_m)
     word = w.text("blocked.obstacle" if obstacle else "blocked.wall")
-    if guide._near_door(pose.level, x, y):
-        way_text = w.text("blocked.door", where=w.where(bearing, s.direction_style), distance=dist)
-    elif abs(bearing) < _STRAIGHT_RAD:
-        way_text = w.text("blocked.way_ahead", distance=dist)
-    else:
-        way_text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style),
-                          distance=dist)
+    way_text = _way_words(guide, pose, x, y)
     guide._still.reset(pose, guide._length_s(word + " " + way_text))
+    text = guide.speak_time.note(f"{word} {way_text}", pose,
+                                 lambda p: f"{word} {_way_words(guide, p, x, y)}")
     # the answer to the user's own step: before any unsolicited talk, never cutting an answer
-    return Announcement(f"{word} {way_text}", Priority.GUIDANCE, key="blocked", ttl_s=3.0,
+    return Announcement(text, Priority.GUIDANCE, key="blocked", ttl_s=3.0,
                         stamp_ns=pose.stamp_ns, kind="confirm", requested=True,
                         supersedes=("approach", "guidance"))
 
 
+def _way_words(guide: RouteGuide, pose: Pose, x: float, y: float) -> str:
+    """The way on to the point (x, y) from ``pose``: "Door at 2 o'clock, 1 step.", "Turn to 2
+    o'clock, then walk 3 steps." or straight ahead."""
+    w, s = guide.words, guide.settings
+    bearing = -_heading_error(pose, x, y)
+    dist = w.distance(pose.distance_to(x, y), s.units, s.step_m)
+    if guide._near_door(pose.level, x, y):
+        return w.text("blocked.door", where=w.where(bearing, s.direction_style), distance=dist)
+    if abs(bearing) < _STRAIGHT_RAD:
+        return w.text("blocked.way_ahead", distance=dist)
+    return w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
+
+
 def reorient(guide: RouteGuide, pose: Pose) -> Announcement:
     """For a user who has stood still too long: which way to walk from here, around a wall
-    or a jamb in the way when the waypoint is not in clear sight."""
+    or a jamb in the way when the waypoint is not in clear sight (worded again when it starts)."""
+    def again(p: Pose) -> str | None:
+        if guide.arrived or guide._riding is not None or guide.next_waypoint is None \
+                or guide.next_waypoint.level != p.level:
+            return None
+        return _reorient_words(guide, p)
+
+    return guide._say(guide.speak_time.note(_reorient_words(guide, pose), pose, again), pose.stamp_ns)
+
+
+def _reorient_words(guide: RouteGuide, pose: Pose) -> str:
     w, s = guide.words, guide.settings
     wp = guide.route.waypoints[guide._next]
     x, y = guide._way_point(pose, wp)
     dist = w.distance(pose.distance_to(x, y), s.units, s.step_m)
     bearing = -_heading_error(pose, x, y)
     if abs(bearing) < _STRAIGHT_RAD:
-        text = w.text("step.ahead_walk", distance=dist)
-    else:
-        text = w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
-    return guide._say(text, pose.stamp_ns)
+        return w.text("step.ahead_walk", distance=dist)
+    return w.text("step.turn_then_walk", turn=w.turn(bearing, s.direction_style), distance=dist)
 
 
 def near_door(guide: RouteGuide, level: int, x_m: float, y_m: float) -> bool:

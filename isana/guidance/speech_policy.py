@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from isana.types import Announcement, Priority
 
-__all__ = ["ANSWER_KEYS", "cuts", "estimate_duration_s", "is_requested", "rank", "start_order"]
+__all__ = ["ANSWER_KEYS", "ANSWER_WAIT_S", "answer_waits", "cuts", "estimate_duration_s", "is_requested",
+           "rank", "said_again_after", "start_order"]
 
 #: keys the engine gives its replies to the user's keys and questions (where am I, what is
 #: around, how far, help, the destination list, a selection, a setting changed): an offer with
@@ -18,9 +19,13 @@ __all__ = ["ANSWER_KEYS", "cuts", "estimate_duration_s", "is_requested", "rank",
 ANSWER_KEYS = frozenset({"where", "around", "how_far", "help", "help_voice", "list", "select",
                          "settings", "repeat", "confirm"})
 
+#: an answer waits for the utterance in progress only when that ends within this many seconds
+ANSWER_WAIT_S = 1.0
+
 _RANK_CRITICAL = 60
+_RANK_ANSWER = 55
 _RANK_WARNING = 50
-_RANK_ANSWER = 40
+_RANK_CONFIRM = 40
 _RANK_ACTION = 30
 _RANK_GUIDANCE = 20
 _RANK_LOCATION = 10
@@ -33,13 +38,19 @@ def is_requested(announcement: Announcement, requested: bool = False) -> bool:
 
 
 def rank(priority: Priority, *, requested: bool, kind: str) -> int:
-    """The value of a message: a higher rank starts first and may cut a lower one."""
+    """The value of a message: a higher rank starts first and may cut a lower one.
+
+    The answer to the user's own question ranks above warnings (it starts within
+    :data:`ANSWER_WAIT_S`; only a critical alert cuts or delays it); the word for the user's own
+    action (``kind="confirm"``, a blocked step) ranks above unsolicited guidance."""
     if priority == Priority.CRITICAL:
         return _RANK_CRITICAL
+    if requested and kind != "confirm":
+        return _RANK_ANSWER
     if priority == Priority.WARNING:
         return _RANK_WARNING
     if requested:
-        return _RANK_ANSWER
+        return _RANK_CONFIRM
     if priority == Priority.GUIDANCE:
         return _RANK_ACTION if kind == "action" else _RANK_GUIDANCE
     if priority == Priority.LOCATION:
@@ -55,6 +66,21 @@ def cuts(new_rank: int, new_priority: Priority, new_requested: bool, current_ran
     if new_rank <= current_rank:
         return False
     return not (new_priority == Priority.LOCATION and not new_requested)
+
+
+def answer_waits(new_rank: int, current_rank: int, current_left_s: float) -> bool:
+    """Whether an answer that outranks the utterance in progress lets it end first: only when
+    it ends within :data:`ANSWER_WAIT_S` (a warning or an instruction is then heard whole and
+    the answer still starts within a second of the key)."""
+    return new_rank == _RANK_ANSWER and new_rank > current_rank and current_left_s <= ANSWER_WAIT_S
+
+
+def said_again_after(kind: str, priority: Priority, requested: bool, cut_by_rank: int) -> bool:
+    """Whether a message cut in the middle is said again, whole, after what cut it: the next
+    action always; a warning when the user's own question cut it (it is still true)."""
+    if kind == "action":
+        return True
+    return priority == Priority.WARNING and not requested and cut_by_rank == _RANK_ANSWER
 
 
 def start_order(rank_: int, seq: int, requested: bool, kind: str) -> tuple[int, int]:

@@ -30,11 +30,20 @@ from __future__ import annotations
 
 import fnmatch
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
-from isana.guidance.speech_policy import cuts, estimate_duration_s, is_requested, rank, start_order
+from isana.guidance.speech_policy import (
+    answer_waits,
+    cuts,
+    estimate_duration_s,
+    is_requested,
+    rank,
+    said_again_after,
+    start_order,
+)
+from isana.guidance.speech_records import END_STATES, EndState, UtteranceRecord
 from isana.types import Announcement, Priority
 
 __all__ = [
@@ -47,11 +56,6 @@ __all__ = [
     "Voice",
     "estimate_duration_s",
 ]
-
-EndState = Literal["finished", "interrupted", "replaced", "expired", "dropped"]
-
-#: every end state an utterance can have, in the order of CONTRACT.md.
-END_STATES: tuple[EndState, ...] = ("finished", "interrupted", "replaced", "expired", "dropped")
 
 #: lowest verbosity level at which a priority is said when the caller does not say otherwise.
 DEFAULT_VERBOSITY_FLOOR: Mapping[Priority, int] = {
@@ -82,57 +86,6 @@ class Voice(Protocol):
 
     def is_speaking(self) -> bool:
         """Whether the last ``say`` is still being heard."""
-
-
-@dataclass(frozen=True, slots=True)
-class UtteranceRecord:
-    """One offered announcement and how it ended; times are seconds on the caller's clock.
-
-    ``start_t``/``end_t`` bound what was actually spoken (both ``None`` when nothing was);
-    ``closed_t`` is when the end state was settled (the replacing offer, the would-be start
-    of an expired message, the filtering offer of a dropped one, or ``end_t``).
-    ``seq`` numbers offers in the order they were made, from 0.
-    """
-
-    text: str
-    priority: Priority
-    key: str | None
-    queued_t: float
-    start_t: float | None
-    end_t: float | None
-    end: EndState
-    seq: int
-    closed_t: float
-    reason: str = ""
-    requested: bool = False
-
-    def log_fields(self) -> dict[str, object]:
-        """Fields of the session log's ``announce`` record (add ``x_m``/``y_m`` and ``t`` = ``closed_t``)."""
-        return {
-            "text": self.text,
-            "priority": self.priority.label,
-            "end": self.end,
-            "key": self.key,
-            "queued_t": self.queued_t,
-            "start_t": self.start_t,
-            "end_t": self.end_t,
-            "reason": self.reason,
-            "requested": self.requested,
-        }
-
-    def as_json(self) -> dict[str, object]:
-        """The CONTRACT.md ``isana speak`` line (plus ``key``, ``closed_t`` and ``reason``)."""
-        return {
-            "text": self.text,
-            "priority": self.priority.label,
-            "queued_t": self.queued_t,
-            "start_t": self.start_t,
-            "end_t": self.end_t,
-            "end": self.end,
-            "key": self.key,
-            "closed_t": self.closed_t,
-            "reason": self.reason,
-        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -203,6 +156,28 @@ class _Pending:
         )
 
 
+def _left_s(cur: _Pending, now_s: float) -> float:
+    """Seconds until the utterance in progress ends (estimated on a polled voice)."""
+    assert cur.start_t is not None
+    length_s = cur.duration_s if cur.duration_s is not None else estimate_duration_s(cur.text)
+    return cur.start_t + length_s - now_s
+
+
+def _filter_reason(settings: QueueSettings, last_accepted_s: Mapping[str, float], item: _Pending,
+                   min_verbosity: int | None) -> str:
+    """Why a message is not said at all (verbosity, a rate limit), or "" when it is."""
+    if settings.verbosity is not None and item.priority not in _NEVER_FILTERED:
+        floor = settings.verbosity_floor.get(item.priority, 0) if min_verbosity is None else min_verbosity
+        if settings.verbosity < floor:
+            return f"verbosity {settings.verbosity} < {floor}"
+    limit_s = settings.rate_limit_for(item.key)
+    if limit_s > 0 and item.key is not None:
+        last_s = last_accepted_s.get(item.key)
+        if last_s is not None and item.queued_t - last_s < limit_s:
+            return f"rate limit {limit_s:g} s for key {item.key!r}"
+    return ""
+
+
 class SpeechQueue:
     """Priority speech queue in front of one :class:`Voice`.
 
@@ -211,8 +186,12 @@ class SpeechQueue:
     :meth:`flush`), each exactly once.
     """
 
-    def __init__(self, voice: Voice, settings: QueueSettings | None = None) -> None:
+    def __init__(self, voice: Voice, settings: QueueSettings | None = None, *,
+                 render: Callable[[Announcement], str | None] | None = None) -> None:
         self._voice = voice
+        #: words a message's direction at the moment it starts ("Turn to 3 o'clock" said after
+        #: the user turned is wrong): the text to say, or ``None`` to drop it as no longer true
+        self.render = render
         self._settings = settings or QueueSettings()
         self._queue: list[_Pending] = []
         self._current: _Pending | None = None
@@ -312,7 +291,8 @@ class SpeechQueue:
             rank=rank(Priority(announcement.priority), requested=requested, kind=announcement.kind),
         )
         self._seq += 1
-        reason = "" if requested else self._filter_reason(item, min_verbosity)
+        reason = "" if requested else _filter_reason(self._settings, self._last_accepted_s, item,
+                                                     min_verbosity)
         if reason:
             self._done.append(item.close("dropped", now_s, reason=reason))
             if start:
@@ -335,6 +315,9 @@ class SpeechQueue:
         newer_answer = cur is not None and item.requested and cur.requested \
             and item.announcement.kind != "confirm" \
             and cur.start_t is not None and cur.start_t < now_s and item.rank >= cur.rank
+        if cur is not None and not newer_answer \
+                and answer_waits(item.rank, cur.rank, _left_s(cur, now_s)):
+            cur = None  # it ends within a second: the answer goes right after it
         if cur is not None and (newer_answer or cuts(item.rank, item.priority, item.requested, cur.rank)):
             self._voice.stop()
             self._current = None
@@ -345,8 +328,8 @@ class SpeechQueue:
             else:
                 self._done.append(cur.close("interrupted", now_s, end_t=now_s,
                                             reason=f"higher priority #{item.seq}"))
-                if cur.announcement.kind == "action":  # the next action is never lost
-                    self._say_again(cur, now_s)
+                if said_again_after(cur.announcement.kind, cur.priority, cur.requested, item.rank):
+                    self._say_again(cur, now_s)  # the next action, or a warning an answer cut
         if start:
             self._start_next(now_s)
         return item.seq
@@ -428,19 +411,6 @@ class SpeechQueue:
 
     # -- internals ---------------------------------------------------------------------------
 
-    def _filter_reason(self, item: _Pending, min_verbosity: int | None) -> str:
-        settings = self._settings
-        if settings.verbosity is not None and item.priority not in _NEVER_FILTERED:
-            floor = settings.verbosity_floor.get(item.priority, 0) if min_verbosity is None else min_verbosity
-            if settings.verbosity < floor:
-                return f"verbosity {settings.verbosity} < {floor}"
-        limit_s = settings.rate_limit_for(item.key)
-        if limit_s > 0 and item.key is not None:
-            last_s = self._last_accepted_s.get(item.key)
-            if last_s is not None and item.queued_t - last_s < limit_s:
-                return f"rate limit {limit_s:g} s for key {item.key!r}"
-        return ""
-
     def _tick(self, now_s: float, *, hold_at_now: bool = False) -> None:
         """Settle every end that happened by ``now_s`` (simulated ends at their exact times).
 
@@ -487,6 +457,12 @@ class SpeechQueue:
                 ttl_s = best.deadline_t - best.queued_t
                 self._done.append(best.close("expired", at_s, reason=f"ttl {ttl_s:g} s passed"))
                 continue
+            if self.render is not None:
+                text = self.render(best.announcement)
+                if text is None:
+                    self._done.append(best.close("dropped", at_s, reason="no longer true when due"))
+                    continue
+                best.text = text
             best.start_t = at_s
             duration = getattr(self._voice, "duration_s", None)
             best.duration_s = duration(best.text) if callable(duration) else None

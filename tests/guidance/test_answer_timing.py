@@ -1,0 +1,88 @@
+"""Issue 17: the trainee's own question is answered within 1.0 s of the key, and direction
+words are worded when they are spoken (the queue's ``render`` hook), on the silent voice."""
+
+from __future__ import annotations
+
+import pytest
+
+from isana.guidance.speech_policy import ANSWER_WAIT_S
+from isana.guidance.speech_queue import SpeechQueue
+from isana.hmi.tts import SilentSpeech
+from isana.types import Announcement, Priority
+
+G, INFO, W, C = Priority.GUIDANCE, Priority.INFO, Priority.WARNING, Priority.CRITICAL
+
+NEW_ROUTE = Announcement("You are off the route. New route.", W, key="route")
+HOW_FAR = Announcement("Room 105 is 20 steps away. Next waypoint in 3 steps, 2 o'clock.", INFO, key="how_far")
+
+
+def records(q: SpeechQueue, t: float) -> dict[str, list]:
+    out: dict[str, list] = {}
+    for r in sorted(q.drain(t), key=lambda r: r.seq):
+        out.setdefault(r.text, []).append(r)
+    return out
+
+
+def test_an_answer_cuts_a_warning_that_would_hold_it_past_a_second_and_the_warning_is_said_again():
+    q = SpeechQueue(SilentSpeech())
+    q.offer(NEW_ROUTE, 10.0)  # 2.5 s long
+    q.offer(HOW_FAR, 10.5)  # the "f" key, 2 s before the warning would end
+    recs = records(q, 11.0)
+    answer = recs[HOW_FAR.text][0]
+    assert answer.start_t == pytest.approx(10.5) and answer.end == "finished"
+    first, again = recs[NEW_ROUTE.text]
+    assert first.end == "interrupted" and again.end == "finished"
+    assert again.start_t == pytest.approx(answer.end_t), "the warning is heard whole right after"
+
+
+def test_an_answer_lets_a_warning_about_to_end_finish_and_starts_right_after_it():
+    q = SpeechQueue(SilentSpeech())
+    q.offer(NEW_ROUTE, 10.0)
+    end_s = 10.0 + SilentSpeech().duration_s(NEW_ROUTE.text)
+    q.offer(HOW_FAR, end_s - ANSWER_WAIT_S + 0.2)
+    recs = records(q, end_s)
+    assert [r.end for r in recs[NEW_ROUTE.text]] == ["finished"]
+    assert recs[HOW_FAR.text][0].start_t == pytest.approx(end_s)
+
+
+def test_an_answer_starts_before_waiting_warnings_but_a_critical_stop_is_never_cut_or_passed():
+    q = SpeechQueue(SilentSpeech())
+    stop = Announcement("Stop. Obstacle 1 step ahead.", C, key="obstacle")
+    q.offer(stop, 0.0)
+    q.offer(NEW_ROUTE, 0.1)
+    q.offer(HOW_FAR, 0.2)
+    recs = records(q, 1.0)
+    assert recs[stop.text][0].end == "finished"
+    assert recs[HOW_FAR.text][0].start_t == pytest.approx(recs[stop.text][0].end_t)
+    assert recs[NEW_ROUTE.text][0].start_t == pytest.approx(recs[HOW_FAR.text][0].end_t)
+    # and a warning offered while the answer is said waits for it
+    q = SpeechQueue(SilentSpeech())
+    q.offer(HOW_FAR, 0.0)
+    q.offer(NEW_ROUTE, 0.5)
+    recs = records(q, 1.0)
+    assert recs[HOW_FAR.text][0].end == "finished"
+
+
+def test_the_render_hook_words_a_message_when_it_starts_or_drops_it():
+    heading = {"now": "2 o'clock"}
+    turn = Announcement("Turn to 2 o'clock, then walk 3 steps.", G, key="guidance", kind="action")
+    stale = Announcement("Turn to 9 o'clock, then walk 1 step.", G, key="old", kind="action")
+
+    def render(a: Announcement) -> str | None:
+        if a is stale:
+            return None
+        if a is turn:
+            return f"Turn to {heading['now']}, then walk 3 steps."
+        return a.text
+
+    voice = SilentSpeech()
+    q = SpeechQueue(voice, render=render)
+    q.offer(NEW_ROUTE, 0.0)
+    q.offer(turn, 0.1)
+    q.offer(stale, 0.1)
+    heading["now"] = "12 o'clock"  # the user turned while the warning was said
+    done = sorted(q.drain(1.0), key=lambda r: r.seq)
+    said = [r.text for r in done if r.start_t is not None]
+    assert said == [NEW_ROUTE.text, "Turn to 12 o'clock, then walk 3 steps."]
+    assert voice.said == said
+    assert done[2].end == "dropped" and done[2].reason == "no longer true when due"
