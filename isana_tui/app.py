@@ -84,6 +84,10 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self.trainee: str | None = trainee
         self._said_progress = 0
         self._tone: Any = None
+        #: plays the bump cue of a blocked step (the Cane tone's player when that is on; else
+        #: opened at the first bump unless speech is off; False: no audio output here)
+        self.bump_tone: Any = None
+        self._last_bump_s: float | None = None
         self._prefs: dict[str, str] | None = None
         self.session: TrainerSession | FieldSession
         self.animation_level = "none"
@@ -188,6 +192,8 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
     def on_unmount(self) -> None:
         if self._tone is not None:
             self._tone.close()
+        if self.bump_tone:
+            self.bump_tone.close()
         session = getattr(self, "session", None)
         if session is not None:
             session.close()
@@ -277,11 +283,15 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         """A cane or trainer key from the main screen."""
         from isana_tui.keys import key_words
 
+        walker = getattr(self.session, "walker", None)
+        bumps = getattr(walker, "bumps", 0)
         try:
             handled = self.session.press(key)
         except IsanaError as err:
             self.say_error(str(err))
             return
+        if getattr(walker, "bumps", 0) > bumps:
+            self._bump()
         if not handled:
             self.session.notice(f"The key {key_words(key)} does nothing here. Press h for help.")
         self._refresh_place()

@@ -33,6 +33,10 @@ class ActionsMixin:
     asr_name: str
     vosk_model: str | None
     _recognizer: Any
+    _tone: Any
+    bump_tone: Any
+    _last_bump_s: float | None
+    no_speech: bool
 
     # provided by the app
     def say_error(self, text: str) -> None:
@@ -198,3 +202,22 @@ class ActionsMixin:
             self.session.notice(f"Heard: {result.text}.")
             self.session.submit(cmd)
         self.refresh_main()
+
+    def _bump(self) -> None:
+        """The cane's bump cue for a blocked step, at most once a second of session time (the
+        engine says the word for it at the same rate)."""
+        s = self.session
+        now_s = s.runner.t_of(s.state.stamp_ns)
+        if self._last_bump_s is not None and now_s - self._last_bump_s < 1.0:
+            return
+        self._last_bump_s = now_s
+        tone = self._tone if self._tone is not None else self.bump_tone
+        if tone is None and not self.no_speech:
+            from isana.hmi.cue_tone import open_cue_tone
+
+            try:
+                tone = self.bump_tone = open_cue_tone()
+            except BackendUnavailable:
+                tone = self.bump_tone = False  # no audio output: the spoken word only
+        if tone:
+            tone.bump()

@@ -38,6 +38,7 @@ __all__ = [
     "command_for_key",
     "cue_phrase",
     "haptic_cue",
+    "render_bump_tone",
     "render_cue_tone",
     "yaw_error_rad",
 ]
@@ -309,6 +310,20 @@ def render_cue_tone(cue: HapticCue, duration_s: float = 0.25, sample_rate_hz: in
     channel = 0 if cue.side == "left" else 1
     out[:, channel] = (0.8 * cue.intensity * carrier * envelope * ramp).astype(np.float32)
     return out
+
+
+def render_bump_tone(duration_s: float = 0.12, sample_rate_hz: int = 22050,
+                     frequency_hz: float = 110.0) -> np.ndarray:
+    """The cane's bump cue for a blocked step: a short low knock on both channels (both
+    motors at once, unlike a heading cue's one side), falling off in about 30 ms."""
+    import numpy as np
+
+    n = max(1, round(duration_s * sample_rate_hz))
+    t = np.arange(n, dtype=np.float64) / sample_rate_hz
+    knock = np.sin(2.0 * np.pi * frequency_hz * t) * np.exp(-t / 0.03)
+    ramp = np.minimum(1.0, np.minimum(t, t[-1] - t) / 0.002 + 1e-9)  # no click at either end
+    mono = (0.9 * knock * ramp).astype(np.float32)
+    return np.stack([mono, mono], axis=1)
 
 
 # -- Fig. 11 ----------------------------------------------------------------------------------

@@ -33,6 +33,7 @@ class CueTone:
         self._proc: subprocess.Popen[bytes] | None = None
         self._last: tuple[str, int] | None = None
         self.played = 0
+        self.bumps = 0
 
     def play(self, cue: HapticCue | None) -> bool:
         """Sound ``cue`` unless it is the one sounding (intensity in tenths); True when played."""
@@ -53,6 +54,22 @@ class CueTone:
             write_wav(path, render_cue_tone(cue, sample_rate_hz=SAMPLE_RATE_HZ), SAMPLE_RATE_HZ)
         self._proc = spawn_quiet([*self.player, str(path)])
         self.played += 1
+        return True
+
+    def bump(self) -> bool:
+        """The bump cue of a blocked step (both motors knock once); the heading cue that was
+        sounding is cut and sounds again at its next change. True when played."""
+        from isana.guidance.cane import render_bump_tone
+        from isana.hmi.tts._proc import kill_group, spawn_quiet
+        from isana.hmi.tts.tones import write_wav
+
+        kill_group(self._proc)
+        self._last = None
+        path = self.folder / "bump.wav"
+        if not path.exists():
+            write_wav(path, render_bump_tone(sample_rate_hz=SAMPLE_RATE_HZ), SAMPLE_RATE_HZ)
+        self._proc = spawn_quiet([*self.player, str(path)])
+        self.bumps += 1
         return True
 
     def close(self) -> None:

@@ -21,8 +21,10 @@ _STEPS = re.compile(r"\b(\d+) steps?\b|\b(a|one) step\b", re.IGNORECASE)
 _AHEAD = re.compile(r"\bstraight ahead\b", re.IGNORECASE)
 _RIDE = re.compile(r"\bgo (up|down)\b", re.IGNORECASE)
 _AWAY = re.compile(r"\bsteps? away\b|\bto go\b", re.IGNORECASE)
+#: sentences that tell where things are, not what to do: reminders, callouts, the overview and
+#: the answers to "where am I" ("You are in ...") and "what is around" ("Within 7 steps: ...")
 _NOT_ORDERS = re.compile(r"^(in \d+ steps?,|passing|you are in|route to|your destination|going to"
-                         r"|obstacle|someone)", re.IGNORECASE)
+                         r"|obstacle|someone|within \d+)", re.IGNORECASE)
 
 
 @dataclass(frozen=True, slots=True)

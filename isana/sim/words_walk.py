@@ -5,7 +5,7 @@ the walker passed their point."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -85,15 +85,18 @@ class _Harness:
 def run_words_walk(from_place: str, to_place: str, *, map_path: str | None = None,
                    max_s: float = 300.0, depth_size: tuple[int, int] = (80, 60),
                    log_path: str | None = None, scene_path: str | None = None,
-                   echo: Callable[[str, Any], None] | None = None) -> WordsWalk:
+                   echo: Callable[[str, Any], None] | None = None,
+                   keys: Sequence[Any] = ()) -> WordsWalk:
     """Walk from one place to another by the words alone; the figures of the walk.
 
-    ``echo`` receives every utterance that started (as ``isana sim`` prints them)."""
+    ``echo`` receives every utterance that started (as ``isana sim`` prints them); ``keys``
+    (:class:`~isana.runner.TimedCommand`) are questions the trainee asks on the way ("w",
+    "f", "a" at set times), answered through the same queue."""
     from isana.session import SessionSpec
 
     spec = SessionSpec(source="sim", map_path=map_path, from_place=from_place, to_place=to_place,
                        log_path=log_path, depth_size=depth_size, scene_path=scene_path,
-                       header=(("walker", "words"),))
+                       header=(("walker", "words"),), keys=tuple(keys))
     h = _Harness(spec)
     h.echo = echo
     smap = h.session.smap

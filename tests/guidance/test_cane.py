@@ -181,3 +181,16 @@ def test_bad_haptic_settings_are_refused() -> None:
         HapticSettings(tolerance_deg=30, full_scale_deg=20)
     with pytest.raises(ValueError, match="curve must be 'linear' or 'smooth'"):
         HapticSettings(curve="cubic")
+
+
+def test_the_bump_cue_is_a_short_knock_on_both_motors():
+    import numpy as np
+
+    from isana.guidance.cane import render_bump_tone
+
+    buf = render_bump_tone(sample_rate_hz=22050)
+    assert buf.shape == (round(0.12 * 22050), 2)
+    assert np.array_equal(buf[:, 0], buf[:, 1])  # both sides at once, unlike a heading cue
+    assert 0.3 < float(np.abs(buf).max()) <= 1.0
+    assert abs(float(buf[0, 0])) < 1e-3 and abs(float(buf[-1, 0])) < 1e-3  # no clicks
+    assert float(np.abs(buf[-500:]).max()) < 0.05  # it dies away: a knock, not a buzz

@@ -17,7 +17,8 @@ def test_the_contract_s_guidance_words_are_understood():
     assert parse_words("You are at the stairs. Go up to the sixth floor.") == Heard(ride="up")
     assert parse_words("You have arrived at room 601.") == Heard(arrived=True)
     for words in ("In 3 steps, turn to 3 o'clock.", "passing room 104", "Going to room 105.",
-                  "Route to room 105: 6 waypoints, 3 turns, about 45 steps."):
+                  "Route to room 105: 6 waypoints, 3 turns, about 45 steps.",
+                  "Within 7 steps: the door to the Corridor, 1 step at 8 o'clock. No obstacles ahead."):
         assert parse_words(words) is None, words
 
 
@@ -45,3 +46,35 @@ def test_the_words_alone_lead_to_a_few_destinations_on_both_floors(to):
 @pytest.mark.parametrize("to", _destinations())
 def test_the_words_alone_lead_to_every_destination_of_the_demo_building(to):
     _check(to)
+
+
+def test_questions_on_the_way_are_answered_within_a_second_and_the_walk_still_arrives(tmp_path, capsys):
+    """Issue 17 through the real path: the words-only walk with "w", "f", "a" pressed on the
+    way (the issue's 9 s and 10 s, and every 30 s), its log read back (isana review, and the
+    log's timing figures): every answer starts within 1.0 s of its key unless a critical
+    "Stop." was being said, which nothing cuts."""
+    import json
+
+    from isana.cli import main
+    from isana.guidance.cane import command_for_key
+    from isana.runner import TimedCommand
+    from isana.sim.metrics import timing_figures
+
+    keys = [TimedCommand(base + dt, command_for_key(k))
+            for base in (0.0, 30.0, 60.0) for dt, k in ((9.0, "w"), (10.0, "f"), (11.0, "a"))]
+    log = tmp_path / "walk.jsonl"
+    walk = run_words_walk("Lobby", "105", max_s=300.0, log_path=str(log), keys=keys)
+    assert walk.arrived, walk.heard[-6:]
+    capsys.readouterr()
+    assert main(["review", str(log), "--json"]) == 0
+    review = json.loads(capsys.readouterr().out)
+    assert review["arrived"] is True and review["help_requests"] == 9
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    figures = timing_figures(records)
+    assert len(figures.answer_s) == 9
+    critical = [(r["start_t"], r["end_t"]) for r in records
+                if r["type"] == "announce" and r["priority"] == "critical" and r["start_t"] is not None]
+    for action, t0, delay in figures.answer_s:
+        assert delay is not None, (action, t0)
+        behind_stop = any(s <= t0 + 1e-9 < e and t0 + delay <= e + 1e-6 for s, e in critical)
+        assert delay <= 1.0 or behind_stop, (action, t0, delay)

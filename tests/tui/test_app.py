@@ -98,6 +98,36 @@ async def test_arrow_keys_walk_the_trainee(tmp_path):
         assert (after.x_m, after.y_m) != (before.x_m, before.y_m)
 
 
+async def test_a_blocked_step_plays_the_cane_bump_cue_at_most_once_a_second(tmp_path):
+    """Issue 17: a blocked step is the short word and the cane's bump cue (the cue-tone path,
+    here a real CueTone whose player is ``true``: no audio device needed), once a second."""
+    from isana.hmi.cue_tone import CueTone
+
+    app, clock = make_app(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        tone = CueTone(["true"], folder=tmp_path)
+        app.bump_tone = tone
+        walker = app.session.walker
+        for _ in range(40):  # walk east into the lobby's wall
+            await pilot.press("up")
+            if walker.bumps:
+                break
+        await pilot.pause()
+        assert walker.bumps == 1 and tone.bumps == 1
+        assert (tmp_path / "bump.wav").is_file()
+        assert any(t.startswith("Wall") for t in said(app)), said(app)
+        await pilot.press("up")  # the same second: blocked again, no second knock
+        await pilot.pause()
+        assert walker.bumps == 2 and tone.bumps == 1
+        clock.t += 1.5  # a second and a half later (the app's tick brings the world there)
+        await pilot.pause(0.3)
+        await pilot.press("up")
+        await pilot.pause()
+        assert walker.bumps == 3 and tone.bumps == 2
+        tone.close()
+
+
 @pytest.mark.parametrize(("key", "screen"), [
     ("h", HelpScreen), ("t", TranscriptScreen), ("m", MapScreen), ("o", SettingsScreen),
     ("r", ReviewScreen),
