@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -11,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from isana.errors import MapError
+from isana.io.dxf_batch import ArcTemplates, ShapeBatch, StackedBlock, plain_insert_matrix
 from isana.io.dxf_shapes import (
     Local,
     LocalText,
@@ -22,12 +22,11 @@ from isana.io.dxf_shapes import (
     is_grid,
     mtext_entity,
     spline,
-    sweep_deg,
     text_entity,
     via_path,
 )
 from isana.mapping.model import MapIssue
-from isana.mapping.plan import PlanArc, PlanShape, PlanText
+from isana.mapping.plan import PlanShape, PlanText
 
 __all__ = ["EntityReader", "MAX_BLOCK_DEPTH", "PROGRESS_STEP", "repair_text", "short_error"]
 
@@ -75,6 +74,9 @@ class EntityReader:
     _bases: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     _encodings: tuple[str, ...] = ("gb18030", "cp1252")
     _fixed: dict[str, str] = field(default_factory=dict)
+    _batch: ShapeBatch = field(default_factory=ShapeBatch)
+    _arcs: ArcTemplates | None = None
+    _stacks: dict[str, StackedBlock] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         try:  # the code page the header declares is the first guess for undecodable names
@@ -95,12 +97,14 @@ class EntityReader:
     def read_layout(self, layout: Iterable[Any], progress: Callable[[int], None] | None = None) -> None:
         """Read every entity of a layout; ``progress(n)`` is called every PROGRESS_STEP entities."""
         tol = FLATTEN_TOL_M / max(self.scale, 1e-9)
+        self._arcs = ArcTemplates(tol)
+        batch = self._batch
         for n, entity in enumerate(layout, start=1):
             if progress is not None and n % PROGRESS_STEP == 0:
                 progress(n)
             dxftype = entity.dxftype()
             self.counts[dxftype] += 1
-            handle = str(getattr(entity.dxf, "handle", "") or "")
+            handle = str(vars(entity.dxf).get("handle", "") or "")
             try:
                 locals_, texts = self._read_entity(entity, tol, depth=0)
             except MapError:
@@ -111,39 +115,15 @@ class EntityReader:
                 )
                 continue
             for loc in locals_:
-                self._emit_shape(loc, handle)
+                batch.add(loc, handle)
             for t in texts:
                 self._emit_text(t, handle)
+        self.shapes += batch.finish(
+            self.scale, self._hidden_layers, self._fix, self._skipped, self.layers_used
+        )
         if self._skipped:
             names = ", ".join(f"{k} ×{v}" for k, v in sorted(self._skipped.items()))
             self.issues.append(MapIssue("entities_skipped", f"entities not used for the map: {names}"))
-
-    def _emit_shape(self, loc: Local, handle: str) -> None:
-        if loc.layer in self._hidden_layers:
-            self._skipped["on hidden layers"] += 1
-            return
-        pts = loc.pts[:, :2] * self.scale  # a new contiguous (N, 2) array
-        if len(pts) == 0 or not math.isfinite(float(pts.sum())):
-            self._skipped["non-finite geometry"] += 1
-            return
-        arc = None
-        if loc.arc is not None:
-            (cx, cy), (sx, sy), (ex, ey), (mx, my) = (loc.arc[:, :2] * self.scale).tolist()
-            arc = PlanArc(
-                centre_x_m=cx,
-                centre_y_m=cy,
-                radius_m=math.hypot(sx - cx, sy - cy),
-                start_x_m=sx,
-                start_y_m=sy,
-                end_x_m=ex,
-                end_y_m=ey,
-                sweep_deg=360.0 if loc.arc_full else sweep_deg((cx, cy), (sx, sy), (mx, my), (ex, ey)),
-                full=loc.arc_full,
-                ratio=loc.ratio,
-            )
-        layer = self._fix(loc.layer)
-        self.layers_used.add(layer)
-        self.shapes.append(PlanShape(pts, loc.closed, layer, loc.dxftype, handle, self._fix(loc.block), arc))
 
     def _fix(self, name: str) -> str:
         fixed = self._fixed.get(name)
@@ -178,14 +158,16 @@ class EntityReader:
     # one entity, in its own coordinates ------------------------------------------------------
     def _read_entity(self, e: Any, tol: float, depth: int) -> tuple[list[Local], list[LocalText]]:
         t = e.dxftype()
-        layer = str(e.dxf.get("layer", "0") or "0")
+        layer = str(vars(e.dxf).get("layer", "0") or "0")
         if t == "LINE":
             s, en = e.dxf.start, e.dxf.end
-            return [Local(np.array([[s.x, s.y, s.z], [en.x, en.y, en.z]]), False, layer, t)], []
+            return [Local(np.array(((s.x, s.y, s.z), (en.x, en.y, en.z))), False, layer, t)], []
         if t == "LWPOLYLINE":
             return self._lwpolyline(e, layer, tol), []
         if t == "POLYLINE":
             return self._polyline(e, layer, tol), []
+        if t in ("ARC", "CIRCLE") and self._arcs is not None and ArcTemplates.plain(e):
+            return [self._arcs.local(e, layer, t)], []
         if t in ("ARC", "CIRCLE", "ELLIPSE"):
             return [arc_like(e, layer, tol)], []
         if t == "SPLINE":
@@ -214,9 +196,10 @@ class EntityReader:
     def _lwpolyline(self, e: Any, layer: str, tol: float) -> list[Local]:
         pts = np.array(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)[:, (0, 1, 4)]
         closed = bool(e.closed)
-        extrusion = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
-        if len(pts) and not np.any(pts[:, 2]) and tuple(extrusion) == (0.0, 0.0, 1.0):
-            pts[:, 2] = float(e.dxf.get("elevation", 0.0) or 0.0)  # the bulge column becomes z
+        dxf = vars(e.dxf)
+        extrusion = dxf.get("extrusion", (0.0, 0.0, 1.0))
+        if len(pts) and not pts[:, 2].any() and tuple(extrusion) == (0.0, 0.0, 1.0):
+            pts[:, 2] = float(dxf.get("elevation", 0.0) or 0.0)  # the bulge column becomes z
             return [Local(pts, closed, layer, "LWPOLYLINE")]
         return bulged(e, pts, closed, layer, tol)
 
@@ -242,25 +225,17 @@ class EntityReader:
             self._skipped["external reference"] += 1
             return [], []
         prims, texts = self._block_contents(name, tol, depth)
+        stacked = self._stacked(name, prims)
         out: list[Local] = []
         out_t: list[LocalText] = []
         inserts = list(e.multi_insert()) if e.dxftype() == "MINSERT" or is_grid(e) else [e]
         base = self._base_point(name, block)
         for ins in inserts:
-            m = insert_matrix(ins, base)
-            for loc in prims:
-                out.append(
-                    Local(
-                        apply_matrix(m, loc.pts),
-                        loc.closed,
-                        layer if loc.layer == "0" else loc.layer,
-                        loc.dxftype,
-                        None if loc.arc is None else apply_matrix(m, loc.arc),
-                        loc.arc_full,
-                        loc.ratio,
-                        name if not loc.block else f"{name}/{loc.block}",
-                    )
-                )
+            m = plain_insert_matrix(vars(ins.dxf), base)
+            if m is None:
+                m = insert_matrix(ins, base)
+            if stacked is not None:
+                out += stacked.place(m, layer)
             for t in texts:
                 out_t.append(
                     LocalText(
@@ -276,6 +251,14 @@ class EntityReader:
             if not attrib.is_invisible:
                 out_t.append(text_entity(attrib, str(attrib.dxf.get("layer", layer) or layer)))
         return out, out_t
+
+    def _stacked(self, name: str, prims: list[Local]) -> StackedBlock | None:
+        if not prims:
+            return None
+        cached = self._stacks.get(name)
+        if cached is None or cached.prims is not prims:
+            cached = self._stacks[name] = StackedBlock(name, prims)
+        return cached
 
     def _base_point(self, name: str, block: Any) -> tuple[float, float, float]:
         cached = self._bases.get(name)

@@ -43,6 +43,7 @@ _MIN_MARGIN = 0.5  # the geometry overrules the header only when one unit clearl
 _MAX_SAMPLES = 20_000
 _SAMPLED = frozenset({"LINE", "POLYLINE", "CIRCLE", "HATCH", "SPLINE"})
 _MAX_GAP_SEGMENTS = 6_000
+_MAX_POINTS = 4 * _MAX_SAMPLES  # vertices kept for the extent
 
 
 @dataclass(frozen=True, slots=True)
@@ -182,12 +183,17 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
     t = e.dxftype()
     if t == "LINE":
         s, en = e.dxf.start, e.dxf.end
-        pts += [(s[0], s[1]), (en[0], en[1])]
-        segs.append((s[0], s[1], en[0], en[1]))
+        if len(pts) < _MAX_POINTS:
+            pts += [(s[0], s[1]), (en[0], en[1])]
+        if len(segs) < _MAX_GAP_SEGMENTS:
+            segs.append((s[0], s[1], en[0], en[1]))
     elif t == "LWPOLYLINE":
         arr = np.asarray(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)  # x, y, sw, ew, bulge
-        vs = [(float(r[0]), float(r[1]), float(r[4])) for r in arr]
-        pts += [(v[0], v[1]) for v in vs[:: max(1, len(vs) // 64)]]
+        vs = list(zip(arr[:, 0].tolist(), arr[:, 1].tolist(), arr[:, 4].tolist(), strict=True))
+        if len(pts) < _MAX_POINTS:
+            pts += [(v[0], v[1]) for v in vs[:: max(1, len(vs) // 64)]]
+        if len(segs) >= _MAX_GAP_SEGMENTS and len(vs) > 4:
+            return  # no more wall gaps are looked at, and a long outline holds no door bulge
         for a, b in zip(vs, vs[1:] + (vs[:1] if e.closed else []), strict=False):
             if abs(a[2]) < 1e-9:
                 segs.append((a[0], a[1], b[0], b[1]))
@@ -215,10 +221,11 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
     elif t == "INSERT":
         # a block's swings count once per block and scale: 40 copies of one chair block
         # are one piece of evidence, not forty
-        ip = e.dxf.insert
+        dxf = e.dxf
+        ip = dxf.insert
         pts.append((ip[0], ip[1]))
-        scale = abs(float(e.dxf.get("xscale", 1.0)))
-        key = (str(e.dxf.name), round(scale, 4))
+        scale = abs(float(vars(dxf).get("xscale", 1.0)))
+        key = (str(dxf.name), round(scale, 4))
         if key not in block_radii:
             block_radii[key] = _block_door_radii(doc, str(e.dxf.name))
             doors += [r * scale for r in block_radii[key]]
@@ -244,7 +251,7 @@ def _block_door_radii(doc: Any, name: str) -> list[float]:
 def _extent(pts: list[tuple[float, float]]) -> float:
     if not pts:
         return 0.0
-    arr = np.asarray(pts[: 4 * _MAX_SAMPLES], dtype=np.float64)
+    arr = np.asarray(pts[:_MAX_POINTS], dtype=np.float64)
     arr = arr[np.isfinite(arr).all(axis=1)]
     if not len(arr):
         return 0.0

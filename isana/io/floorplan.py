@@ -124,7 +124,7 @@ def read_floorplan(
     data = _read_bytes(p)
     digest = hashlib.sha256(data).hexdigest()
     issues: list[MapIssue] = []
-    with _captured_ezdxf_log() as log_lines:
+    with _captured_ezdxf_log() as log_lines, _gc_paused():
         doc = _open_document(p, data, recover, issues)
         with map_errors(p):
             total = _entity_count(doc, p)
@@ -194,6 +194,22 @@ def _empty_reason(p: Path, doc: Any, data: bytes) -> str:
             f"{p}: the DXF file is truncated (no EOF marker) and nothing in it is readable; export it again"
         )
     return f"{p}: the drawing's modelspace holds no geometry; is this the right file?"
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """No cyclic garbage collection while a drawing is read: ezdxf's document is millions of
+    live objects that every full collection would walk again (measured: a third of the read on
+    a 50,000-entity plan); what the read leaves is collected as usual afterwards."""
+    import gc
+
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 @contextmanager
