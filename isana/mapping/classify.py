@@ -33,6 +33,7 @@ from isana.mapping.door_shapes import (
 from isana.mapping.labels import NOTE_LAYER_RX, room_label
 from isana.mapping.layers import classify_layer
 from isana.mapping.plan import FloorPlan, PlanShape, PlanText
+from isana.mapping.wall_shapes import double_line_walls
 
 __all__ = [
     "Classified",
@@ -53,6 +54,9 @@ _AREA_RE = re.compile(
     re.IGNORECASE,
 )
 _NUMBER_RE = re.compile(r"^\s*[-+]?\d+[.,]\d+\s*$|^\s*\d+'\s*-?\s*\d*\"?\s*$|^\s*\d+\s*(mm|cm|m)\s*$", re.I)
+# a straight line on a door layer longer than the widest leaf a door layer's swing may have
+# (DOOR_RADIUS_LAYER_M) is a partition or glazed screen drawn with the doors, so a wall
+_LONGEST_LEAF_M = DOOR_RADIUS_LAYER_M[1] + 0.2
 _TEXT_REJECT_LAYER_RX = r"dim|title|border|sheet|grid|axis|achse|bemaß|bemass"
 _TITLE_RE = re.compile(
     r"^\s*(level|floor|storey|story|etage|stockwerk|geschoss|plan|sal|niveau|planta|楼层)\s*[-:]?\s*\d+\s*$"
@@ -158,6 +162,7 @@ class _Pass:
     door_groups: dict[tuple[str, str], list[PlanShape]] = field(default_factory=dict)
     swing_groups: set[tuple[str, str]] = field(default_factory=set)
     stray_swings: list[tuple[PlanShape, str]] = field(default_factory=list)  # quarter arcs off door layers
+    unnamed: list[PlanShape] = field(default_factory=list)  # on unrecognised layers, named walls elsewhere
 
 
 def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None = None) -> Classified:
@@ -175,6 +180,7 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         _sort_shape(s, st)
     if st.geometry_mode:
         _by_geometry(st)
+    _unnamed_layers(st)
     _stray_swings(st)
     _door_layer_lines(st)
     _door_blocks(st)
@@ -197,8 +203,7 @@ def _sort_shape(s: PlanShape, st: _Pass) -> None:
         if st.geometry_mode:
             st.pending_geometry.append(s)
         else:
-            out.ignored.append(s)
-            out.count("ignore", f"{rule} {s.layer!r} (walls come from named layers)")
+            st.unnamed.append(s)  # walls only if drawn as double lines (see _unnamed_layers)
         return
     if cat in ("door", "doorwindow"):
         _door_layer_shape(s, cat, rule, st)
@@ -239,6 +244,17 @@ def _door_layer_shape(s: PlanShape, cat: str, rule: str, st: _Pass) -> None:
         out.count("door", f"{rule}: door marker {s.dxftype}")
     else:
         st.door_layer_lines.append(s)
+
+
+def _unnamed_layers(st: _Pass) -> None:
+    """Shapes on unrecognised layers of a plan that names its walls: double lines are walls."""
+    for s, wall in zip(st.unnamed, double_line_walls(st.unnamed), strict=True):
+        if wall:
+            st.out.walls.append(s)
+            st.out.count("wall", f"geometry: double wall line on unrecognised layer {s.layer!r}")
+        else:
+            st.out.ignored.append(s)
+            st.out.count("ignore", f"unrecognised layer {s.layer!r} (walls come from named layers)")
 
 
 def _by_geometry(st: _Pass) -> None:
@@ -302,6 +318,7 @@ def _door_layer_lines(st: _Pass) -> None:
     out = st.out
     hinges = door_points(out.doors)
     ends = wall_ends(out.walls)
+    line_ends = _line_ends(st.door_layer_lines)
     for s in st.door_layer_lines:
         cat, rule = st.layer_cat[s.layer]
         hinged = is_leaf(s, hinges)
@@ -309,13 +326,47 @@ def _door_layer_lines(st: _Pass) -> None:
             out.walls.append(s)
             out.count("wall", f"{rule}: window (not hinged on a door)")
             continue
+        if not hinged and not s.block and _longest_run(s) > _LONGEST_LEAF_M:
+            out.walls.append(s)
+            out.count("wall", f"{rule}: partition or screen (longer than any door leaf)")
+            continue
         out.door_symbols.append(s)
         leaf = None if hinged or s.block else leaf_door(s, ends, f"{rule}: leaf line without a swing")
+        if leaf is not None and _touches_another(leaf.tips_m[-1], s, line_ends):
+            leaf = None  # its far end runs on into another line: a side of an outline (a column casing)
         if leaf is not None:
             out.doors.append(leaf)
             out.count("door", f"{rule}: leaf line without a swing")
         else:
             out.count("door_symbol", f"{rule}: leaf or frame")
+
+
+def _line_ends(shapes: list[PlanShape]) -> tuple[np.ndarray, list[int]]:
+    """The end points of open shapes, with the id of the shape each belongs to."""
+    pts: list[np.ndarray] = []
+    owner: list[int] = []
+    for s in shapes:
+        if len(s.points_m) >= 2 and not s.closed and s.arc is None:
+            pts += [s.points_m[0], s.points_m[-1]]
+            owner += [id(s), id(s)]
+    return (np.array(pts) if pts else np.zeros((0, 2))), owner
+
+
+def _touches_another(p: tuple[float, float], s: PlanShape, line_ends: tuple[np.ndarray, list[int]]) -> bool:
+    """Whether another open line on the door layers ends where ``p`` is (within 2 cm)."""
+    pts, owner = line_ends
+    if not len(pts):
+        return False
+    near = np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1]) <= 0.02
+    return any(owner[k] != id(s) for k in np.flatnonzero(near))
+
+
+def _longest_run(s: PlanShape) -> float:
+    """The longest straight segment of a shape (0 for arcs)."""
+    if s.arc is not None or len(s.points_m) < 2:
+        return 0.0
+    pts = np.vstack([s.points_m, s.points_m[:1]]) if s.closed else s.points_m
+    return float(np.hypot(*np.diff(pts, axis=0).T).max())
 
 
 def _door_blocks(st: _Pass) -> None:

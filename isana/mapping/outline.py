@@ -24,26 +24,28 @@ def seal_outline(
 ) -> tuple[np.ndarray, list[MapIssue]]:
     """The building's outline across exterior gaps up to OUTLINE_GAP_M (undrawn windows, open fronts).
 
-    The outside is what stays connected to the grid's border once every gap narrower than
-    OUTLINE_GAP_M is closed; the inside cells touching it bound regions (they do not block
-    walking), so a room with an open outer wall is still a room. Each stretch of outline that
-    no wall supports is reported as ``open_outline``.
+    The outside is what a disc OUTLINE_GAP_M across, rolled in from the grid's border, can
+    reach: it cannot pass a narrower gap between walls (a morphological closing would not do:
+    it never bridges a gap between two thin wall lines). The free cells just beyond its reach
+    bound regions (they do not block walking), so a room with an open outer wall is still a
+    room. Each stretch of that outline that no wall supports is reported as ``open_outline``.
     """
     import cv2
     from scipy import ndimage
 
     g = max(1, round(OUTLINE_GAP_M / 2 / frame.resolution_m))
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * g + 1, 2 * g + 1))
-    pad = 2 * g + 2  # free margin so the closing never sees the grid's edge
+    pad = 2 * g + 2  # free margin so the disc can roll all round the drawing
     padded = np.pad(barrier.astype(np.uint8), pad)
-    closed = cv2.morphologyEx(padded, cv2.MORPH_CLOSE, k).astype(bool)
-    comps, _ = label_regions(~closed)
-    outside = (comps == comps[0, 0])[pad:-pad, pad:-pad]
-    seal = ~outside & dilate(outside, 1) & ~barrier
-    seal &= ~dilate(walls, 1)  # only where no wall already stands
-    if not seal.any():
+    fits = ~cv2.dilate(padded, k).astype(bool)  # where the disc's centre may go
+    comps, _ = label_regions(fits)
+    core = (comps == comps[0, 0]).astype(np.uint8)
+    reach = cv2.dilate(core, k).astype(bool)[pad:-pad, pad:-pad]
+    seal = ~reach & dilate(reach, 1) & ~barrier  # 4-connected: it closes every gap it spans
+    report = seal & ~dilate(walls, 1)  # where no wall stands beside it
+    if not report.any():
         return seal, []
-    pieces, count = ndimage.label(seal, structure=np.ones((3, 3), dtype=bool))
+    pieces, count = ndimage.label(report, structure=np.ones((3, 3), dtype=bool))
     issues: list[MapIssue] = []
     for i, sl in enumerate(ndimage.find_objects(pieces), start=1):
         if sl is None:

@@ -1,0 +1,143 @@
+"""Walls drawn where real plans put them: partitions on the door layer, double lines on a layer
+with no telling name, column casings on the door layer, and an outline open beside a wall end.
+
+Each rule is one the roomsize office plan needed (its partitions on "A-325G - Internal Doors",
+"Layer 1" double lines, octagonal column casings hinged between wall ends), drawn here small.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import ezdxf
+import numpy as np
+import pytest
+
+from isana.io.floorplan import read_floorplan
+from isana.mapping import outline
+from isana.mapping.build import build_semantic_map
+from isana.mapping.model import SemanticMap
+
+
+def _plan(tmp_path: Path, middle: str, angle_deg: float = 0.0) -> Path:
+    """Two 5 m × 6 m rooms side by side; the wall between them drawn as ``middle`` says."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    t = math.radians(angle_deg)
+
+    def p(x: float, y: float) -> tuple[float, float]:
+        return (x * math.cos(t) - y * math.sin(t), x * math.sin(t) + y * math.cos(t))
+
+    w = {"layer": "A-WALL"}
+    msp.add_lwpolyline([p(0, 0), p(10, 0), p(10, 6), p(0, 6)], close=True, dxfattribs=w)
+    door = {"layer": "A-DOOR"}
+    if middle == "door layer":  # one line with a door gap, both on the door layer
+        msp.add_line(p(5, 0), p(5, 2.5), dxfattribs=door)
+        msp.add_line(p(5, 3.4), p(5, 6), dxfattribs=door)
+    elif middle == "double lines":  # a 0.1 m partition on a layer named "Layer 1"
+        for x in (4.95, 5.05):
+            msp.add_line(p(x, 0), p(x, 2.5), dxfattribs={"layer": "Layer 1"})
+            msp.add_line(p(x, 3.4), p(x, 6), dxfattribs={"layer": "Layer 1"})
+    elif middle == "single line":  # a counter's edge on "Layer 1": no wall
+        msp.add_line(p(5, 0), p(5, 2.5), dxfattribs={"layer": "Layer 1"})
+        msp.add_line(p(5, 3.4), p(5, 6), dxfattribs={"layer": "Layer 1"})
+    c = p(5, 2.5)
+    msp.add_arc(c, 0.9, 90 + angle_deg, 180 + angle_deg, dxfattribs=door)
+    msp.add_line(c, p(4.1, 2.5), dxfattribs=door)
+    for text, x in (("101", 2.5), ("102", 7.5)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement(
+            p(x, 3), align=ezdxf.enums.TextEntityAlignment.MIDDLE_CENTER
+        )
+    path = tmp_path / f"{middle.replace(' ', '_')}.dxf"
+    doc.saveas(path)
+    return path
+
+
+def _build(p: Path) -> SemanticMap:
+    return build_semantic_map([read_floorplan(p)])
+
+
+def _codes(smap: SemanticMap) -> list[str]:
+    return [i.code for i in smap.issues]
+
+
+@pytest.mark.parametrize("middle", ["door layer", "double lines"])
+def test_a_partition_drawn_on_the_door_layer_or_as_double_lines_bounds_the_rooms(
+    tmp_path: Path, middle: str
+) -> None:
+    smap = _build(_plan(tmp_path, middle))
+    lvl = smap.levels[0]
+    assert [(r.label, len(r.door_ids)) for r in lvl.rooms] == [("101", 1), ("102", 1)]
+    assert [r.area_m2 for r in lvl.rooms] == [pytest.approx(30.0, rel=0.05)] * 2
+    assert "two_labels" not in _codes(smap) and "split_region" not in _codes(smap)
+    rules = smap.meta["sources"][0]["rules"]["wall"]  # type: ignore[index]
+    assert any("longer than any door leaf" in r or "double wall line" in r for r in rules)
+
+
+def test_a_single_line_on_an_unrecognised_layer_is_no_wall(tmp_path: Path) -> None:
+    smap = _build(_plan(tmp_path, "single line"))
+    assert len(smap.levels[0].rooms) == 1
+    assert "two_labels" in _codes(smap)
+
+
+def test_a_column_casing_on_the_door_layer_is_no_door(tmp_path: Path) -> None:
+    """A 0.6 m square casing (four lines on the door layer) where the outer wall stops."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    msp.add_lwpolyline([(2.8, 0), (0, 0), (0, 4), (6, 4), (6, 0), (3.4, 0)], dxfattribs=w)
+    square = [(2.8, -0.3), (3.4, -0.3), (3.4, 0.3), (2.8, 0.3)]
+    for a, b in zip(square, square[1:] + square[:1], strict=True):
+        msp.add_line(a, b, dxfattribs={"layer": "A-DOOR"})
+    msp.add_text("101", height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((3, 2))
+    p = tmp_path / "column.dxf"
+    doc.saveas(p)
+    smap = _build(p)
+    assert smap.levels[0].doors == ()
+    assert [r.label for r in smap.levels[0].rooms] == ["101"]
+
+
+def _gap_plan(tmp_path: Path, angle_deg: float) -> Path:
+    """One 6 m × 4 m room, its outer wall open for 1.2 m (a window never drawn), turned."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    t = math.radians(angle_deg)
+    rot = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+    pts = np.array([(2.4, 0), (0, 0), (0, 4), (6, 4), (6, 0), (3.6, 0)]) @ rot.T
+    msp.add_lwpolyline([tuple(q) for q in pts], dxfattribs={"layer": "A-WALL"})
+    c = np.array([3.0, 2.0]) @ rot.T
+    msp.add_text("101", height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement(tuple(c))
+    p = tmp_path / f"gap_{angle_deg:g}.dxf"
+    doc.saveas(p)
+    return p
+
+
+@pytest.mark.parametrize("angle", [0.0, 17.0, 33.0, 60.0])
+def test_an_open_outer_wall_is_sealed_up_to_its_wall_ends_at_any_angle(tmp_path: Path, angle: float) -> None:
+    smap = _build(_gap_plan(tmp_path, angle))
+    assert "label_outside" not in _codes(smap)
+    (room,) = smap.levels[0].rooms
+    assert room.label == "101" and room.area_m2 == pytest.approx(24.0, rel=0.06)
+
+
+def test_the_seal_reaches_the_wall_ends(tmp_path: Path) -> None:
+    """No free cell is left between the seal and a wall end (4-connected leak)."""
+    from isana.mapping.build import grid_frame_for
+    from isana.mapping.classify import classify_plan
+    from isana.mapping.level import _wall_grid
+    from isana.mapping.regions import label_regions
+
+    plan = read_floorplan(_gap_plan(tmp_path, 17.0))
+    cls = classify_plan(plan)
+    frame = grid_frame_for([plan], 0.1, [cls])
+    walls = _wall_grid(cls, frame)
+    seal, issues = outline.seal_outline(walls, walls, frame, 1)
+    assert [i.code for i in issues] == ["open_outline"]
+    comps, _ = label_regions(~(walls | seal))
+    r, c = frame.cell_of(plan.texts[0].x_m, plan.texts[0].y_m)
+    border = set(np.unique(np.concatenate([comps[0], comps[-1], comps[:, 0], comps[:, -1]])).tolist())
+    assert comps[r, c] not in border
