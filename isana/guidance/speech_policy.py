@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from isana.types import Announcement, Priority
 
-__all__ = ["ANSWER_KEYS", "ANSWER_WAIT_S", "answer_waits", "cuts", "estimate_duration_s", "is_requested",
-           "rank", "said_again_after", "start_order"]
+__all__ = ["ANSWER_KEYS", "ANSWER_WAIT_S", "answer_waits", "confirm_cuts", "cuts", "estimate_duration_s",
+           "is_requested", "rank", "said_again_after", "start_order"]
 
 #: keys the engine gives its replies to the user's keys and questions (where am I, what is
 #: around, how far, help, the destination list, a selection, a setting changed): an offer with
@@ -75,12 +75,23 @@ def answer_waits(new_rank: int, current_rank: int, current_left_s: float) -> boo
     return new_rank == _RANK_ANSWER and new_rank > current_rank and current_left_s <= ANSWER_WAIT_S
 
 
+def confirm_cuts(current_rank: int, current_again: bool, current_left_s: float) -> bool:
+    """Whether the word for the user's own action (a blocked step: "Wall. Door at 2 o'clock")
+    cuts the answer being said: when that would hold it back more than :data:`ANSWER_WAIT_S`.
+    The answer is said again, whole, after the word; that repeat is not cut again (a trainee
+    pressing into a wall every second never starves an answer)."""
+    return current_rank == _RANK_ANSWER and not current_again and current_left_s > ANSWER_WAIT_S
+
+
 def said_again_after(kind: str, priority: Priority, requested: bool, cut_by_rank: int) -> bool:
     """Whether a message cut in the middle is said again, whole, after what cut it: the next
-    action always; a warning when the user's own question cut it (it is still true)."""
+    action always; a warning when the user's own question cut it (it is still true); the answer
+    to the user's question when a critical alert cut it (the question still stands)."""
     if kind == "action":
         return True
-    return priority == Priority.WARNING and not requested and cut_by_rank == _RANK_ANSWER
+    if requested and kind != "confirm":
+        return cut_by_rank == _RANK_CRITICAL
+    return priority == Priority.WARNING and cut_by_rank == _RANK_ANSWER
 
 
 def start_order(rank_: int, seq: int, requested: bool, kind: str) -> tuple[int, int]:

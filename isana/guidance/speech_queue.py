@@ -36,6 +36,7 @@ from typing import Protocol, runtime_checkable
 
 from isana.guidance.speech_policy import (
     answer_waits,
+    confirm_cuts,
     cuts,
     estimate_duration_s,
     is_requested,
@@ -138,6 +139,7 @@ class _Pending:
     start_t: float | None = None
     duration_s: float | None = None
     rank: int = 0
+    again: bool = False
 
     def close(self, end: EndState, closed_t: float, *, end_t: float | None = None,
               reason: str = "") -> UtteranceRecord:
@@ -176,6 +178,21 @@ def _filter_reason(settings: QueueSettings, last_accepted_s: Mapping[str, float]
         if last_s is not None and item.queued_t - last_s < limit_s:
             return f"rate limit {limit_s:g} s for key {item.key!r}"
     return ""
+
+
+def _without_replaced(queue: list[_Pending], item: _Pending, now_s: float,
+                      done: list[UtteranceRecord]) -> list[_Pending]:
+    """The waiting messages ``item`` leaves standing: one of its key and no higher priority, or
+    one whose key it supersedes (not an answer), ends ``replaced`` (recorded in ``done``)."""
+    stale = set(item.announcement.supersedes)
+    kept = []
+    for old in queue:
+        if (old.key == item.key and item.key is not None and item.priority >= old.priority) \
+                or (old.key in stale and not old.requested):
+            done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
+        else:
+            kept.append(old)
+    return kept
 
 
 class SpeechQueue:
@@ -300,15 +317,7 @@ class SpeechQueue:
             return item.seq
         if item.key is not None:
             self._last_accepted_s[item.key] = now_s
-        stale = set(announcement.supersedes)
-        kept = []
-        for old in self._queue:
-            if (old.key == item.key and item.key is not None and item.priority >= old.priority) \
-                    or (old.key in stale and not old.requested):
-                self._done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
-            else:
-                kept.append(old)
-        self._queue = kept
+        self._queue = _without_replaced(self._queue, item, now_s, self._done)
         self._queue.append(item)
         cur = self._current
         # the user's newer question cuts the answer to an older one (not one of the same instant)
@@ -318,7 +327,10 @@ class SpeechQueue:
         if cur is not None and not newer_answer \
                 and answer_waits(item.rank, cur.rank, _left_s(cur, now_s)):
             cur = None  # it ends within a second: the answer goes right after it
-        if cur is not None and (newer_answer or cuts(item.rank, item.priority, item.requested, cur.rank)):
+        blocked_word = cur is not None and item.announcement.kind == "confirm" and item.requested \
+            and confirm_cuts(cur.rank, cur.again, _left_s(cur, now_s))
+        if cur is not None and (newer_answer or blocked_word or cuts(item.rank, item.priority,
+                                                                     item.requested, cur.rank)):
             self._voice.stop()
             self._current = None
             if cur.start_t == now_s:  # started at this very instant, unheard: it waits again
@@ -328,17 +340,19 @@ class SpeechQueue:
             else:
                 self._done.append(cur.close("interrupted", now_s, end_t=now_s,
                                             reason=f"higher priority #{item.seq}"))
-                if said_again_after(cur.announcement.kind, cur.priority, cur.requested, item.rank):
-                    self._say_again(cur, now_s)  # the next action, or a warning an answer cut
+                kind = cur.announcement.kind
+                if blocked_word or said_again_after(kind, cur.priority, cur.requested, item.rank):
+                    self._say_again(cur, now_s, rank=item.rank - 1 if blocked_word else cur.rank)
         if start:
             self._start_next(now_s)
         return item.seq
 
-    def _say_again(self, cut: _Pending, now_s: float) -> None:
-        """An instruction cut by a question or a warning is said again, whole, after it."""
+    def _say_again(self, cut: _Pending, now_s: float, rank: int) -> None:
+        """A message cut in the middle is said again, whole, after what cut it (once): the next
+        action, a warning an answer cut, an answer cut by a blocked step (right after its word)."""
         again = _Pending(seq=self._seq, text=cut.text, priority=cut.priority, key=cut.key,
-                         queued_t=now_s, deadline_t=cut.deadline_t, requested=False,
-                         announcement=cut.announcement, rank=cut.rank)
+                         queued_t=now_s, deadline_t=cut.deadline_t, requested=cut.requested,
+                         announcement=cut.announcement, rank=rank, again=True)
         self._seq += 1
         self._queue.append(again)
 

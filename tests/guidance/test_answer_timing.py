@@ -86,3 +86,53 @@ def test_the_render_hook_words_a_message_when_it_starts_or_drops_it():
     assert said == [NEW_ROUTE.text, "Turn to 12 o'clock, then walk 3 steps."]
     assert voice.said == said
     assert done[2].end == "dropped" and done[2].reason == "no longer true when due"
+
+
+def test_the_word_for_a_blocked_step_cuts_a_long_answer_which_is_said_again_once():
+    q = SpeechQueue(SilentSpeech())
+    around = Announcement(
+        "Within 7 steps: the door of the Lobby, 2 steps at 6 o'clock; the door of "
+        "room 117, 2 steps at 1 o'clock. No obstacles ahead.",
+        INFO,
+        key="around",
+    )
+    wall = Announcement(
+        "Wall. Turn to 2 o'clock, then walk 6 steps.",
+        G,
+        key="blocked",
+        ttl_s=3.0,
+        kind="confirm",
+        requested=True,
+    )
+    q.offer(around, 11.0)
+    q.offer(wall, 12.4)  # the trainee walked on while listening and met the wall
+    q.offer(wall, 14.0)  # and again, pressing into it: the repeated answer is not cut again
+    recs = records(q, 15.0)
+    first, again = recs[around.text]
+    assert first.end == "interrupted" and again.end == "finished"
+    walls = recs[wall.text]
+    assert walls[0].start_t == pytest.approx(12.4), "the blocked step is said at once"
+    assert walls[1].start_t == pytest.approx(walls[0].end_t), "the newest way on, while pressing"
+    assert again.start_t == pytest.approx(walls[1].end_t), "then the answer, whole"
+
+
+def test_a_blocked_step_waits_for_an_answer_that_ends_within_a_second():
+    q = SpeechQueue(SilentSpeech())
+    wall = Announcement("Wall.", G, key="blocked", ttl_s=3.0, kind="confirm", requested=True)
+    q.offer(HOW_FAR, 0.0)
+    end_s = SilentSpeech().duration_s(HOW_FAR.text)
+    q.offer(wall, end_s - 0.5)
+    recs = records(q, end_s)
+    assert [r.end for r in recs[HOW_FAR.text]] == ["finished"]
+    assert recs[wall.text][0].start_t == pytest.approx(end_s)
+
+
+def test_an_answer_cut_by_a_critical_stop_is_said_again_after_it():
+    q = SpeechQueue(SilentSpeech())
+    stop = Announcement("Stop. Obstacle 1 step ahead.", C, key="obstacle")
+    q.offer(HOW_FAR, 0.0)
+    q.offer(stop, 0.5)
+    recs = records(q, 1.0)
+    first, again = recs[HOW_FAR.text]
+    assert first.end == "interrupted" and again.end == "finished"
+    assert again.start_t == pytest.approx(recs[stop.text][0].end_t)
