@@ -87,7 +87,10 @@ class _Keys:
         return WalkResult(key, 0.0, 0.0, any(line.startswith("Blocked") for line in fresh))
 
 
-def test_the_readme_trip_to_room_601_can_be_finished_in_plain_mode(tmp_path):
+@pytest.mark.parametrize(("room", "level"), [("101", 1), ("601", 6)])
+def test_the_issue_s_trips_can_be_finished_in_plain_mode_by_the_words(tmp_path, room, level):
+    """The issue's walk to room 101 (stuck at a jamb, nothing said) and the README's to 601:
+    a trainee doing only what the printed lines say arrives."""
     from isana.sim.follower import WordsFollower
 
     console, out = _console(tmp_path)
@@ -96,7 +99,7 @@ def test_the_readme_trip_to_room_601_can_be_finished_in_plain_mode(tmp_path):
     follower = WordsFollower(keys, step_period_s=0.0, turn_period_s=0.0)
     try:
         console.intro()
-        console.handle("take me to room 601")
+        console.handle(f"take me to room {room}")
         for _ in range(3000):
             for line in keys.heard + _new_lines(out, seen):
                 follower.hear(line)
@@ -111,4 +114,5 @@ def test_the_readme_trip_to_room_601_can_be_finished_in_plain_mode(tmp_path):
     finally:
         console.session.close()
     assert follower.arrived, "\n".join(out.getvalue().splitlines()[-30:])
-    assert console.session.walker.level == 6
+    assert console.session.walker.level == level
+
