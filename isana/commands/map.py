@@ -281,7 +281,7 @@ def map_sources(smap: Any) -> list[dict[str, Any]]:
         }
         if "level" in src:
             entry["level"] = src["level"]
-        for key in ("offset_m", "aligned_by"):
+        for key in ("offset_m", "rotation_deg", "mirrored", "aligned_by"):
             if key in src:
                 entry[key] = src[key]
         out.append(entry)

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from isana.errors import MapError
-from isana.mapping.align_floors import align_floors, shift_plan
+from isana.mapping.align_floors import align_floors, move_plan
 from isana.mapping.classify import Classified, classify_plan
 from isana.mapping.connectors import join_connector_symbols
 from isana.mapping.level import MIN_UNKNOWN_AREA_M2, LevelBuild, build_level_grids
@@ -142,8 +142,8 @@ def build_semantic_map(
     classified = [classify_plan(p) for p in plans]
     alignments = align_floors(plans, classified) if len(plans) > 1 else []
     for i, al in enumerate(alignments):
-        if al.offset_m != (0.0, 0.0):
-            plans[i] = shift_plan(plans[i], *al.offset_m)
+        if al.moves:
+            plans[i] = move_plan(plans[i], al)
             classified[i] = classify_plan(plans[i])
     frame_issues: list[MapIssue] = []
     frame = grid_frame_for(plans, resolution_m, classified, frame_issues)
@@ -162,8 +162,7 @@ def build_semantic_map(
     if auto_connect and len(builds) > 1:
         connectors = join_connector_symbols([(b.level.level, b.connector_symbols) for b in builds])
     for b, al in zip(builds, alignments, strict=False):
-        b.source["offset_m"] = list(al.offset_m)
-        b.source["aligned_by"] = al.aligned_by
+        b.source.update(al.source_fields())
     meta: dict[str, object] = {
         "build": {"resolution_m": resolution_m, "door_min": door_min},
         "sources": [b.source for b in builds],

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from isana.errors import MapError
 from isana.mapping.model import LevelMap, SemanticMap
 
-__all__ = ["Where", "locate", "source_offset"]
+__all__ = ["Where", "locate", "source_offset", "source_transform"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,15 +38,30 @@ class Where:
 
 def source_offset(smap: SemanticMap, level: int) -> tuple[float, float]:
     """How far a level's drawing was moved (metres) to align it with the other floors."""
+    return source_transform(smap, level)[0]
+
+
+def source_transform(smap: SemanticMap, level: int) -> tuple[tuple[float, float], float, bool]:
+    """(offset_m, rotation_deg, mirrored) of a level's drawing: ``map = R · drawing + offset``."""
     sources = smap.meta.get("sources", [])
     for src in sources if isinstance(sources, list) else []:
         if isinstance(src, dict) and src.get("level") == level:
             off = src.get("offset_m") or (0.0, 0.0)
             try:
-                return float(off[0]), float(off[1])
+                offset = (float(off[0]), float(off[1]))
+                turn = float(src.get("rotation_deg") or 0.0)
             except (TypeError, ValueError, IndexError):
-                return (0.0, 0.0)
-    return (0.0, 0.0)
+                return (0.0, 0.0), 0.0, False
+            return offset, turn, bool(src.get("mirrored", False))
+    return (0.0, 0.0), 0.0, False
+
+
+def _to_map(smap: SemanticMap, level: int, x: float, y: float) -> tuple[float, float]:
+    """A point of a level's drawing (metres) in the map frame."""
+    from isana.mapping.floor_match import Rigid
+
+    (dx, dy), turn, mirrored = source_transform(smap, level)
+    return Rigid(turn, dx, dy, mirrored).apply_xy(x, y)
 
 
 def _at(lvl: LevelMap, x: float, y: float) -> Where:
@@ -84,8 +99,8 @@ def locate(
     candidates = [lv for lv in smap.levels if level is None or lv.level == level]
     results = []
     for lvl in candidates:
-        dx, dy = source_offset(smap, lvl.level) if drawing else (0.0, 0.0)
-        results.append(_at(lvl, x + dx, y + dy))
+        mx, my = _to_map(smap, lvl.level, x, y) if drawing else (x, y)
+        results.append(_at(lvl, mx, my))
     for w in results:
         if w.region is not None:
             return w
