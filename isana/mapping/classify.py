@@ -33,7 +33,7 @@ from isana.mapping.door_shapes import (
 from isana.mapping.labels import NOTE_LAYER_RX, room_label
 from isana.mapping.layers import classify_layer
 from isana.mapping.plan import FloorPlan, PlanShape, PlanText
-from isana.mapping.wall_shapes import double_line_walls
+from isana.mapping.wall_shapes import GAP_RULE, double_line_walls, wall_openings
 
 __all__ = [
     "Classified",
@@ -184,6 +184,9 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
     _stray_swings(st)
     _door_layer_lines(st)
     _door_blocks(st)
+    if not out.doors:  # no door symbol anywhere: doorways are the door-wide gaps in the walls
+        out.doors = wall_openings(out.walls, f"geometry: {GAP_RULE} (no door symbols)")
+        out.count("door", f"geometry: {GAP_RULE} (no door symbols)", len(out.doors))
     _sort_texts(plan, st)
     return out
 

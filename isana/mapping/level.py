@@ -24,6 +24,7 @@ from isana.mapping.plan import FloorPlan, PlanText
 from isana.mapping.raster import GridFrame, dilate, draw_polylines, fill_polygons
 from isana.mapping.regions import label_regions
 from isana.mapping.split import split_shared_regions
+from isana.mapping.wall_shapes import GAP_RULE
 
 __all__ = ["LABEL_SNAP_M", "LevelBuild", "MIN_UNKNOWN_AREA_M2", "SLIVER_HALF_WIDTH_M", "build_level_grids"]
 
@@ -71,17 +72,15 @@ def build_level_grids(
     """Build one level's grids, regions and doors from its classified plan."""
     issues: list[MapIssue] = []
     name = plan.source.rsplit("/", 1)[-1]
-    walls1b = _wall_grid(cls, frame)
-    openings = _openings(cls, walls1b, frame, level, issues)
-    doors1 = frame.empty()
-    draw_door_cells(doors1, frame, openings)
-    doors1b = doors1.astype(bool)
-    walls1b, gap_issues = close_gaps(walls1b, doors1b, frame, level)
-    issues += gap_issues
-    comp = _components(cls, walls1b, doors1b, frame, level, issues)
-    comp_labels = _seed_labels(cls, comp, frame, level, issues)
-    comp = _split(comp, comp_labels, frame, level, issues)
-    door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
+    walls_drawn = _wall_grid(cls, frame)
+    openings = _openings(cls, walls_drawn, frame, level, issues)
+    grown = _grow(cls, walls_drawn, openings, frame, level)
+    kept = [op for op, cs in zip(openings, grown[4], strict=True) if len(cs) == 2 or GAP_RULE not in op.rule]
+    if len(kept) < len(openings):  # doorway gaps onto the outside or into a wall: windows, niches
+        openings = kept
+        grown = _grow(cls, walls_drawn, openings, frame, level)
+    walls1b, doors1b, comp, comp_labels, door_comps, grow_issues = grown
+    issues += grow_issues
     entries = _kinds(comp, comp_labels, door_comps, door_min, level, issues)
     comp_to_region = np.full(comp.n, -1, dtype=np.int32)
     for rid, e in enumerate(entries):
@@ -116,6 +115,26 @@ def build_level_grids(
     )
     issues += _audit(regions, cls, openings, name, level)
     return LevelBuild(lvl, issues, _source(plan, cls, level, name), connector_symbols(cls, frame))
+
+
+def _grow(
+    cls: Classified, walls_drawn: np.ndarray, openings: list[Opening], frame: GridFrame, level: int
+) -> tuple[
+    np.ndarray, np.ndarray, _Components, dict[int, list[PlanText]], list[tuple[int, ...]], list[MapIssue]
+]:
+    """Door cells, closed wall slips, regions, their labels (split where two places share one)
+    and each door's sides."""
+    issues: list[MapIssue] = []
+    doors1 = frame.empty()
+    draw_door_cells(doors1, frame, openings)
+    doors1b = doors1.astype(bool)
+    walls1b, gap_issues = close_gaps(walls_drawn, doors1b, frame, level)
+    issues += gap_issues
+    comp = _components(cls, walls1b, doors1b, frame, level, issues)
+    comp_labels = _seed_labels(cls, comp, frame, level, issues)
+    comp = _split(comp, comp_labels, frame, level, issues)
+    door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
+    return walls1b, doors1b, comp, comp_labels, door_comps, issues
 
 
 def _wall_grid(cls: Classified, frame: GridFrame) -> np.ndarray:

@@ -13,9 +13,17 @@ import itertools
 
 import numpy as np
 
+from isana.mapping.door_shapes import DoorSwing
 from isana.mapping.plan import PlanShape
 
-__all__ = ["DOUBLE_LINE_GAP_M", "DOUBLE_LINE_MIN_M", "double_line_walls"]
+__all__ = [
+    "DOUBLE_LINE_GAP_M",
+    "DOUBLE_LINE_MIN_M",
+    "GAP_RULE",
+    "OPENING_WIDTH_M",
+    "double_line_walls",
+    "wall_openings",
+]
 
 DOUBLE_LINE_MIN_M = 1.0  # shorter lines are details (jambs, fixtures)
 DOUBLE_LINE_GAP_M = (0.05, 0.45)  # a partition's to an exterior wall's thickness
@@ -75,3 +83,98 @@ def _pairs(
         & (across <= DOUBLE_LINE_GAP_M[1])
         & (hi - lo >= 0.5 * shorter)
     )
+
+
+OPENING_WIDTH_M = (0.6, 1.8)  # a doorway's clear width between its jambs, up to a double door
+GAP_RULE = "doorway gap between wall ends"
+_OPENING_ALIGN_COS = float(np.cos(np.radians(10.0)))
+
+
+def wall_openings(walls: list[PlanShape], rule: str) -> list[DoorSwing]:
+    """Doorways drawn as bare gaps: two wall lines running at each other, ending a door's width
+    apart, with nothing drawn between them. One doorway per gap (the two lines of a double wall
+    give two gaps side by side: the wider-apart pair is kept once)."""
+    from scipy.spatial import cKDTree
+
+    ends: list[np.ndarray] = []
+    heads: list[np.ndarray] = []  # unit vector along the segment towards its end
+    seg_a: list[np.ndarray] = []
+    seg_b: list[np.ndarray] = []
+    for s in walls:
+        if s.arc is not None or len(s.points_m) < 2 or s.dxftype == "HATCH":
+            continue
+        pts = np.vstack([s.points_m, s.points_m[:1]]) if s.closed else s.points_m
+        for a, b in itertools.pairwise(pts):
+            d = b - a
+            n = float(np.hypot(*d))
+            if n < 0.05:
+                continue
+            seg_a.append(a)
+            seg_b.append(b)
+            ends += [a, b]
+            heads += [-d / n, d / n]
+    if len(ends) < 2 or len(ends) > 200_000:
+        return []
+    e = np.array(ends)
+    h = np.array(heads)
+    sa = np.array(seg_a)
+    sb = np.array(seg_b)
+    pairs = cKDTree(e).query_pairs(OPENING_WIDTH_M[1], output_type="ndarray")
+    if not len(pairs):
+        return []
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = e[j] - e[i]
+    width = np.hypot(gap[:, 0], gap[:, 1])
+    ok = width >= OPENING_WIDTH_M[0]
+    u = gap / np.maximum(width, 1e-9)[:, None]
+    ok &= ((h[i] * u).sum(axis=1) >= _OPENING_ALIGN_COS) & ((h[j] * -u).sum(axis=1) >= _OPENING_ALIGN_COS)
+    i, j = i[ok], j[ok]
+    mids = (e[i] + e[j]) / 2
+    clear = ~_crossed(mids, sa, sb)
+    found = [(e[a], e[b]) for a, b in zip(i[clear], j[clear], strict=True)]
+    return [
+        DoorSwing(float(p[0]), float(p[1]), float(np.hypot(*(q - p))), ((float(q[0]), float(q[1])),), rule)
+        for p, q in _one_per_doorway(found)
+    ]
+
+
+def _crossed(mids: np.ndarray, sa: np.ndarray, sb: np.ndarray) -> np.ndarray:
+    """Per gap, whether any wall segment passes within 5 cm of its middle (a window, a sill)."""
+    from scipy.spatial import cKDTree
+
+    d = sb - sa
+    length = np.hypot(d[:, 0], d[:, 1])
+    pieces = np.maximum(np.ceil(length / 0.5), 1).astype(int)  # index points at most 0.5 m apart
+    owner = np.repeat(np.arange(len(sa)), pieces + 1)
+    frac = np.concatenate([np.linspace(0.0, 1.0, n + 1) for n in pieces])
+    pts = sa[owner] + frac[:, None] * d[owner]
+    near = cKDTree(pts).query_ball_point(mids, 0.3)
+    out = np.zeros(len(mids), dtype=bool)
+    for k, hits in enumerate(near):
+        if not hits:
+            continue
+        segs = np.unique(owner[hits])
+        rel = mids[k] - sa[segs]
+        t = np.clip((rel * d[segs]).sum(axis=1) / np.maximum(length[segs] ** 2, 1e-12), 0.0, 1.0)
+        off = rel - t[:, None] * d[segs]
+        out[k] = bool((np.hypot(off[:, 0], off[:, 1]) < 0.05).any())
+    return out
+
+
+def _one_per_doorway(gaps: list[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Gaps whose middles lie within a wall's thickness of each other are one doorway (the widest)."""
+    from scipy.spatial import cKDTree
+
+    if not gaps:
+        return []
+    gaps = sorted(gaps, key=lambda g: -float(np.hypot(*(g[1] - g[0]))))
+    mids = np.array([(p + q) / 2 for p, q in gaps])
+    tree = cKDTree(mids)
+    gone = np.zeros(len(gaps), dtype=bool)
+    kept = []
+    for k, g in enumerate(gaps):
+        if gone[k]:
+            continue
+        kept.append(g)
+        gone[tree.query_ball_point(mids[k], DOUBLE_LINE_GAP_M[1])] = True
+    return kept

@@ -107,6 +107,8 @@ def test_a_niche_off_a_corridor_is_its_own_room(tmp_path: Path) -> None:
     msp.add_lwpolyline([(5, 2), (5, 4), (7.5, 4), (7.5, 2)], dxfattribs=w)  # the niche above it
     msp.add_line((5, 2), (5.5, 2), dxfattribs=w)
     msp.add_line((6.9, 2), (7.5, 2), dxfattribs=w)
+    # a door marker elsewhere: the plan draws doors, so the niche's mouth is no doorway gap
+    msp.add_circle((11, 1), 0.45, dxfattribs={"layer": "A-DOOR"})
     for text, x, y in (("Corridor", 1.0, 1.0), ("Kitchen", 6.0, 3.2)):
         msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, y))
     p = tmp_path / "niche.dxf"

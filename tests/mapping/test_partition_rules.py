@@ -141,3 +141,36 @@ def test_the_seal_reaches_the_wall_ends(tmp_path: Path) -> None:
     r, c = frame.cell_of(plan.texts[0].x_m, plan.texts[0].y_m)
     border = set(np.unique(np.concatenate([comps[0], comps[-1], comps[:, 0], comps[:, -1]])).tolist())
     assert comps[r, c] not in border
+
+
+def test_a_plan_without_door_symbols_gets_its_doorways_from_the_gaps(tmp_path: Path) -> None:
+    """Two rooms above a corridor, double walls 0.2 m thick, each room's doorway a bare 0.9 m gap
+    (capped wall ends), and a 1.2 m gap in the outer wall (a window never drawn): the two
+    doorways are doors, the window is not."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    # the outer wall's two faces, open at x 3-4.2 on the north side (the window)
+    msp.add_lwpolyline([(3, 7), (0, 7), (0, 0), (12, 0), (12, 7), (4.2, 7)], dxfattribs=w)
+    msp.add_lwpolyline(
+        [(3, 7.2), (-0.2, 7.2), (-0.2, -0.2), (12.2, -0.2), (12.2, 7.2), (4.2, 7.2)], dxfattribs=w
+    )
+    msp.add_line((3, 7), (3, 7.2), dxfattribs=w)
+    msp.add_line((4.2, 7), (4.2, 7.2), dxfattribs=w)
+    for y in (2.0, 2.2):  # the corridor wall, open at x 2-2.9 and 8-8.9
+        for x0, x1 in ((0, 2), (2.9, 8), (8.9, 12)):
+            msp.add_line((x0, y), (x1, y), dxfattribs=w)
+    for x in (2, 2.9, 8, 8.9):  # the jambs' caps
+        msp.add_line((x, 2.0), (x, 2.2), dxfattribs=w)
+    msp.add_line((6, 2.2), (6, 7), dxfattribs=w)  # between the rooms
+    for text, x in (("101", 3.0), ("102", 9.0)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, 4.5))
+    p = tmp_path / "gaps.dxf"
+    doc.saveas(p)
+    smap = _build(p)
+    lvl = smap.levels[0]
+    assert [(r.label, len(r.door_ids)) for r in lvl.rooms] == [("101", 1), ("102", 1)]
+    assert sorted(d.x_m for d in lvl.doors) == [pytest.approx(2.45, abs=0.15), pytest.approx(8.45, abs=0.15)]
+    assert all(d.width_m == pytest.approx(0.9, abs=0.1) for d in lvl.doors)
+    assert "no_doors" not in _codes(smap)
