@@ -211,6 +211,8 @@ class Grammar:
     digits: tuple[tuple[str, ...], ...] = ()
     #: Words said after a room number (Korean "호"), optional.
     room_suffixes: tuple[str, ...] = ()
+    #: Unit words for 10, 100, 1000 (``[numbers] units``): numbers also read by place value.
+    units: tuple[str, ...] = ()
 
     def sentences(self, action: str) -> list[tuple[str, ...]]:
         """Every word sequence of one action (``<destination>`` left as a slot)."""
@@ -310,6 +312,7 @@ def _load_grammar(path: Path) -> Grammar:
         filler_after=seqs(filler.get("after", []), "filler.after"),
         actions=actions,
         digits=_digit_words(data.get("numbers", {}).get("digits", []), path),
+        units=tuple(str(u).lower() for u in data.get("numbers", {}).get("units", [])),
         **_destination_rules(data),
     )
 

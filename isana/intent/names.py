@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from isana.intent.grammar import Grammar, load_grammar, unique_sequences
-from isana.intent.numbers import digit_forms, number_forms
+from isana.intent.numbers import digit_forms, number_forms, place_value_forms
 
 __all__ = ["DestinationIndex", "MAX_FORMS_PER_NAME", "destination_forms", "destination_index",
            "normalize_text", "spoken_forms"]
@@ -50,7 +50,10 @@ def _name_chunks(name: str) -> list[tuple[str, bool]]:
 
 def _token_forms(token: str, acronym: bool, grammar: Grammar) -> list[tuple[str, ...]]:
     if token.isdigit():
-        return digit_forms(token, grammar.digits) if grammar.digits else number_forms(token)
+        if not grammar.digits:
+            return number_forms(token)
+        return unique_sequences(digit_forms(token, grammar.digits)
+                                + place_value_forms(token, grammar.digits, grammar.units))
     if token in grammar.abbreviations:
         token = " ".join(grammar.abbreviations[token])
         if " " in token:

@@ -6,7 +6,7 @@ import itertools
 
 from isana.intent.grammar import unique_sequences
 
-__all__ = ["digit_forms", "number_forms"]
+__all__ = ["digit_forms", "number_forms", "place_value_forms"]
 
 _ONES = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
 _TEENS = ("ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen",
@@ -94,3 +94,31 @@ def digit_forms(digits: str, words: tuple[tuple[str, ...], ...]) -> list[tuple[s
         raise ValueError(f"not a run of digits: {digits!r}")
     options = [words[int(d)] for d in digits]
     return unique_sequences(itertools.islice((tuple(c) for c in itertools.product(*options)), 16))
+
+
+def place_value_forms(
+    digits: str, words: tuple[tuple[str, ...], ...], units: tuple[str, ...]
+) -> list[tuple[str, ...]]:
+    """A number read by place value with a language's digit and unit words (``units``: 10, 100, ...).
+
+    Sino-Korean room numbers (units 십 백 천): "601" → "육 백 일", "612" → "육 백 십 이",
+    "1203" → "천 이 백 삼"; a one before a unit is not said (백, not 일 백) and zeros are silent.
+    No form for a leading zero, zero itself or more digits than the units reach.
+    """
+    if not digits.isdigit():
+        raise ValueError(f"not a run of digits: {digits!r}")
+    if digits[0] == "0" or len(digits) > len(units) + 1:
+        return []
+    parts: list[tuple[tuple[str, ...], ...]] = []
+    for pos, ch in enumerate(digits):
+        place, d = len(digits) - 1 - pos, int(ch)
+        if d == 0:
+            continue
+        if place == 0:
+            parts.append(tuple((w,) for w in words[d]))
+            continue
+        if d != 1:
+            parts.append(tuple((w,) for w in words[d]))
+        parts.append(((units[place - 1],),))
+    combos = itertools.islice(itertools.product(*parts), 16)
+    return unique_sequences(tuple(itertools.chain.from_iterable(c)) for c in combos)
