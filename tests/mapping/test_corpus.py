@@ -27,6 +27,8 @@ class Expect:
     rooms: int  # at least this many rooms
     doors: int  # at least this many doors
     names: tuple[str, ...] = ()  # rooms that must come out, each its own region
+    outside: int | None = None  # at most this many labels outside every region (label_outside)
+    merged: int | None = None  # at most this many regions holding two labels (two_labels)
 
 
 CORPUS: dict[str, Expect] = {
@@ -34,24 +36,57 @@ CORPUS: dict[str, Expect] = {
     "barcelona_pavilion_plan.dxf": Expect("m", (52.0, 23.0), 0, 6),
     # long structured labels (房间编号：301 房间名称：…): numbers and names, no staff notes
     "daoshi_floor3.dxf": Expect(
-        "mm", None, 33, 60, ("301 学生会办公室", "303,305 ERP实验室", "313 多功能室", "322 教工之家")
+        "mm",
+        None,
+        36,
+        66,
+        ("301 学生会办公室", "303,305 ERP实验室", "313 多功能室", "322 教工之家"),
+        outside=1,
+        merged=1,
     ),
     # POLYLINE outlines and dimensions only (no doors, no text): the unit from the dimensions
     "evilspirit_house_plan.dxf": Expect("m", None, 0, 0),
     "fortcollins_creatorhub_floorplan.dxf": Expect(
-        "in", (30.0, 24.0), 9, 12, ("Wood Shop", "Metal Shop", "Sewing", "Laser Area", "3D Printers")
+        "in",
+        (30.0, 24.0),
+        9,
+        12,
+        ("Wood Shop", "Metal Shop", "Sewing", "Laser Area", "3D Printers"),
+        outside=0,
     ),
+    # Limbo and Køkken share one open space: cut at the kitchen's mouth (split_region)
     "hal9k_hackerspace_aarhus_floorplan.dxf": Expect(
-        "cm", (23.8, 8.0), 10, 9, ("Fællesrum", "Serverrum", "Kemilab", "Lager", "E-lab")
+        "cm",
+        (23.8, 8.0),
+        12,
+        9,
+        ("Fællesrum", "Serverrum", "Kemilab", "Lager", "E-lab", "Limbo", "Køkken"),
+        outside=0,
+        merged=0,
     ),
-    # rooms drawn on layers named for their numbers; doors are not drawn
-    "mit_medialab_E15_floor3_ML_3.dxf": Expect("cm", (95.0, 59.0), 50, 0, ("E15-344", "E14-348P")),
+    # rooms drawn on layers named for their numbers; no door symbols: doorways are wall gaps
+    "mit_medialab_E15_floor3_ML_3.dxf": Expect(
+        "cm", (95.0, 59.0), 50, 180, ("E15-344", "E14-348P", "E15-368"), outside=0, merged=0
+    ),
     # reconstructed from a point cloud: few imprecise lines, door blocks
     "pointcloud2cad_floor_plan.dxf": Expect("mm", None, 0, 6),
-    # header mm, drawn in m: all floors side by side, about 540 m across in all
-    "proxymix_escaldes_school.dxf": Expect("m", None, 3, 120),
-    "roomsize_office_ground_floor_lhs.dxf": Expect("m", (35.0, 28.0), 1, 8, ("LIFT 4",)),
-    "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 0),
+    # header mm, drawn in m: all floors side by side, about 540 m across in all; its MTEXT
+    # labels sit in 85-265 m wrapping columns
+    "proxymix_escaldes_school.dxf": Expect(
+        "m",
+        None,
+        18,
+        140,
+        ("AULA", "CAPELLA", "CUINA", "MENJADOR", "PIS CONSERGE", "Q.E.G"),
+        outside=1,
+        merged=2,
+    ),
+    # partitions on the door layer and on "Layer 1", column casings on the door layer
+    "roomsize_office_ground_floor_lhs.dxf": Expect(
+        "m", (35.0, 28.0), 3, 28, ("LIFT 4", "G03"), outside=0, merged=1
+    ),
+    # no door symbols at all (arcs are the curved facade): doorways are the gaps in its walls
+    "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 110),
 }
 SLOW = {"daoshi_floor3.dxf", "proxymix_escaldes_school.dxf", "roomsize_office_ground_floor_lhs.dxf"}
 REFUSED = {
@@ -100,6 +135,11 @@ def test_each_plan_keeps_its_unit_size_rooms_labels_and_doors(shared_data: Path,
     labels = [r.label for r in lvl.rooms]
     for room in want.names:
         assert labels.count(room) == 1 and room not in merged, (room, labels)
+    codes = [i.code for i in smap.issues]
+    if want.outside is not None:
+        assert codes.count("label_outside") <= want.outside, [i.message for i in smap.issues]
+    if want.merged is not None:
+        assert codes.count("two_labels") <= want.merged, [i.message for i in smap.issues]
 
 
 @pytest.mark.parametrize("name", _params())
