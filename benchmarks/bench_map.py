@@ -105,16 +105,18 @@ def median_time(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
 
 _CHILD_BUILD = """
 import sys, time
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 from isana.io.floorplan import read_floorplan
 from isana.mapping.build import build_semantic_map
 smap = build_semantic_map([read_floorplan(sys.argv[1])])
-print(time.perf_counter() - t0, len(smap.levels[0].rooms), len(smap.levels[0].doors))
+lvl = smap.levels[0]
+print(time.perf_counter() - t0, len(lvl.rooms), len(lvl.doors), time.process_time() - c0)
 """
 
 
-def child_build(tree: Path | None, plan: Path) -> tuple[float, int, int]:
-    """(seconds, rooms, doors) of one first build by the source tree ``tree`` (None: this one)."""
+def child_build(tree: Path | None, plan: Path) -> tuple[float, int, int, float]:
+    """(seconds, rooms, doors, CPU seconds) of one first build by the source tree ``tree``
+    (None: this one), imports included."""
     import subprocess
 
     env = dict(os.environ, PYTHONPATH=str(tree or REPO))
@@ -126,7 +128,7 @@ def child_build(tree: Path | None, plan: Path) -> tuple[float, int, int]:
         check=True,
         cwd=str(tree or REPO),
     ).stdout.split()
-    return float(out[0]), int(out[1]), int(out[2])
+    return float(out[0]), int(out[1]), int(out[2]), float(out[3])
 
 
 def main() -> int:
@@ -139,7 +141,10 @@ def main() -> int:
         tmpd = Path(tmp)
         plan = tmpd / "big.dxf"
         n = make_big_plan(plan, args.entities)
-        print(f"plan: {n} modelspace entities, {plan.stat().st_size / 1e6:.1f} MB")
+        print(
+            f"plan: {n} modelspace entities, {plan.stat().st_size / 1e6:.1f} MB; "
+            f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+        )
 
         # interleaved, so that both see the same load on a shared machine
         import ezdxf
@@ -184,14 +189,19 @@ def main() -> int:
             for _ in range(args.repeat):  # interleaved, fresh processes (imports included)
                 ours_t.append(child_build(None, plan))
                 base_t.append(child_build(args.baseline_tree, plan))
-            o = statistics.median(t for t, _, _ in ours_t)
-            b = statistics.median(t for t, _, _ in base_t)
+            o = statistics.median(r[0] for r in ours_t)
+            b = statistics.median(r[0] for r in base_t)
+            oc = statistics.median(r[3] for r in ours_t)
+            bc = statistics.median(r[3] for r in base_t)
             print(
-                f"first build, fresh process: this tree {o:.2f} s "
-                f"({ours_t[0][1]} rooms, {ours_t[0][2]} doors)   baseline tree {b:.2f} s "
-                f"({base_t[0][1]} rooms, {base_t[0][2]} doors)   ratio {o / b:.2f}"
+                f"first build, fresh process: this tree {o:.2f} s (CPU {oc:.2f} s, "
+                f"{ours_t[0][1]} rooms, {ours_t[0][2]} doors)   baseline tree {b:.2f} s (CPU {bc:.2f} s, "
+                f"{base_t[0][1]} rooms, {base_t[0][2]} doors)   ratio {o / b:.2f} (CPU {oc / bc:.2f})   "
+                f"[runs: this {', '.join(f'{r[0]:.2f}' for r in ours_t)}; "
+                f"baseline {', '.join(f'{r[0]:.2f}' for r in base_t)}]"
             )
 
+        print(f"load average at the end {os.getloadavg()[0]:.1f}")
         # region growing on this plan's free grid: all regions at once vs Prim's from every seed
         free = ~(lvl.walls | lvl.doors_mask)
         seeds = [lvl.cell_of(*r.anchor) for r in lvl.regions]

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from isana.errors import MapError
+from isana.io import dxf_load
 from isana.io.dxf_reader import PROGRESS_STEP, EntityReader, short_error
 from isana.io.dxf_units import (
     INSUNITS,
@@ -277,14 +278,13 @@ def _looks_like_dxf(data: bytes) -> bool:
 
 
 def _open_document(p: Path, data: bytes, recover: bool, issues: list[MapIssue]) -> Any:
-    import ezdxf
     from ezdxf import recover as dxf_recover
 
     if not _looks_like_dxf(data):
         raise MapError(f"{p}: not a DXF file (no SECTION header found); export the plan as DXF")
     if not recover:
         try:
-            return ezdxf.readfile(str(p))
+            return dxf_load.readfile(p)
         except OSError as err:
             raise MapError(f"{p}: cannot read the file ({err.strerror or err})") from None
         except Exception:  # noqa: BLE001 - any damage: fall back to the recover module below
