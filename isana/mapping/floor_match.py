@@ -22,7 +22,9 @@ __all__ = ["Hypothesis", "Rigid", "best_transforms", "fit_rigid", "wall_overlap"
 #: pairs of connectors closer than this give no reliable angle
 _MIN_PAIR_M = 2.0
 #: at most this many connector points of one floor are paired (a building has a few dozen)
-_MAX_POINTS = 60
+_MAX_POINTS = 40
+#: at most this many transforms are tried per floor (regular grids of like symbols repeat them)
+_MAX_CANDIDATES = 3_000
 #: a fitted turn this close to a multiple of 90° is taken as exactly that multiple
 _SNAP_DEG = 0.05
 
@@ -103,53 +105,67 @@ def fit_rigid(src: np.ndarray, dst: np.ndarray, mirrored: bool) -> Rigid:
 
 
 def _count(
-    ref: list[Point], ref_xy: np.ndarray, pts: list[Point], moved: np.ndarray
+    ref_xy: np.ndarray, same: np.ndarray, moved: np.ndarray
 ) -> tuple[int, list[tuple[int, int, float]]]:
-    """Points of ``pts`` (moved) lying near a reference point of the same kind: (count, pairs)."""
+    """Points (moved) lying near a reference point of the same kind (``same[i, j]``):
+    (count, (point, reference point, distance) pairs), each reference point used once."""
     d = np.hypot(moved[:, None, 0] - ref_xy[None, :, 0], moved[:, None, 1] - ref_xy[None, :, 1])
-    same = np.array([[p[0] == r[0] for r in ref] for p in pts], dtype=bool)
     d = np.where(same, d, np.inf)
     pairs: list[tuple[int, int, float]] = []
     used: set[int] = set()
-    for i in np.argsort(d.min(axis=1), kind="stable").tolist():
+    nearest = d.min(axis=1)
+    for i in np.argsort(nearest, kind="stable").tolist():
+        if nearest[i] > CONNECTOR_MATCH_M:
+            break
         j = int(np.argmin(d[i]))
-        if d[i, j] <= CONNECTOR_MATCH_M and j not in used:
+        if j not in used:
             used.add(j)
             pairs.append((i, j, float(d[i, j])))
     return len(pairs), pairs
 
 
+def _ref_pairs(ref: list[Point]) -> dict[tuple[str, str, int], list[tuple[int, int, float]]]:
+    """Ordered pairs of reference points by (kinds, distance bin of CONNECTOR_MATCH_M)."""
+    out: dict[tuple[str, str, int], list[tuple[int, int, float]]] = {}
+    for ia, (ka, ax, ay) in enumerate(ref):
+        for ib, (kb, bx, by) in enumerate(ref):
+            d = math.hypot(bx - ax, by - ay)
+            if ia != ib and d >= _MIN_PAIR_M - CONNECTOR_MATCH_M:
+                out.setdefault((ka, kb, int(d // CONNECTOR_MATCH_M)), []).append((ia, ib, d))
+    return out
+
+
 def _candidates(ref: list[Point], pts: list[Point], mirrored: bool) -> list[tuple[float, float, float]]:
-    """(theta_deg, tx, ty) laying each pair of ``pts`` on each like pair of ``ref``, and each
-    single point on a like one by a shift alone."""
+    """(theta_deg, tx, ty) laying each pair of ``pts`` on each like pair of ``ref`` (the same
+    kinds, as far apart within CONNECTOR_MATCH_M), and each single point on a like one by a
+    shift alone; at most _MAX_CANDIDATES pairs."""
     out: list[tuple[float, float, float]] = []
     sign = -1.0 if mirrored else 1.0
-    for k, x, y in pts:
-        if not mirrored:
-            out += [(0.0, rx - x, ry - y) for rk, rx, ry in ref if rk == k]
-    n, m = len(pts), len(ref)
-    for i in range(n):
-        for j in range(n):
-            if i == j:
+    if not mirrored:
+        out += [(0.0, rx - x, ry - y) for k, x, y in pts for rk, rx, ry in ref if rk == k]
+    budget = len(out) + _MAX_CANDIDATES
+    by_bin = _ref_pairs(ref)
+    order = [(i, j) for i in range(len(pts)) for j in range(len(pts)) if i != j]
+    if len(order) > 200:  # spread a cut over all points, not the first few (the same every run)
+        order = [order[k] for k in np.random.default_rng(0).permutation(len(order)).tolist()]
+    for i, j in order:
+        (ki, xi, yi), (kj, xj, yj) = pts[i], pts[j]
+        dij = math.hypot(xj - xi, yj - yi)
+        if dij < _MIN_PAIR_M:
+            continue
+        b = int(dij // CONNECTOR_MATCH_M)
+        for ia, ib, d in [p for bb in (b - 1, b, b + 1) for p in by_bin.get((ki, kj, bb), ())]:
+            if abs(d - dij) > CONNECTOR_MATCH_M:
                 continue
-            ki, xi, yi = pts[i]
-            kj, xj, yj = pts[j]
-            dij = math.hypot(xj - xi, yj - yi)
-            if dij < _MIN_PAIR_M:
-                continue
-            for ia in range(m):
-                for ib in range(m):
-                    if ia == ib or ref[ia][0] != ki or ref[ib][0] != kj:
-                        continue
-                    ax, ay, bx, by = ref[ia][1], ref[ia][2], ref[ib][1], ref[ib][2]
-                    if abs(math.hypot(bx - ax, by - ay) - dij) > CONNECTOR_MATCH_M:
-                        continue
-                    turn = math.atan2(by - ay, bx - ax) - math.atan2(sign * (yj - yi), xj - xi)
-                    c, s = math.cos(turn), math.sin(turn)
-                    mx, my = (xi + xj) / 2, sign * (yi + yj) / 2
-                    tx = (ax + bx) / 2 - (c * mx - s * my)
-                    ty = (ay + by) / 2 - (s * mx + c * my)
-                    out.append((math.degrees(turn) % 360.0, tx, ty))
+            ax, ay, bx, by = ref[ia][1], ref[ia][2], ref[ib][1], ref[ib][2]
+            turn = math.atan2(by - ay, bx - ax) - math.atan2(sign * (yj - yi), xj - xi)
+            c, s = math.cos(turn), math.sin(turn)
+            mx, my = (xi + xj) / 2, sign * (yi + yj) / 2
+            tx = (ax + bx) / 2 - (c * mx - s * my)
+            ty = (ay + by) / 2 - (s * mx + c * my)
+            out.append((math.degrees(turn) % 360.0, tx, ty))
+            if len(out) >= budget:
+                return out
     return out
 
 
@@ -161,26 +177,32 @@ def best_transforms(ref: list[Point], pts: list[Point], limit: int = 8) -> list[
         return []
     ref_xy = np.array([(x, y) for _, x, y in ref], dtype=np.float64)
     src_xy = np.array([(x, y) for _, x, y in pts], dtype=np.float64)
+    same = np.array([[p[0] == r[0] for r in ref] for p in pts], dtype=bool)
     found: dict[tuple[bool, int, int, int], Hypothesis] = {}
+    tried: set[tuple[bool, int, int, int]] = set()
     for mirrored in (False, True):
         for theta, tx, ty in _candidates(ref, pts, mirrored):
+            seen = (mirrored, round(theta), round(tx), round(ty))
+            if seen in tried:
+                continue  # the same transform from another pair: its refinement is known
+            tried.add(seen)
             rough = Rigid(theta, tx, ty, mirrored)
-            n, pairs = _count(ref, ref_xy, pts, rough.apply(src_xy))
-            if n == 0:
-                continue
-            idx = [p[0] for p in pairs]
-            jdx = [p[1] for p in pairs]
-            fine = fit_rigid(src_xy[idx], ref_xy[jdx], mirrored) if n >= 2 else rough
-            n2, pairs2 = _count(ref, ref_xy, pts, fine.apply(src_xy))
-            if n2 < n:
-                fine, n2, pairs2 = rough, n, pairs
-            if n2 < 2 and theta != 0.0:
+            n, pairs = _count(ref_xy, same, rough.apply(src_xy))
+            if n == 0 or (n < 2 and theta != 0.0):
                 continue  # one point fixes no turn
-            rms = math.sqrt(sum(p[2] ** 2 for p in pairs2) / max(len(pairs2), 1))
+            fine = rough
+            if n >= 2:
+                fine = fit_rigid(src_xy[[p[0] for p in pairs]], ref_xy[[p[1] for p in pairs]], mirrored)
+                n2, pairs2 = _count(ref_xy, same, fine.apply(src_xy))
+                if n2 >= n:
+                    n, pairs = n2, pairs2
+                else:
+                    fine = rough
+            rms = math.sqrt(sum(p[2] ** 2 for p in pairs) / len(pairs))
             key = (mirrored, round(fine.theta_deg), round(fine.tx), round(fine.ty))
             old = found.get(key)
-            if old is None or (n2, -rms) > (old.matches, -old.rms_m):
-                found[key] = Hypothesis(fine, n2, rms)
+            if old is None or (n, -rms) > (old.matches, -old.rms_m):
+                found[key] = Hypothesis(fine, n, rms)
     best_plain = max((h.matches for h in found.values() if not h.rigid.mirrored), default=0)
     hyps = [h for h in found.values() if not h.rigid.mirrored or h.matches > best_plain]
     hyps.sort(key=lambda h: (-h.matches, h.rms_m, _turn_size(h.rigid), math.hypot(h.rigid.tx, h.rigid.ty)))

@@ -109,10 +109,10 @@ def test_a_floor_turned_a_quarter_and_shifted_is_turned_back(tmp_path: Path) -> 
     assert source_transform(smap, 2)[1] == -90.0
 
 
-def test_a_floor_turned_a_few_degrees_is_turned_back(tmp_path: Path) -> None:
-    smap = _build(tmp_path, turn_deg=7.0, shift_m=(12.0, 5.0))
+def test_a_floor_turned_a_few_degrees_in_centimetres_is_turned_back(tmp_path: Path) -> None:
+    smap = _build(tmp_path, turn_deg=7.0, shift_m=(12.0, 5.0), units="cm")
     src = smap.meta["sources"][1]  # type: ignore[index]
-    assert src["rotation_deg"] == pytest.approx(-7.0, abs=0.3)
+    assert src["units"] == "cm" and src["rotation_deg"] == pytest.approx(-7.0, abs=0.3)
     assert len(smap.connectors) == 3
     _rooms_agree(smap, 0.3)
     x, y = _drawn(10.0, 10.0, 7.0, (12.0, 5.0))  # R203's middle
@@ -165,3 +165,14 @@ def test_two_like_connectors_alone_are_ambiguous_and_keep_the_smaller_turn() -> 
     assert (
         best.matches == 2 and best.rigid.theta_deg == 0.0 and (best.rigid.tx, best.rigid.ty) == (-5.0, -5.0)
     )
+
+
+def test_many_like_connectors_on_a_grid_with_some_missing_are_matched() -> None:
+    """40 like stair symbols on a regular grid (every distance repeats), three missing on the
+    turned floor: the search stays bounded and finds the turn."""
+    ref = [("stairs", float(x * 6), float(y * 6)) for x in range(8) for y in range(5)]
+    moved = Rigid(90.0, 13.0, -4.0).apply(np.array([(x, y) for _, x, y in ref]))
+    pts = [("stairs", float(x), float(y)) for x, y in moved][:-3]
+    best = best_transforms(ref, pts)[0]
+    assert best.matches == 37 and best.rigid.theta_deg == -90.0
+    assert (best.rigid.tx, best.rigid.ty) == pytest.approx((4.0, 13.0), abs=1e-6)
