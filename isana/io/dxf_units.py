@@ -268,21 +268,32 @@ def _extent(pts: list[tuple[float, float]]) -> float:
 
 
 def _wall_gaps(segs: list[tuple[float, float, float, float]]) -> list[float]:
-    """Distances between nearby parallel axis-aligned segments that overlap (double wall lines)."""
+    """Distances between nearby parallel axis-aligned segments that overlap (double wall lines):
+    for each segment (sorted by offset, then extent), the first of the next 11 that lies
+    further on, overlaps it by more than half the shorter one and by more than twice the gap."""
+    if not segs:
+        return []
+    arr = np.asarray(segs[:_MAX_GAP_SEGMENTS], dtype=np.float64)
     out: list[float] = []
     for axis in (0, 1):
-        rows = []
-        for x0, y0, x1, y1 in segs[:_MAX_GAP_SEGMENTS]:
-            a0, b0, a1, b1 = (x0, y0, x1, y1) if axis == 0 else (y0, x0, y1, x1)
-            length = abs(a1 - a0)
-            if length > 0 and abs(b1 - b0) <= 1e-6 * max(length, 1.0):
-                rows.append((b0, min(a0, a1), max(a0, a1)))
-        rows.sort()
-        for i, (b, lo, hi) in enumerate(rows):
-            for b2, lo2, hi2 in rows[i + 1 : i + 12]:
-                gap = b2 - b
-                overlap = min(hi, hi2) - max(lo, lo2)
-                if gap > 0 and overlap > 0.5 * min(hi - lo, hi2 - lo2) and overlap > 2 * gap:
-                    out.append(gap)
-                    break
+        a0, b0, a1, b1 = (arr[:, i] for i in ((0, 1, 2, 3) if axis == 0 else (1, 0, 3, 2)))
+        length = np.abs(a1 - a0)
+        keep = (length > 0) & (np.abs(b1 - b0) <= 1e-6 * np.maximum(length, 1.0))
+        b, lo, hi = b0[keep], np.minimum(a0, a1)[keep], np.maximum(a0, a1)[keep]
+        order = np.lexsort((hi, lo, b))
+        b, lo, hi = b[order], lo[order], hi[order]
+        gaps = np.zeros(len(b))
+        done = np.zeros(len(b), dtype=bool)
+        for k in range(1, min(12, len(b))):
+            gap = b[k:] - b[:-k]
+            overlap = np.minimum(hi[:-k], hi[k:]) - np.maximum(lo[:-k], lo[k:])
+            ok = (
+                (gap > 0)
+                & (overlap > 0.5 * np.minimum(hi[:-k] - lo[:-k], hi[k:] - lo[k:]))
+                & (overlap > 2 * gap)
+            )
+            first = ok & ~done[:-k]
+            gaps[:-k][first] = gap[first]
+            done[:-k] |= ok
+        out += gaps[done].tolist()
     return out[:_MAX_SAMPLES]

@@ -141,3 +141,50 @@ def test_same_arcs_as_before_from_templates(tmp_path: Path) -> None:
     for k, s in enumerate(arcs):
         assert s.arc is not None and math.isclose(s.arc.sweep_deg, 90.0)
         assert (s.arc.start_x_m, s.arc.start_y_m) == pytest.approx((k * 3.0 + 0.9, 6.0))
+
+
+def _wall_gaps_loop(segs: list[tuple[float, float, float, float]]) -> list[float]:
+    """The per-segment loop the unit evidence used before it was vectorised (the reference)."""
+    out: list[float] = []
+    for axis in (0, 1):
+        rows = []
+        for x0, y0, x1, y1 in segs[:6000]:
+            a0, b0, a1, b1 = (x0, y0, x1, y1) if axis == 0 else (y0, x0, y1, x1)
+            length = abs(a1 - a0)
+            if length > 0 and abs(b1 - b0) <= 1e-6 * max(length, 1.0):
+                rows.append((b0, min(a0, a1), max(a0, a1)))
+        rows.sort()
+        for i, (b, lo, hi) in enumerate(rows):
+            for b2, lo2, hi2 in rows[i + 1 : i + 12]:
+                gap = b2 - b
+                overlap = min(hi, hi2) - max(lo, lo2)
+                if gap > 0 and overlap > 0.5 * min(hi - lo, hi2 - lo2) and overlap > 2 * gap:
+                    out.append(gap)
+                    break
+    return out[:20000]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_wall_gaps_are_the_loops_gaps(seed: int) -> None:
+    from isana.io.dxf_units import _wall_gaps
+
+    rng = np.random.default_rng(seed)
+    n = [5, 300, 3000, 8000][seed]
+    segs = []
+    for _ in range(n):  # axis-aligned lines on a coarse lattice (ties, duplicates), some slanted
+        x0, y0 = (float(v) for v in rng.integers(0, 40, 2) * 0.15)
+        length = float(rng.integers(1, 30)) * 0.2
+        kind = rng.integers(0, 5)
+        if kind == 0:
+            segs.append((x0, y0, x0 + length, y0))
+        elif kind == 1:
+            segs.append((x0, y0 + length, x0, y0))
+        elif kind == 2:
+            segs.append((x0 + length, y0, x0, y0))
+        elif kind == 3:
+            segs.append((x0, y0, x0 + length, y0 + 0.3))
+        else:
+            segs.append((x0, y0, x0, y0))
+    expected = _wall_gaps_loop(segs)
+    assert _wall_gaps(segs) == expected
+    assert seed == 0 or len(expected) > 10  # the lattice gives double lines to find
