@@ -27,7 +27,7 @@ from isana.mapping.model import SemanticMap
 
 __all__ = ["MAX_ENTRY_BYTES", "cache_dir", "cache_key", "file_sha256", "load_cached", "store_cached"]
 
-_SCHEMA = 4  # bump when the builder's output changes for the same inputs
+_SCHEMA = 5  # bump when the builder's output changes for the same inputs
 _ENTRY_FORMAT = "isana-map-cache"
 MAX_ENTRY_BYTES = 512 * 1024 * 1024
 
