@@ -182,13 +182,18 @@ def _filter_reason(settings: QueueSettings, last_accepted_s: Mapping[str, float]
 
 def _without_replaced(queue: list[_Pending], item: _Pending, now_s: float,
                       done: list[UtteranceRecord]) -> list[_Pending]:
-    """The waiting messages ``item`` leaves standing: one of its key and no higher priority, or
-    one whose key it supersedes (not an answer), ends ``replaced`` (recorded in ``done``)."""
+    """The waiting messages ``item`` leaves standing: one of its key and no higher priority, one
+    whose key it supersedes (not an answer), or the waiting answer to an older question when
+    ``item`` answers a newer one (the user asked something new, as when it cuts the older
+    answer being said), ends ``replaced`` (recorded in ``done``)."""
     stale = set(item.announcement.supersedes)
+    question = item.requested and item.announcement.kind != "confirm"
     kept = []
     for old in queue:
         if (old.key == item.key and item.key is not None and item.priority >= old.priority) \
-                or (old.key in stale and not old.requested):
+                or (old.key in stale and not old.requested) \
+                or (question and old.requested and old.announcement.kind != "confirm"
+                    and old.queued_t < now_s):
             done.append(old.close("replaced", now_s, reason=f"newer message #{item.seq}"))
         else:
             kept.append(old)

@@ -32,6 +32,9 @@ class TimingFigures:
     """(action, time of the key, seconds until the answer started)."""
     late: tuple[str, ...] = ()
     """Reminders about a point ("In 3 steps, turn ...") that started after the walker reached it."""
+    superseded: tuple[tuple[str, float], ...] = ()
+    """(action, time of the key) of questions whose answer never started because the trainee
+    asked the next one first (the newest question is answered; not counted in ``answer_s``)."""
 
     @property
     def worst_first_direction_s(self) -> float | None:
@@ -66,14 +69,26 @@ def timing_figures(records: Iterable[Mapping[str, Any]]) -> TimingFigures:
                     and a.get("priority") == "guidance" and _DIRECTION.search(str(a["text"]))), None)
         firsts.append(hit)
     answers: list[tuple[str, float, float | None]] = []
-    for r in recs:
-        if r.get("type") != "command" or r.get("action") not in ANSWERED_BY:
-            continue
+    superseded: list[tuple[str, float]] = []
+    questions = [r for r in recs if r.get("type") == "command" and r.get("action") in ANSWERED_BY]
+    for i, r in enumerate(questions):
         t0, key = float(r["t"]), ANSWERED_BY[str(r["action"])]
+        t_next = float(questions[i + 1]["t"]) if i + 1 < len(questions) else math.inf
         hit = next((float(a["start_t"]) - t0 for a in said
-                    if a.get("key") == key and float(a["queued_t"]) >= t0 - 1e-9), None)
+                    if a.get("key") == key and t0 - 1e-9 <= float(a["queued_t"]) < t_next - 1e-9), None)
+        if hit is None and t_next < math.inf and _replaced_unheard(recs, key, t0, t_next):
+            superseded.append((str(r["action"]), t0))  # the next question came before it could start
+            continue
         answers.append((str(r["action"]), t0, hit))
-    return TimingFigures(tuple(firsts), tuple(answers), tuple(_late(recs, said)))
+    return TimingFigures(tuple(firsts), tuple(answers), tuple(_late(recs, said)), tuple(superseded))
+
+
+def _replaced_unheard(recs: list[Mapping[str, Any]], key: str, t0: float, t_next: float) -> bool:
+    """Whether the answer offered for a question at ``t0`` ended unheard, replaced when the
+    trainee's next question (at ``t_next``) was answered."""
+    return any(r.get("type") == "announce" and r.get("key") == key and r.get("start_t") is None
+               and r.get("end") == "replaced" and t0 - 1e-9 <= float(r["queued_t"]) < t_next
+               for r in recs)
 
 
 _IN_STEPS = re.compile(r"^In (\d+) steps?,", re.IGNORECASE)

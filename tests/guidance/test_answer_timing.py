@@ -136,3 +136,23 @@ def test_an_answer_cut_by_a_critical_stop_is_said_again_after_it():
     first, again = recs[HOW_FAR.text]
     assert first.end == "interrupted" and again.end == "finished"
     assert again.start_t == pytest.approx(recs[stop.text][0].end_t)
+
+
+def test_a_newer_question_replaces_the_waiting_answer_to_an_older_one():
+    """w, then f while a critical stop is said: when the stop ends the newest question is
+    answered at once, as a newer question cuts an older answer being said."""
+    q = SpeechQueue(SilentSpeech())
+    where = Announcement("You are in the Corridor, on level 6, near the door of room 603.", INFO, key="where")
+    stop = Announcement("Stop. Obstacle 1 step ahead.", C, key="obstacle")
+    q.offer(stop, 0.0)
+    q.offer(where, 0.5)
+    q.offer(HOW_FAR, 1.5)
+    recs = records(q, 2.0)
+    assert recs[where.text][0].end == "replaced" and recs[where.text][0].start_t is None
+    assert recs[HOW_FAR.text][0].start_t == pytest.approx(recs[stop.text][0].end_t)
+    help_keys = Announcement("Keys: w where am I, f how far.", INFO, key="help")
+    help_voice = Announcement("Or say: take me to room 105.", INFO, key="help_voice")
+    q = SpeechQueue(SilentSpeech())
+    q.offer(help_keys, 0.0)
+    q.offer(help_voice, 0.0)  # one answer in two parts, offered together: both are said
+    assert [r.end for r in sorted(q.drain(1.0), key=lambda r: r.seq)] == ["finished", "finished"]

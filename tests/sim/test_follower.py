@@ -71,7 +71,8 @@ def test_questions_on_the_way_are_answered_within_a_second_and_the_walk_still_ar
     assert review["arrived"] is True and review["help_requests"] == 9
     records = [json.loads(line) for line in log.read_text().splitlines()]
     figures = timing_figures(records)
-    assert len(figures.answer_s) == 9
+    # every key is answered, or its answer gave way to the trainee's next question unheard
+    assert len(figures.answer_s) + len(figures.superseded) == 9 and len(figures.answer_s) >= 3
     critical = [(r["start_t"], r["end_t"]) for r in records
                 if r["type"] == "announce" and r["priority"] == "critical" and r["start_t"] is not None]
     for action, t0, delay in figures.answer_s:
