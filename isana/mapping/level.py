@@ -19,7 +19,7 @@ from isana.mapping.classify import Classified
 from isana.mapping.connectors import connector_symbols
 from isana.mapping.model import Door, LevelMap, MapIssue, Region
 from isana.mapping.openings import Opening, door_openings, door_sides, draw_door_cells, measure_pockets
-from isana.mapping.outline import close_gaps, seal_outline
+from isana.mapping.outline import bridge_wall_ends, close_gaps, seal_outline
 from isana.mapping.plan import FloorPlan, PlanText
 from isana.mapping.raster import GridFrame, dilate, draw_polylines, fill_polygons
 from isana.mapping.regions import label_regions
@@ -129,7 +129,8 @@ def _grow(
     draw_door_cells(doors1, frame, openings)
     doors1b = doors1.astype(bool)
     walls1b, gap_issues = close_gaps(walls_drawn, doors1b, frame, level)
-    issues += gap_issues
+    walls1b, end_issues = bridge_wall_ends(walls1b, doors1b, frame, level, cls.walls)
+    issues += gap_issues + end_issues
     comp = _components(cls, walls1b, doors1b, frame, level, issues)
     comp_labels = _seed_labels(cls, comp, frame, level, issues)
     comp = _split(comp, comp_labels, frame, level, issues)

@@ -10,10 +10,11 @@ from __future__ import annotations
 import numpy as np
 
 from isana.mapping.model import MapIssue
+from isana.mapping.plan import PlanShape
 from isana.mapping.raster import GridFrame, dilate
 from isana.mapping.regions import label_regions
 
-__all__ = ["GAP_CLOSE_M", "OUTLINE_GAP_M", "close_gaps", "seal_outline"]
+__all__ = ["GAP_CLOSE_M", "OUTLINE_GAP_M", "bridge_wall_ends", "close_gaps", "seal_outline"]
 
 OUTLINE_GAP_M = 2.5  # exterior gaps up to this wide are part of the outline (undrawn windows)
 GAP_CLOSE_M = 0.5  # gaps between walls narrower than this are drawing slips, not openings
@@ -111,3 +112,52 @@ def close_gaps(
                 )
             )
     return walls | added, issues[:200]
+
+
+def bridge_wall_ends(
+    walls: np.ndarray, doors: np.ndarray, frame: GridFrame, level: int, shapes: list[PlanShape]
+) -> tuple[np.ndarray, list[MapIssue]]:
+    """Join wall ends that stop less than GAP_CLOSE_M short of another wall's end, never at a door.
+
+    The closing in :func:`close_gaps` bridges a gap between a wall's end and the side of another,
+    but never one between two thin lines in line with each other; this draws those.
+    """
+    from scipy.spatial import cKDTree
+
+    from isana.mapping.raster import draw_segments
+
+    ends = [
+        p for s in shapes if len(s.points_m) >= 2 and not s.closed for p in (s.points_m[0], s.points_m[-1])
+    ]
+    if len(ends) < 2:
+        return walls, []
+    pts = np.array(ends)
+    pairs = cKDTree(pts).query_pairs(GAP_CLOSE_M, output_type="ndarray")
+    if not len(pairs):
+        return walls, []
+    gap = np.hypot(*(pts[pairs[:, 0]] - pts[pairs[:, 1]]).T)
+    pairs = pairs[gap > 1.5 * frame.resolution_m]  # ends that already touch need nothing
+    near_door = dilate(doors, max(1, round(GAP_CLOSE_M / 2 / frame.resolution_m)) + 1)
+    grid = frame.empty()
+    segs = []
+    for i, j in pairs:
+        a, b = pts[i], pts[j]
+        r, c = frame.cell_of(float((a[0] + b[0]) / 2), float((a[1] + b[1]) / 2))
+        if 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1] and (near_door[r, c] or walls[r, c]):
+            continue  # at a door, or something is drawn there already
+        segs.append(((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))))
+    if not segs:
+        return walls, []
+    draw_segments(grid, frame, segs)
+    added = grid.astype(bool) & ~walls & ~near_door
+    issues = [
+        MapIssue(
+            "open_wall",
+            f"closed a gap of about {float(np.hypot(b[0] - a[0], b[1] - a[1])):.1f} m between wall ends",
+            level,
+            round((a[0] + b[0]) / 2, 2),
+            round((a[1] + b[1]) / 2, 2),
+        )
+        for a, b in segs[:200]
+    ]
+    return walls | added, issues

@@ -59,6 +59,30 @@ def test_a_small_gap_in_a_wall_is_closed_and_reported(tmp_path: Path) -> None:
     assert [r.label for r in smap.levels[0].rooms] == ["101", "102"]
 
 
+@pytest.mark.parametrize("gap_m", [0.3, 0.45])
+def test_a_slip_between_two_wall_ends_in_line_is_closed(tmp_path: Path, gap_m: float) -> None:
+    """The middle wall drawn as two pieces in line, 0.3 or 0.45 m apart (a closing never joins those)."""
+
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 4), (0, 4)], close=True, dxfattribs=w)
+    msp.add_line((5, 0), (5, 1.5), dxfattribs=w)
+    msp.add_line((5, 2.4), (5, 3.0), dxfattribs=w)
+    msp.add_line((5, 3.0 + gap_m), (5, 4), dxfattribs=w)
+    msp.add_arc((5, 1.5), 0.9, 90, 180, dxfattribs={"layer": "A-DOOR"})
+    for text, x in (("101", 2.5), ("102", 7.5)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, 2))
+    p = tmp_path / "slip.dxf"
+    doc.saveas(p)
+    smap = _build(p)
+    assert "open_wall" in codes(smap) and "split_region" not in codes(smap)
+    issue = next(i for i in smap.issues if i.code == "open_wall")
+    assert issue.x_m == pytest.approx(5.0, abs=0.2) and issue.y_m == pytest.approx(3.0 + gap_m / 2, abs=0.2)
+    assert [(r.label, len(r.door_ids)) for r in smap.levels[0].rooms] == [("101", 1), ("102", 1)]
+
+
 def test_an_undrawn_opening_narrower_than_a_double_door_splits_the_two_rooms(tmp_path: Path) -> None:
     smap = _build(_room_plan(tmp_path, gap_m=1.2))
     assert "two_labels" not in codes(smap)
