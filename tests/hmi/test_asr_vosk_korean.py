@@ -195,6 +195,25 @@ def test_a_room_heard_by_voice_is_confirmed_first(korean) -> None:
     assert rec.intent is None or rec.confirm_first  # 601 sounds like 602 and 609: always asked
 
 
+@needs_espeak
+def test_a_yes_no_question_hears_only_its_answers(korean) -> None:
+    """While a destination waits for its answer, the recognizer restricted to confirm/cancel."""
+    answers = korean.restricted(["confirm", "cancel"])
+    assert sorted(answers.phrases) == sorted(["네", "확인", "아니요", "취소"])
+    heard = [
+        answers.recognize_pcm(*speak_ko(t, v, r, p)).intent
+        for t in ("네", "아니요")
+        for v, r, p in (("ko", 130, 50), ("ko+f2", 165, 50))
+    ]
+    assert heard.count(Intent("confirm")) + heard.count(Intent("cancel")) >= 3
+    assert heard[:2].count(Intent("cancel")) == 0 and heard[2:].count(Intent("confirm")) == 0
+    assert answers.recognize_pcm(*speak_ko("오늘 날씨 어때", "ko", 150, 50)).rejected
+    answers.close()
+    assert korean._model is not None  # the view's close leaves the model to its recognizer
+    with pytest.raises(ValueError, match="unknown or no actions"):
+        korean.restricted(["yes"])
+
+
 def _write_wav(path: Path, text: str) -> Path:
     x, rate = speak_ko(text, "ko", 150, 50)
     with wave.open(str(path), "wb") as w:

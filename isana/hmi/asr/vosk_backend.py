@@ -25,10 +25,11 @@ the list or diluting the unigram does not make it strict (measured: no change). 
 
 from __future__ import annotations
 
+import copy
 import json
 import tomllib
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,7 @@ __all__ = [
     "VoskVocabularyWarning",
     "check_model_folder",
     "recognition_from_vosk_result",
+    "speech_span_s",
     "spot_command",
     "weighted_phrases",
 ]
@@ -92,8 +94,9 @@ DEFAULT_STATE_MARGIN = 0.2
 #: Least word confidence for a destination to start without confirmation (if not confusable).
 DEFAULT_SURE_ABOVE = 0.98
 
-#: Most words dropped at the edges of what Vosk heard to find a command in it.
-MAX_EDGE_WORDS = 2
+#: Most words dropped at the edges of what Vosk heard to find a command in it (3 beat 2 on the
+#: Korean tuning set: 17 vs 15 of 100 right, the same 1 wrong and 40 of 40 other sentences rejected).
+MAX_EDGE_WORDS = 3
 #: How the model may spell its unknown word, in the order tried.
 UNKNOWN_WORDS = ("[unk]", "<unk>", "<UNK>")
 #: Copies of the phrases of one command (one action, or one destination) in the list Vosk gets.
@@ -167,6 +170,24 @@ def spot_command(
     return None
 
 
+def speech_span_s(pcm: np.ndarray, rate_hz: int = DECODER_RATE_HZ) -> float:
+    """Seconds from the first to the last loud 10 ms frame: within 30 dB of the loudest (99th
+    percentile) and 12 dB above the floor (10th percentile), never less than 3 dB below the loudest.
+
+    What a command's words must cover: a word loop can answer a long sentence with one short
+    word ("네") whose own time says nothing about the rest.
+    """
+    hop = max(rate_hz // 100, 1)
+    n = len(pcm) // hop
+    if n == 0:
+        return 0.0
+    frames = pcm[: n * hop].astype(np.float64).reshape(n, hop)
+    energy = 10.0 * np.log10(np.mean(frames**2, axis=1) + 1.0)
+    loud, floor = np.percentile(energy, 99), np.percentile(energy, 10)
+    loud_frames = np.flatnonzero(energy >= min(max(loud - 30.0, floor + 12.0), loud - 3.0))
+    return float(loud_frames[-1] - loud_frames[0] + 1) * hop / rate_hz
+
+
 def _word_times(words: list[dict]) -> list[float]:
     """Each word's duration in seconds (1 each when Vosk gave no times)."""
     out = []
@@ -188,12 +209,14 @@ def recognition_from_vosk_result(
     policy: AcceptPolicy | None = None,
     confusability: Confusability | None = None,
     max_edge: int = MAX_EDGE_WORDS,
+    speech_s: float = 0.0,
 ) -> Recognition:
     """A Vosk result (``{"text": ..., "result": [{"word", "conf", "start", "end"}, ...]}``).
 
     The unknown word anywhere rejects the utterance; otherwise the command is spotted
     (:func:`spot_command`) and its confidence is the least confident kept word's times the share
-    of the heard time it covers; below the policy's threshold for its action it is rejected. A
+    of the heard time it covers (the words' time, or ``speech_s``, the loud part of the audio,
+    when longer: :func:`speech_span_s`); below the policy's threshold for its action it is rejected. A
     command that changes state (:data:`STATE_CHANGING`) is never spotted: with extra words it is
     rejected (a guessed "네" would confirm a destination, a guessed "취소" drop the route).
     """
@@ -210,7 +233,8 @@ def recognition_from_vosk_result(
         return Recognition("", None, 0.0, heard=heard, duration_s=duration_s)
     intent, i, j = spotted
     times = _word_times(words)
-    covered = sum(times[i:j]) / sum(times) if sum(times) > 0 else (j - i) / len(tokens)
+    heard_s = max(sum(times), speech_s)
+    covered = min(sum(times[i:j]) / heard_s, 1.0) if heard_s > 0 else (j - i) / len(tokens)
     confidence = min(float(w.get("conf", 0.0)) for w in words[i:j]) * covered
     guessed = (i, j) != (0, len(tokens))
     if not policy.accepts(intent, confidence) or (guessed and intent.action in STATE_CHANGING):
@@ -272,6 +296,26 @@ class VoskRecognizer(RecognizerBase):
             weighted_phrases(self.phrases, self.destinations, self.grammar, self.unknown_word),
             ensure_ascii=False,  # Vosk reads \\uXXXX escapes as (unknown) words
         )
+
+    def restricted(self, actions: Iterable[str]) -> VoskRecognizer:
+        """A recognizer on the same model that hears only ``actions`` (others are rejected).
+
+        For a question with few answers: while a destination waits for "네" / "아니요", the
+        yes/no list leaves Vosk's word loop no other words to wander into (Korean tuning set:
+        19 of 20 answers right instead of 7 of 20 with the whole grammar, 49 of 50 other
+        utterances rejected). Closing it leaves this recognizer's model open.
+        """
+        wanted = set(actions)
+        unknown = sorted(wanted - set(ACTIONS))
+        if unknown or not wanted:
+            raise ValueError(f"restricted(): unknown or no actions {unknown}; choose from {list(ACTIONS)}")
+        view = copy.copy(self)
+        view.phrases = [p for p in self.phrases if _action(p, self.destinations, self.grammar) in wanted]
+        view._grammar_json = json.dumps(
+            weighted_phrases(view.phrases, self.destinations, self.grammar, self.unknown_word),
+            ensure_ascii=False,
+        )
+        return view
 
     def _knows(self, word: str) -> bool:
         find = getattr(self._model, "vosk_model_find_word", None)
@@ -342,11 +386,17 @@ class VoskRecognizer(RecognizerBase):
             duration_s,
             policy=self.policy,
             confusability=self.confusability,
+            speech_s=speech_span_s(pcm),
         )
 
     def close(self) -> None:
         """Drop the model."""
         self._model = None
+
+
+def _action(phrase: str, destinations: Sequence[str], grammar: Grammar) -> str | None:
+    intent = parse_intent(phrase, destinations, grammar)
+    return None if intent is None else intent.action
 
 
 def _pick(*values: float | None) -> float:
