@@ -18,7 +18,8 @@ __all__ = ["ANSWERED_BY", "TimingFigures", "timing_figures"]
 ANSWERED_BY: Mapping[str, str] = {"where_am_i": "where", "how_far": "how_far",
                                   "whats_around": "around", "help": "help"}
 
-_DIRECTION = re.compile(r"\b(\d{1,2} o'clock|straight ahead|left|right|around|up|down)\b",
+#: the words of a route's first action: a direction, or arrival when it starts at its goal
+_DIRECTION = re.compile(r"\b(\d{1,2} o'clock|straight ahead|left|right|around|up|down|arrived)\b",
                         re.IGNORECASE)
 
 

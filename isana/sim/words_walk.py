@@ -11,6 +11,8 @@ from typing import Any
 
 __all__ = ["WordsWalk", "run_words_walk"]
 
+_FIRST_ACTION = ("o'clock", "straight ahead", "arrived")
+
 
 @dataclass(slots=True)
 class WordsWalk:
@@ -66,8 +68,10 @@ class _Harness:
         if self.echo is not None:
             self.echo(text, rec)
         self.last_word_t = max(self.last_word_t, rec.start_t)
-        if self.report.first_direction_s is None and ("o'clock" in text or "straight ahead" in text):
-            self.report.first_direction_s = rec.start_t  # the route starts at 0 s
+        # the route starts at 0 s; a start within reach of the goal has no direction to give:
+        # "You have arrived" is then its first (and only) action
+        if self.report.first_direction_s is None and any(w in text for w in _FIRST_ACTION):
+            self.report.first_direction_s = rec.start_t
         if rec.end == "finished":
             self.report.heard.append((rec.end_t, text))
             self.follower.hear(text)
