@@ -5,8 +5,12 @@ pitches in room tone, clean and in babble / HVAC hum / street noise at 20, 10 an
 out-of-grammar sentences; destinations from the demo building. Two systems in the same run on the
 same audio:
 
-- ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, per-action
-  thresholds, confirmation of destinations that could be a mishearing);
+- ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, energy end pointing,
+  calibrated confidence, per-action thresholds, confirmation of destinations that could be a
+  mishearing);
+- ``start``: the recognizer as shipped at the start of the 2026-12-25 session (no end pointing,
+  the acoustic confidence worst word x covered x path^2, thresholds 0.328 / +0.02, navigation at
+  half the bar);
 - ``before``: the recognizer of the previous release (no front-end cleaning, one threshold 0.27
   for every command, no confirmation: every navigation starts at once).
 
@@ -41,8 +45,15 @@ class Before:
         import isana.hmi.asr.pocketsphinx_backend as ps
 
         self._ps = ps
-        self._rec = PocketSphinxRecognizer(names, min_confidence=0.27, state_margin=0.0, highpass_hz=0.0,
-                                           denoise=0.0)
+        self._rec = PocketSphinxRecognizer(
+            names,
+            min_confidence=0.27,
+            state_margin=0.0,
+            highpass_hz=0.0,
+            denoise=0.0,
+            confidence="acoustic",
+            endpoint_db=None,
+        )
 
     def recognize_pcm(self, samples, rate_hz):
         ps = self._ps
@@ -63,14 +74,24 @@ class Before:
 
 def systems(names: Sequence[str]) -> dict:
     """name -> recognizer factory, the shipped one first."""
-    return {"isana": lambda: PocketSphinxRecognizer(names), "before": lambda: Before(names)}
+    return {
+        "isana": lambda: PocketSphinxRecognizer(names),
+        "start": lambda: PocketSphinxRecognizer(names, confidence="acoustic", endpoint_db=None),
+        "before": lambda: Before(names),
+    }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--set", choices=["heldout", "tuning"], default="heldout")
     parser.add_argument("--limit", type=int, default=None, help="first N commands and sentences only")
-    parser.add_argument("--only", choices=["isana", "before"], default=None)
+    parser.add_argument(
+        "--only",
+        choices=["isana", "start", "before"],
+        action="append",
+        default=None,
+        help="measure only this system (repeatable)",
+    )
     parser.add_argument("--failures", action="store_true", help="list every miss of the shipped system")
     args = parser.parse_args(argv)
     if shutil.which("espeak-ng") is None:
@@ -78,16 +99,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     evalset = load_set(HELDOUT if args.set == "heldout" else TUNING)
     names = demo_destinations()
-    print(f"set {evalset.name}: {len(evalset.commands)} commands + {len(evalset.out_of_grammar)} "
-          f"out-of-grammar, conditions {len(evalset.conditions())}; {len(names)} destinations "
-          "(demo building)")
+    print(
+        f"set {evalset.name}: {len(evalset.commands)} commands + {len(evalset.out_of_grammar)} "
+        f"out-of-grammar, conditions {len(evalset.conditions())}; {len(names)} destinations "
+        "(demo building)"
+    )
     print()
-    print("| system | condition | commands right | out-of-grammar rejected | wrong destination, "
-          "unconfirmed | RTF (CPU) |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| system | condition | commands right | out-of-grammar rejected | wrong destination, "
+        "unconfirmed | wake-word commands right | RTF (CPU) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     failures: list[str] = []
     for name, make in systems(names).items():
-        if args.only and name != args.only:
+        if args.only and name not in args.only:
             continue
         t0 = time.process_time()
         rec = make()
@@ -95,9 +120,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         tallies = evaluate(rec, evalset, limit=args.limit)
         rec.close()
         for cond, t in tallies.items():
-            print(f"| {name} | {cond} | {t.right}/{t.commands} = {t.accuracy:.1%} | {t.rejected_oog}/{t.oog} "
-                  f"= {t.rejection:.1%} | {t.wrong_destination_unconfirmed} | {t.rtf:.3f} |", flush=True)
-        print(f"| {name} | (open on the map) | | | | {open_s:.2f} s CPU |")
+            print(
+                f"| {name} | {cond} | {t.right}/{t.commands} = {t.accuracy:.1%} | {t.rejected_oog}/{t.oog} "
+                f"= {t.rejection:.1%} | {t.wrong_destination_unconfirmed} | "
+                f"{t.wake_right}/{t.wake_commands} | {t.rtf:.3f} |",
+                flush=True,
+            )
+        print(f"| {name} | (open on the map) | | | | | {open_s:.2f} s CPU |")
         if name == "isana":
             failures = tallies["all"].failures
     if args.failures:

@@ -8,6 +8,7 @@ Speech is synthesized at test time (espeak-ng voice, rate, pitch); room tone and
 from __future__ import annotations
 
 import io
+import re
 import subprocess
 import time
 import tomllib
@@ -77,21 +78,38 @@ def load_set(path: Path = HELDOUT) -> EvalSet:
     tones = data["room_tone_dbfs"]
 
     def item(k: int, text: str, expected: Intent | None) -> Item:
-        return Item(text, expected, voices[k % len(voices)], rates[(k // len(voices)) % len(rates)],
-                    pitches[k % len(pitches)], float(tones[k % len(tones)]))
+        return Item(
+            text,
+            expected,
+            voices[k % len(voices)],
+            rates[(k // len(voices)) % len(rates)],
+            pitches[k % len(pitches)],
+            float(tones[k % len(tones)]),
+        )
 
-    commands = tuple(item(k, c["text"], Intent(c["action"], c.get("destination")))
-                     for k, c in enumerate(data["commands"]))
+    commands = tuple(
+        item(k, c["text"], Intent(c["action"], c.get("destination"))) for k, c in enumerate(data["commands"])
+    )
     oog = tuple(item(k + 3, text, None) for k, text in enumerate(data["out_of_grammar"]))
-    return EvalSet(path.stem, int(data["seed"]), commands, oog, tuple(data["noises"]),
-                   tuple(float(s) for s in data["snrs_db"]))
+    return EvalSet(
+        path.stem,
+        int(data["seed"]),
+        commands,
+        oog,
+        tuple(data["noises"]),
+        tuple(float(s) for s in data["snrs_db"]),
+    )
 
 
 @lru_cache(maxsize=512)
 def synthesize(text: str, voice: str, rate_wpm: int, pitch: int = 50) -> np.ndarray:
     """espeak-ng speech as float32 at 16 kHz (int16 scale)."""
-    raw = subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate_wpm), "-p", str(pitch), "--stdout", text],
-                         capture_output=True, check=True, timeout=60).stdout
+    raw = subprocess.run(
+        ["espeak-ng", "-v", voice, "-s", str(rate_wpm), "-p", str(pitch), "--stdout", text],
+        capture_output=True,
+        check=True,
+        timeout=60,
+    ).stdout
     with wave.open(io.BytesIO(raw)) as w:
         rate = w.getframerate()
         frames = w.readframes(w.getnframes())
@@ -152,6 +170,8 @@ def babble(n: int, rng: np.random.Generator) -> np.ndarray:
     return _unit(np.resize(np.roll(bed, -start), n))
 
 
+_WAKE = re.compile(r"^((hey|okay|ok) )?isana\b")
+
 NOISES = {"pink": pink, "hvac": hvac, "street": street, "babble": babble}
 
 
@@ -177,6 +197,9 @@ class Tally:
     rejected_oog: int = 0
     oog: int = 0
     wrong_destination_unconfirmed: int = 0
+    #: commands said with the wake word ("isana ...", "hey isana ..."): right / said
+    wake_right: int = 0
+    wake_commands: int = 0
     decode_s: float = 0.0
     audio_s: float = 0.0
     failures: list[str] = field(default_factory=list)
@@ -211,7 +234,15 @@ def evaluate(recognizer, evalset: EvalSet, conditions=None, limit: int | None = 
             score(tally, item, rec, f"{noise} {snr}")
     total = Tally()
     for t in tallies.values():
-        for name in ("right", "commands", "rejected_oog", "oog", "wrong_destination_unconfirmed"):
+        for name in (
+            "right",
+            "commands",
+            "rejected_oog",
+            "oog",
+            "wrong_destination_unconfirmed",
+            "wake_right",
+            "wake_commands",
+        ):
             setattr(total, name, getattr(total, name) + getattr(t, name))
         total.decode_s += t.decode_s
         total.audio_s += t.audio_s
@@ -232,6 +263,11 @@ def score(tally: Tally, item: Item, rec, where: str) -> None:
         tally.commands += 1
         ok = got == item.expected
         tally.right += ok
+        if _WAKE.match(item.text):
+            tally.wake_commands += 1
+            tally.wake_right += ok
     if not ok:
-        tally.failures.append(f"[{where}] {item.voice} {item.rate_wpm}wpm p{item.pitch}: {item.text!r} "
-                              f"heard {rec.heard!r} ({rec.confidence:.2f}) -> {got}")
+        tally.failures.append(
+            f"[{where}] {item.voice} {item.rate_wpm}wpm p{item.pitch}: {item.text!r} "
+            f"heard {rec.heard!r} ({rec.confidence:.2f}) -> {got}"
+        )

@@ -10,7 +10,15 @@ import numpy as np
 from isana.errors import InputFileError
 from isana.hmi.asr.wavfile import read_wav_file
 
-__all__ = ["DECODER_RATE_HZ", "LOWEST_VOICE_F0_HZ", "median_f0_hz", "read_wav", "to_pcm16"]
+__all__ = [
+    "DECODER_RATE_HZ",
+    "LOWEST_VOICE_F0_HZ",
+    "frame_energy_db",
+    "median_f0_hz",
+    "read_wav",
+    "to_pcm16",
+    "trim_to_loudest_speaker",
+]
 
 #: A voice whose median pitch is below this is no human voice at the declared rate: the file's
 #: header most likely states a rate lower than the recording's (16 kHz speech labelled 8 kHz
@@ -63,6 +71,36 @@ def to_pcm16(samples: np.ndarray, rate_hz: int, target_hz: int = DECODER_RATE_HZ
         g = math.gcd(int(rate_hz), int(target_hz))
         x = resample_poly(x, target_hz // g, int(rate_hz) // g).astype(np.float32)
     return np.clip(np.round(x * 32768.0), -32768, 32767).astype(np.int16)
+
+
+def frame_energy_db(pcm: np.ndarray) -> np.ndarray:
+    """Log energy of each 10 ms decoder frame (25.6 ms windows, as PocketSphinx's front end uses)."""
+    x = pcm.astype(np.float32)
+    hop, win = 160, 410
+    n = max((len(x) - win) // hop + 1, 0)
+    if n == 0:
+        return np.zeros(0, dtype=np.float32)
+    idx = np.arange(win)[None, :] + hop * np.arange(n)[:, None]
+    power = np.mean(x[idx] ** 2, axis=1)
+    return (10.0 * np.log10(power + 1.0)).astype(np.float32)
+
+
+def trim_to_loudest_speaker(pcm: np.ndarray, within_db: float, margin_s: float = 0.2) -> np.ndarray:
+    """The samples from the first to the last frame within ``within_db`` of the loudest speech.
+
+    Energy end pointing for a speaker close to the microphone: room noise and other, farther
+    voices before and after the command are cut (the decoder would otherwise turn them into
+    words); ``margin_s`` is kept either side for soft word edges. The loud level is the 99th
+    percentile of the 10 ms frame energies.
+    """
+    energy = frame_energy_db(pcm)
+    if energy.size == 0:
+        return pcm
+    loud = np.flatnonzero(energy > float(np.percentile(energy, 99)) - within_db)
+    keep = int(margin_s * 100)
+    start = max(int(loud[0]) - keep, 0) * 160
+    end = min((int(loud[-1]) + keep) * 160 + 410, pcm.size)
+    return pcm[start:end]
 
 
 def median_f0_hz(samples: np.ndarray, rate_hz: int) -> float | None:

@@ -34,11 +34,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from isana.errors import BackendUnavailable
-from isana.hmi.asr.audio import DECODER_RATE_HZ, to_pcm16
+from isana.hmi.asr.audio import DECODER_RATE_HZ, frame_energy_db, to_pcm16, trim_to_loudest_speaker
 from isana.hmi.asr.base import Recognition, RecognizerBase
 from isana.hmi.asr.decision import AcceptPolicy
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
 from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
+from isana.hmi.asr.verifier import LoopVerifier, competitor_words, margin_confidence, path_score_per_frame
 from isana.intent import Grammar, load_grammar, parse_intent
 from isana.intent.confusion import destination_confusability
 
@@ -47,21 +48,56 @@ __all__ = [
     "DEFAULT_STATE_MARGIN",
     "DEFAULT_SURE_ABOVE",
     "PocketSphinxRecognizer",
+    "accept_policy",
+    "calibrated_confidence",
     "highpass",
     "suppress_stationary_noise",
 ]
 
-#: Utterances whose confidence is below this are rejected (tuned on tests/voice/tuning_set.toml).
-DEFAULT_MIN_CONFIDENCE = 0.328
-#: Extra confidence cancel / stop / reset / confirm / rides need (tuned on the tuning set).
-DEFAULT_STATE_MARGIN = 0.02
-#: A destination heard with at least this confidence (and no close neighbour) needs no confirmation.
-DEFAULT_SURE_ABOVE = 0.6
+#: Utterances whose calibrated confidence is below this are rejected (questions); chosen on
+#: tests/voice/tuning_set.toml (tests/voice/tune_confidence.py): best mean accuracy over clean /
+#: 20 / 10 / 5 dB with >= 90 % of its out-of-grammar speech rejected, >= 75 % of it clean.
+DEFAULT_MIN_CONFIDENCE = 0.45
+#: Extra confidence cancel / stop / reset / confirm / rides need (same grid search, margins of at
+#: least 0.05 searched; +0.05 scored the same as +0.10 within 0.004, the larger one is kept).
+DEFAULT_STATE_MARGIN = 0.10
+#: A navigation needs this share of the base threshold (0.50; it is confirmed anyway, see below).
+DEFAULT_NAVIGATE_SHARE = 0.50 / 0.45
+#: A destination heard with at least this confidence (and no close neighbour) needs no
+#: confirmation: above every wrong navigation of the tuning set (highest 0.93).
+DEFAULT_SURE_ABOVE = 0.97
+#: The session-start settings of the "acoustic" confidence (threshold, state margin, navigate
+#: share, sure above), kept so the benchmark can measure the earlier system.
+ACOUSTIC_POLICY = (0.328, 0.02, 0.5, 0.6)
 #: Hum and rumble cut-off (tuning set, HVAC at 10 dB: 5 -> 11 of 31 right, babble 3 -> 5, clean
 #: 27 -> 27). Steady-noise subtraction is an option, off: with it HVAC went to 14 but clean fell to
 #: 26, and quiet clean speech ("where am i") came out as other commands.
 DEFAULT_HIGHPASS_HZ = 250.0
 DEFAULT_DENOISE = 0.0
+#: Energy end pointing: only the span within this many dB of the loudest speech is decoded (the
+#: speaker close to the microphone); None decodes everything.
+DEFAULT_ENDPOINT_DB: float | None = 20.0
+#: How the confidence is made: "calibrated" (a logistic model of the decode's scores, fitted on the
+#: tuning set), "acoustic" (worst word x covered x path^2, the earlier measure) or "margin"
+#: (grammar vs. a competing word loop, isana.hmi.asr.verifier: measured, too slow to ship).
+CONFIDENCE_MODES = ("calibrated", "acoustic", "margin")
+DEFAULT_CONFIDENCE = "calibrated"
+#: The calibrated confidence: logistic regression of "the hypothesis is the command said" on
+#: (ln worst word, ln path/s, ln word score/s, covered, SNR/40 dB, ln words), standardized by
+#: the means and deviations below. Fitted by tests/voice/tune_confidence.py on the tuning set.
+CALIBRATION_MEAN = (-0.5881, -0.35, -0.4601, 0.8746, 0.8678, 1.1303)
+CALIBRATION_SCALE = (0.167, 0.1167, 0.1264, 0.1794, 0.2389, 0.6066)
+CALIBRATION_WEIGHTS = (0.9339, 0.278, 1.0175, 0.6415, 0.6411, -1.1007)
+CALIBRATION_BIAS = -0.348
+#: Each standardized feature is clipped to this many deviations: beyond the range it was fitted
+#: on (a studio-quiet recording's 75 dB SNR, where the tuning set's cleanest is about 45 dB) a
+#: straight line says nothing, and must not make a guess sure.
+CALIBRATION_CLIP = 2.0
+#: Frequent words in the competing loop (plus the grammar's own words).
+DEFAULT_LOOP_WORDS = 100
+#: Margin (per frame, grammar minus loop) at which the confidence is 0.5, and its scale.
+MARGIN_CENTRE = 0.0
+MARGIN_SCALE = 4.0
 #: Peak-to-floor frame energy below which there is no speech to recognize (silence, hiss).
 MIN_SPEECH_DB = 8.0
 
@@ -111,9 +147,9 @@ class PocketSphinxRecognizer(RecognizerBase):
         destinations: Sequence[str],
         grammar: Grammar | None = None,
         *,
-        min_confidence: float = DEFAULT_MIN_CONFIDENCE,
-        state_margin: float = DEFAULT_STATE_MARGIN,
-        sure_above: float = DEFAULT_SURE_ABOVE,
+        min_confidence: float | None = None,
+        state_margin: float | None = None,
+        sure_above: float | None = None,
         fillers: bool = False,
         settings: dict[str, object] | None = None,
         cmn: str = "batch",
@@ -121,6 +157,9 @@ class PocketSphinxRecognizer(RecognizerBase):
         garbage_weight: float | None = None,
         highpass_hz: float = DEFAULT_HIGHPASS_HZ,
         denoise: float = DEFAULT_DENOISE,
+        endpoint_db: float | None = DEFAULT_ENDPOINT_DB,
+        confidence: str = DEFAULT_CONFIDENCE,
+        loop_words: int = DEFAULT_LOOP_WORDS,
     ) -> None:
         try:
             import pocketsphinx
@@ -130,11 +169,15 @@ class PocketSphinxRecognizer(RecognizerBase):
             ) from None
         self.grammar = grammar or load_grammar()
         self.destinations = tuple(destinations)
-        self.min_confidence = float(min_confidence)
-        self.policy = AcceptPolicy(self.min_confidence, float(state_margin), float(sure_above))
+        self.policy = accept_policy(confidence, min_confidence, state_margin, sure_above)
+        self.min_confidence = self.policy.min_confidence
         if cmn not in CMN_MODES:
             raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
         self.cmn = cmn
+        if confidence not in CONFIDENCE_MODES:
+            raise ValueError(f"confidence must be one of {CONFIDENCE_MODES}, got {confidence!r}")
+        self.confidence_mode = confidence
+        self.endpoint_db = endpoint_db
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
         self.denoise = float(denoise)
@@ -157,18 +200,28 @@ class PocketSphinxRecognizer(RecognizerBase):
                 self._decoder.add_word(word, phone)
                 garbage.append(word)
         self.jsgf = render_jsgf(
-            self.grammar, self.destinations, known=self._knows, fillers=fillers,
-            garbage=garbage, garbage_weight=garbage_weight or 0.0,
+            self.grammar,
+            self.destinations,
+            known=self._knows,
+            fillers=fillers,
+            garbage=garbage,
+            garbage_weight=garbage_weight or 0.0,
         )
         try:
             self._decoder.add_jsgf_string(_SEARCH, self.jsgf)
         except (RuntimeError, ValueError) as err:
             raise BackendUnavailable(f"pocketsphinx refused the command grammar ({err})") from None
         self._decoder.activate_search(_SEARCH)
+        self._verifier = self._open_verifier(loop_words) if confidence == "margin" else None
         self._initial_cmn = self._decoder.get_cmn()
         self.confusability = destination_confusability(
             self.destinations, self.grammar, phones=self._decoder.lookup_word
         )
+
+    def _open_verifier(self, n_words: int) -> LoopVerifier:
+        words = [*competitor_words(limit=n_words), *sorted(grammar_words(self.grammar, self.destinations))]
+        settings: dict[str, object] = {"cmn": "batch"} if self.cmn == "batch" else {"cmn": "live"}
+        return LoopVerifier(words, self.added_words, settings)
 
     def _knows(self, word: str) -> bool:
         return self._decoder.lookup_word(word) is not None
@@ -197,15 +250,34 @@ class PocketSphinxRecognizer(RecognizerBase):
         if own.size == 0 or float(np.subtract(*np.percentile(own, [99, 10]))) < MIN_SPEECH_DB:
             # nothing above the floor (silence, steady hiss): no command, and no decoding either
             return Recognition("", None, 0.0, duration_s=duration_s)
+        if self.endpoint_db is not None:
+            pcm = trim_to_loudest_speaker(pcm, self.endpoint_db)
         pcm = self._pad(pcm)
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
+        if heard and self._verifier is not None:
+            confidence = self._margin_confidence(pcm.tobytes())
+        elif heard and self.confidence_mode == "calibrated":
+            confidence = calibrated_confidence(self.last_features, len(heard.split()))
         intent = parse_intent(heard, self.destinations, self.grammar) if heard else None
         if not self.policy.accepts(intent, confidence):
             return Recognition("", None, confidence, heard=heard, duration_s=duration_s)
         confirm = self.policy.confirm_first(intent, confidence, self.confusability)
-        return Recognition(heard, intent, confidence, heard=heard, duration_s=duration_s,
-                           confirm_first=confirm)
+        return Recognition(
+            heard, intent, confidence, heard=heard, duration_s=duration_s, confirm_first=confirm
+        )
+
+    def _margin_confidence(self, raw: bytes) -> float:
+        """The grammar's path score minus the competing loop's, per frame, as a confidence."""
+        hyp = self._decoder.hyp()
+        grammar = path_score_per_frame(hyp.score, self._decoder.n_frames()) if hyp is not None else None
+        loop, self.last_loop_words = self._verifier.score_per_frame(raw) if self._verifier else (None, "")
+        if grammar is None:
+            return 0.0
+        if loop is None:  # the loop found no path at all: nothing competes
+            return 1.0
+        self.last_margin = grammar - loop
+        return margin_confidence(self.last_margin, MARGIN_CENTRE, MARGIN_SCALE)
 
     def _pad(self, pcm: np.ndarray) -> np.ndarray:
         """Quiet room tone before and after, at about the level of the recording's quietest part."""
@@ -299,8 +371,45 @@ class PocketSphinxRecognizer(RecognizerBase):
         return " ".join(hyp.hypstr.split()), min(max(confidence, 0.0), 1.0)
 
     def close(self) -> None:
-        """Release the decoder."""
+        """Release the decoders."""
         self._decoder = None  # type: ignore[assignment]
+        if self._verifier is not None:
+            self._verifier.close()
+
+
+def accept_policy(
+    confidence: str, min_confidence: float | None, state_margin: float | None, sure_above: float | None
+) -> AcceptPolicy:
+    """The thresholds of a confidence mode, each overridable (None: the mode's tuned value)."""
+    base = (
+        (DEFAULT_MIN_CONFIDENCE, DEFAULT_STATE_MARGIN, DEFAULT_NAVIGATE_SHARE, DEFAULT_SURE_ABOVE)
+        if confidence == "calibrated"
+        else ACOUSTIC_POLICY
+    )
+    return AcceptPolicy(
+        float(base[0] if min_confidence is None else min_confidence),
+        float(base[1] if state_margin is None else state_margin),
+        float(base[3] if sure_above is None else sure_above),
+        navigate_share=base[2],
+    )
+
+
+def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
+    """P(the hypothesis is the command said) from the decode's scores (see CALIBRATION_WEIGHTS)."""
+    path, words, worst, covered, snr_db = features
+    x = (
+        math.log(max(worst, 1e-6)),
+        math.log(max(path, 1e-6)),
+        math.log(max(words, 1e-6)),
+        covered,
+        snr_db / 40.0,
+        math.log(max(n_words, 1)),
+    )
+    z = CALIBRATION_BIAS + sum(
+        w * min(max((v - m) / s, -CALIBRATION_CLIP), CALIBRATION_CLIP)
+        for w, v, m, s in zip(CALIBRATION_WEIGHTS, x, CALIBRATION_MEAN, CALIBRATION_SCALE)
+    )
+    return 1.0 / (1.0 + math.exp(-max(min(z, 50.0), -50.0)))
 
 
 def highpass(pcm: np.ndarray, cutoff_hz: float) -> np.ndarray:
@@ -338,12 +447,5 @@ def suppress_stationary_noise(pcm: np.ndarray, strength: float, floor: float = 0
 
 
 def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:
-    """Log energy of each 10 ms decoder frame (25.6 ms windows, as the front end uses)."""
-    x = pcm.astype(np.float32)
-    hop, win = 160, 410
-    n = max((len(x) - win) // hop + 1, 0)
-    if n == 0:
-        return np.zeros(0, dtype=np.float32)
-    idx = np.arange(win)[None, :] + hop * np.arange(n)[:, None]
-    power = np.mean(x[idx] ** 2, axis=1)
-    return (10.0 * np.log10(power + 1.0)).astype(np.float32)
+    """Log energy of each 10 ms decoder frame (see :func:`isana.hmi.asr.audio.frame_energy_db`)."""
+    return frame_energy_db(pcm)
