@@ -79,3 +79,23 @@ def test_questions_on_the_way_are_answered_within_a_second_and_the_walk_still_ar
         assert delay is not None, (action, t0)
         behind_stop = any(s <= t0 + 1e-9 < e and t0 + delay <= e + 1e-6 for s, e in critical)
         assert delay <= 1.0 or behind_stop, (action, t0, delay)
+
+
+def test_isana_sim_walker_words_reaches_room_607_around_the_chair_and_says_so(tmp_path, capsys):
+    """The command instructors run (issue 17): the words-only walk to 607, past the demo scene's
+    chair by the doorway, arrives; its figures line and the log read back by isana review."""
+    import json
+    import re
+
+    from isana.cli import main
+
+    log = tmp_path / "607.jsonl"
+    assert main(["sim", "--from", "Lobby", "--to", "room 607", "--headless", "--walker", "words",
+                 "--quiet", "--log", str(log), "--depth-size", "80x60", "--max-s", "300"]) == 0
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    m = re.search(r"arrived after [\d.]+ s .*first direction at ([\d.]+) s, (\d+) utterances after "
+                  r"their point, longest blocked without a word ([\d.]+) s", line)
+    assert m, line
+    assert float(m.group(1)) <= 1.5 and m.group(2) == "0" and float(m.group(3)) <= 3.0
+    assert main(["review", str(log), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["arrived"] is True
