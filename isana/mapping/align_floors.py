@@ -149,6 +149,8 @@ def _pick(hyps: list[Hypothesis], ref_walls: np.ndarray, cls: Classified) -> Hyp
 
 
 def _alignment(r: Rigid, why: str) -> Alignment:
+    turn = r.theta_deg % 360.0
+    r = Rigid(turn - 360.0 if turn > 180.0 else turn, r.tx, r.ty, r.mirrored)  # in (-180, 180]
     if r.turns:
         mirror = "mirrored (y negated) and " if r.mirrored else ""
         t = r.theta_deg

@@ -176,3 +176,28 @@ def test_many_like_connectors_on_a_grid_with_some_missing_are_matched() -> None:
     best = best_transforms(ref, pts)[0]
     assert best.matches == 37 and best.rigid.theta_deg == -90.0
     assert (best.rigid.tx, best.rigid.ty) == pytest.approx((4.0, 13.0), abs=1e-6)
+
+
+def _winged_floor(tmp_path: Path, name: str, turn_deg: float, shift_m: tuple[float, float]) -> Path:
+    """The plan without stairs or elevators, with a wing on its south-east end (so that no turn
+    but the right one lays its walls on themselves)."""
+    p = tmp_path / name
+    write_plan(SPEC, p)
+    doc = ezdxf.readfile(p)
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(17.5, 0), (24, 0), (24, 4), (17.5, 4)], dxfattribs={"layer": "A-WALL"})
+    msp.add_line((20.5, 0), (20.5, 4), dxfattribs={"layer": "A-WALL"})
+    m = Matrix44.chain(Matrix44.z_rotate(math.radians(turn_deg)), Matrix44.translate(*shift_m, 0))
+    for e in msp:
+        e.transform(m)
+    doc.saveas(p)
+    return p
+
+
+def test_without_connectors_a_floor_turned_a_quarter_is_laid_outline_on_outline(tmp_path: Path) -> None:
+    f1 = _winged_floor(tmp_path, "f1.dxf", 0.0, (0.0, 0.0))
+    f2 = _winged_floor(tmp_path, "f2.dxf", 90.0, (500.0, 200.0))
+    smap = build_semantic_map([read_floorplan(f1), read_floorplan(f2)], [1, 2])
+    src = smap.meta["sources"][1]  # type: ignore[index]
+    assert "outlines of the same size" in src["aligned_by"] and src["rotation_deg"] == -90.0
+    _rooms_agree(smap, 0.3)
