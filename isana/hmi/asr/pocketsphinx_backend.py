@@ -14,14 +14,18 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
   words let out-of-grammar speech hide in them ("repeat please please").
 - quiet room tone is added before and after the samples, so speech clipped at the edges
   (push-to-talk released early) still starts and ends in silence.
-- confidence, in [0, 1] = worst word × covered × path² × exp(slope · (SNR − 40 dB)), where
-  *worst word* is the lowest per-second acoustic score of a word relative to the best senone of
-  each frame (near 1 when the word explains the audio as well as any sound would), *covered* the
-  share of loud frames the words take rather than silence or noise fillers (out-of-grammar
-  speech forced onto a short command leaves much of itself to "silence"), *path* the whole
-  path's per-second score; the SNR term (peak minus floor frame energy) has slope 0 since the
-  tuning-set grid search. Below the action's threshold (:class:`~isana.hmi.asr.decision.AcceptPolicy`:
-  higher for state-changing commands) the answer is a rejection.
+- energy end pointing: only the span within 20 dB of the loudest speech (the speaker at the
+  microphone) is decoded; other voices and noise around the command would become words.
+- confidence, in [0, 1]: by default *calibrated*, a logistic model (fitted on the tuning set by
+  ``tests/voice/tune_confidence.py``) of the decode's scores: *worst word* (the lowest per-second
+  acoustic score of a word relative to the best senone of each frame), *path* and *word* scores
+  per second, *covered* (the share of loud frames the words take rather than silence: other
+  speech forced onto a short command leaves much of itself to "silence"), the SNR (peak minus
+  floor frame energy) and the number of words. ``confidence="acoustic"`` is the earlier product
+  worst word × covered × path²; ``confidence="margin"`` the score margin over a competing word
+  loop (:mod:`isana.hmi.asr.verifier`, measured but too slow to ship). Below the action's
+  threshold (:class:`~isana.hmi.asr.decision.AcceptPolicy`: higher for state-changing commands)
+  the answer is a rejection.
 - a 250 Hz high-pass first (hum, fan rumble); no speech above the floor (< 8 dB) is no command.
 """
 
