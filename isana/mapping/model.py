@@ -17,13 +17,13 @@ if TYPE_CHECKING:
     import numpy as np
 
 __all__ = [
-    "MAX_GRID_CELLS",
-    "RESOLUTION_RANGE_M",
     "Connector",
     "Door",
     "LevelMap",
+    "MAX_GRID_CELLS",
     "MapIssue",
     "Poi",
+    "RESOLUTION_RANGE_M",
     "Region",
     "SemanticMap",
 ]
