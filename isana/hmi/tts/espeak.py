@@ -149,6 +149,9 @@ class EspeakSpeech:
         except OSError as err:
             self.stop()
             raise SpeechError(f"espeak-ng speech could not be started ({err})") from err
+        except SpeechError:
+            self.stop()  # the render failed: release the child's stderr file now, not at exit
+            raise
         self._started_s = time.monotonic()
 
     def stop(self) -> None:
