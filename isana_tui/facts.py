@@ -44,7 +44,7 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
         # the compass word only: map yaw counts degrees counter-clockwise from east, which no
         # listener expects; a compass point is what a trainee can use
         heading = round(math.degrees(pose.yaw_rad)) % 360
-        facts.append(f"Level {pose.level}, facing {_compass(heading)}")
+        facts.append(f"Level {pose.level}, facing {compass_words(heading)}")
     if state.mode == "navi" and state.route is not None:
         guide: Any = engine.guide
         route = state.route
@@ -78,6 +78,14 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
     return facts
 
 
-def _compass(deg: int) -> str:
+def compass_words(deg: float, points: int = 8) -> str:
+    """The compass point nearest ``deg`` (map yaw, counter-clockwise from east): "north-west";
+    ``points=16`` adds the half-winds ("west-north-west") so a 15-degree turn is heard."""
+    if points == 16:
+        names16 = ("east", "east-north-east", "north-east", "north-north-east", "north",
+                   "north-north-west", "north-west", "west-north-west", "west", "west-south-west",
+                   "south-west", "south-south-west", "south", "south-south-east", "south-east",
+                   "east-south-east")
+        return names16[round(deg / 22.5) % 16]
     names = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
     return names[round(deg / 45) % 8]

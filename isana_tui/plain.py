@@ -9,12 +9,14 @@ grammar ("where am I", "take me to room 601"); ``mark NAME`` marks the current p
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 import threading
 from typing import TextIO
 
 from isana.errors import IsanaError
+from isana_tui.facts import compass_words
 
 __all__ = ["PlainConsole", "run_plain", "strip_escapes"]
 
@@ -32,6 +34,9 @@ RIDE_ACTIONS = {"ride_up": "pageup", "ride_down": "pagedown"}
 #: phrases that ride a connector, for a grammar without ride_up / ride_down
 _RIDE_PHRASE = re.compile(r"^(?:please )?(?:go|ride|take|use)\b.*\b(up|upstairs|down|downstairs)\b"
                           r"(?: (?:a|one) floor)?$")
+#: the turning keys and the word said for each
+TURN_KEYS = {"left": "left", "right": "right", "shift+left": "left a quarter",
+             "shift+right": "right a quarter"}
 #: what the plain mode takes, for ``help``
 PLAIN_HELP = (
     "Plain mode inputs, one a line:",
@@ -92,6 +97,8 @@ class PlainConsole:
         backend, print_lines = self._backend(args)
         self.session = TrainerSession(options, backend=backend,
                                       on_line=self._print_line if print_lines else None)
+        # help (typed, a phrase or a key) answers with this mode's own inputs, not the app's keys
+        self.session.engine.navigator.help_keys = " ".join(("Plain mode inputs:", *PLAIN_HELP[1:]))
         self._stop = threading.Event()
         self._ticker = threading.Thread(target=self._tick, name="isana-plain-tick", daemon=True)
 
@@ -149,14 +156,13 @@ class PlainConsole:
                 self.session.notice(f"Could not mark the place: {err}")
             return True
         key = KEY_ALIASES.get(" ".join(low.split()), low)
-        if key in ("h", "help"):
-            for line in PLAIN_HELP:
-                self.out.line(line)
         ride = self._ride_key(low)
         if ride is not None:
             self.session.press(ride)
         elif key in ("up", "down"):
             self._step(key)
+        elif key in TURN_KEYS:
+            self._turn(key)
         elif command_for_key(key) is not None:
             self.session.press(key)
         else:
@@ -190,6 +196,12 @@ class PlainConsole:
             return
         what = "obstacle" if walker.last_obstacle else "wall"
         self.out.line(f"Blocked: {what} {'ahead' if key == 'up' else 'behind'}.")
+
+    def _turn(self, key: str) -> None:
+        """A turn, and one short line saying which way the trainee now faces (compass words)."""
+        self.session.press(key)
+        heading_deg = math.degrees(self.session.walker.yaw_rad)
+        self.out.line(f"Turned {TURN_KEYS[key]}, facing {compass_words(heading_deg, points=16)}.")
 
     def run(self) -> int:
         """Read lines until quit or end of input; returns the exit status."""

@@ -42,6 +42,38 @@ def test_help_lists_the_plain_mode_s_own_inputs(tmp_path):
     text = out.getvalue()
     for word in ("pageup", "page up", "up: one step forward", "mark NAME", "quit"):
         assert word in text, word
+    # the app's own keys (push-to-talk, control q) are not this mode's inputs
+    assert "v to speak" not in text and "control q" not in text, text
+
+
+@pytest.mark.parametrize("asked", ["h", "what can I say"])
+def test_help_asked_any_way_answers_with_the_plain_inputs_once(tmp_path, asked):
+    console, out = _console(tmp_path)
+    try:
+        console.handle(asked)
+        for _ in range(5):
+            console.session.advance()
+    finally:
+        console.session.close()
+    text = out.getvalue()
+    assert text.count("up: one step forward") == 1, text
+    assert "control q" not in text, text
+
+
+def test_every_turn_says_which_way_the_trainee_now_faces(tmp_path):
+    console, out = _console(tmp_path)
+    seen = [0]
+    try:
+        console.handle("left")
+        first = _new_lines(out, seen)
+        console.handle("shift+right")
+        second = _new_lines(out, seen)
+    finally:
+        console.session.close()
+    assert any(line.startswith("Turned left, facing ") and line.endswith(".") for line in first), first
+    assert any(line.startswith("Turned right a quarter, facing ") for line in second), second
+    # compass words, never counter-clockwise degrees
+    assert not any("degree" in line for line in first + second)
 
 
 def test_every_step_says_one_short_line(tmp_path):
