@@ -59,7 +59,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
 
     def __init__(self, options: SessionOptions, *, speech: str | None, no_speech: bool,
                  asr: str | None = None, vosk_model: str | None = None,
-                 review_logs: list[str] | None = None, clock: Any = None,
+                 min_confidence: float | None = None, review_logs: list[str] | None = None, clock: Any = None,
                  field_source: str | None = None, speed: float = 1.0,
                  trainee: str | None = None) -> None:
         super().__init__()
@@ -70,6 +70,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self.no_speech = no_speech
         self.asr_name = asr or "pocketsphinx"
         self.vosk_model = vosk_model
+        self.min_confidence = min_confidence
         self.review_logs = review_logs
         self.clock = clock
         self.transcript: list[TranscriptLine] = []
@@ -344,7 +345,8 @@ def run_app(args: argparse.Namespace) -> int:
                              log_path=args.log, no_log=getattr(args, "no_log", False))
     field_source = args.source if args.source not in ("sim", None) else None
     app = IsanaApp(options, speech=args.speech, no_speech=args.no_speech, asr=args.asr,
-                   vosk_model=args.vosk_model, review_logs=args.review,
+                   vosk_model=args.vosk_model,
+                   min_confidence=getattr(args, "min_confidence", None), review_logs=args.review,
                    field_source=field_source, speed=float(getattr(args, "speed", 1.0) or 1.0),
                    trainee=getattr(args, "trainee", None))
     app.prepare()

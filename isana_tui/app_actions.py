@@ -32,6 +32,7 @@ class ActionsMixin:
     listening: bool
     asr_name: str
     vosk_model: str | None
+    min_confidence: float | None
     _recognizer: Any
     _tone: Any
     bump_tone: Any
@@ -164,7 +165,8 @@ class ActionsMixin:
                 from isana.hmi.asr.microphone import PushToTalk
 
                 names = [p.name for p in self.session.engine.destinations]
-                recognizer = open_recognizer(self.asr_name, names, vosk_model=self.vosk_model)
+                bar = {} if self.min_confidence is None else {"min_confidence": self.min_confidence}
+                recognizer = open_recognizer(self.asr_name, names, vosk_model=self.vosk_model, **bar)
                 self._recognizer = PushToTalk(recognizer)
                 self._recognizer.start()
             except (BackendUnavailable, IsanaError, ImportError) as err:

@@ -42,6 +42,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="speech backend: espeak, speechd, pyttsx3, text or silent")
     p.add_argument("--asr", metavar="NAME", default=None, help="recognizer: pocketsphinx or vosk")
     p.add_argument("--vosk-model", metavar="DIR", default=None, help="Vosk model folder")
+    p.add_argument("--min-confidence", type=float, default=None, metavar="C",
+                   help="voice commands below this confidence are rejected (0..1; the recognizer's "
+                        "default when omitted; a heard destination is still asked back)")
     p.add_argument("--log", metavar="OUT.jsonl", default=None,
                    help="session log (default: a new file in logs/ or $ISANA_LOG_DIR)")
     p.add_argument("--no-log", action="store_true", help="write no session log")
@@ -73,6 +76,9 @@ def _check_names(args: argparse.Namespace) -> None:
     if args.asr is not None and args.asr not in RECOGNIZERS:
         raise UsageError(f"--asr {args.asr}: unknown recognizer; choose one of "
                          f"{', '.join(RECOGNIZERS)}")
+    confidence = getattr(args, "min_confidence", None)
+    if confidence is not None and not (math.isfinite(confidence) and 0.0 <= confidence <= 1.0):
+        raise UsageError(f"--min-confidence {confidence:g}: expected a number from 0 to 1")
     speed = getattr(args, "speed", 1.0)
     if speed is not None and not (math.isfinite(speed) and 0.25 <= speed <= 16):
         raise UsageError(f"--speed {speed:g}: give a factor of real time from 0.25 to 16")

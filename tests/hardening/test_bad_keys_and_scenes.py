@@ -78,3 +78,9 @@ def test_a_number_or_nesting_bomb_in_a_scene_is_refused_in_one_line(bomb: str, m
     scene.write_text('{"schema": 1, "obstacles": [{"kind": "chair", "level": 1, "at": [' + bomb + ", 1]}]}")
     assert_bad_input(run_cli("sim", "--from", "Lobby", "--to", "101", "--obstacles", scene, "--headless",
                              "--log", tmp_path / "l.jsonl"), "scene.json", match=match)
+
+
+@pytest.mark.parametrize("value", ["1.5", "-0.1", "nan"])
+def test_a_bad_voice_confidence_bar_for_the_trainer_is_refused_in_one_line(value: str) -> None:
+    assert_bad_input(run_cli("tui", "--plain", "--no-log", "--min-confidence", value),
+                     match="--min-confidence")

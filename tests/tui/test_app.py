@@ -431,9 +431,12 @@ async def test_push_to_talk_recognises_real_speech_and_runs_the_command(tmp_path
 
 async def test_a_spoken_destination_is_confirmed_before_the_route_starts(tmp_path, monkeypatch):
     """Issue 20: a destination heard by voice (room numbers close to each other) is asked back;
-    the route starts only after Enter."""
+    the route starts only after Enter. espeak-ng's default voice scores room-number navigations
+    below the shipped bar (docs/VOICE.md), so this trainer lowers it (``--min-confidence``): a
+    doubtful destination is then heard, and asked back, never taken."""
     _speak_into_a_fake_microphone(tmp_path, monkeypatch, "take me to room one oh five")
-    app, _ = make_app(tmp_path)
+    app = IsanaApp(SessionOptions(log_path=str(tmp_path / "session.jsonl")), speech=None,
+                   no_speech=True, clock=FakeClock(), min_confidence=0.02)
     async with app.run_test() as pilot:
         await _talk(pilot, app, "press Enter")
         assert any("press Enter" in t for t in said(app)), said(app)
