@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from isana.io.dxf_shapes import Local, sweep_deg
+from isana.io.dxf_shapes import Local, arc_point_count, sweep_deg
 from isana.mapping.plan import PlanArc, PlanShape
 
 __all__ = ["ArcTemplates", "ShapeBatch", "StackedBlock", "plain_insert_matrix"]
@@ -207,13 +207,7 @@ class ArcTemplates:
         return Local(pts_t + centre, full, layer, t, arc=arc_t + centre, arc_full=full)
 
     def _template(self, r: float, a0: float, span: float, full: bool) -> tuple[np.ndarray, np.ndarray]:
-        tol = self.tol
-        if r > tol > 0:
-            step = 2 * math.acos(1 - tol / r)
-            n = max(2, min(512, math.ceil(span / step)))
-        else:
-            n = 8
-        n = max(n, 8 if full else 2)
+        n = arc_point_count(r, span, self.tol, full)
         k = np.arange(n) if full else np.arange(n + 1)
         ang = a0 + span * k / n
         pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(ang))])

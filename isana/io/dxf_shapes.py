@@ -19,6 +19,7 @@ __all__ = [
     "LocalText",
     "apply_matrix",
     "arc_like",
+    "arc_point_count",
     "bulged",
     "hatch",
     "insert_matrix",
@@ -258,6 +259,16 @@ def insert_matrix(ins: Any, base: tuple[float, float, float]) -> np.ndarray:
     return m
 
 
+def arc_point_count(r: float, span: float, tol: float, full: bool) -> int:
+    """Segments for an arc of radius ``r`` sweeping ``span`` rad so no chord strays over ``tol``."""
+    if r > tol > 0:
+        step = 2 * math.acos(1 - tol / r)
+        n = max(2, min(512, math.ceil(span / step)))
+    else:
+        n = 8
+    return max(n, 8 if full else 2)
+
+
 def _plain_arc(e: Any, layer: str, t: str, tol: float) -> Local:
     """ARC or CIRCLE in the WCS plane: points from numpy, end points exact."""
     c = e.dxf.center
@@ -269,12 +280,7 @@ def _plain_arc(e: Any, layer: str, t: str, tol: float) -> Local:
     else:
         a0 = math.radians(float(e.dxf.start_angle))
         span = (math.radians(float(e.dxf.end_angle)) - a0) % (2 * math.pi) or 2 * math.pi
-    if r > tol > 0:
-        step = 2 * math.acos(1 - tol / r)
-        n = max(2, min(512, math.ceil(span / step)))
-    else:
-        n = 8
-    n = max(n, 8 if full else 2)
+    n = arc_point_count(r, span, tol, full)
     k = np.arange(n) if full else np.arange(n + 1)
     ang = a0 + span * k / n
     pts = np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang), np.full(len(ang), cz)])
