@@ -15,27 +15,18 @@ check of the fit.
 from __future__ import annotations
 
 import itertools
-import math
 from collections import defaultdict
 
 import numpy as np
 
 from isana.hmi.asr.decision import STATE_CHANGING
-from isana.hmi.asr.pocketsphinx_backend import CALIBRATION_CLIP, PocketSphinxRecognizer
+from isana.hmi.asr.pocketsphinx_backend import CALIBRATION_CLIP, PocketSphinxRecognizer, calibration_features
 from isana.intent import parse_intent
 from tests.voice.evalset import RATE, TUNING, demo_destinations, load_set, render
 
 
 def features(f: tuple[float, ...], n_words: int) -> list[float]:
-    path, words, worst, covered, snr_db = f
-    return [
-        math.log(max(worst, 1e-6)),
-        math.log(max(path, 1e-6)),
-        math.log(max(words, 1e-6)),
-        covered,
-        snr_db / 40.0,
-        math.log(max(n_words, 1)),
-    ]
+    return list(calibration_features(f, n_words))
 
 
 def collect() -> list[dict]:

@@ -54,6 +54,7 @@ __all__ = [
     "PocketSphinxRecognizer",
     "accept_policy",
     "calibrated_confidence",
+    "calibration_features",
     "highpass",
     "suppress_stationary_noise",
 ]
@@ -398,10 +399,10 @@ def accept_policy(
     )
 
 
-def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
-    """P(the hypothesis is the command said) from the decode's scores (see CALIBRATION_WEIGHTS)."""
+def calibration_features(features: tuple[float, ...], n_words: int) -> tuple[float, ...]:
+    """The calibrated confidence's inputs from the decode's scores (the tuning script fits on these)."""
     path, words, worst, covered, snr_db = features
-    x = (
+    return (
         math.log(max(worst, 1e-6)),
         math.log(max(path, 1e-6)),
         math.log(max(words, 1e-6)),
@@ -409,6 +410,11 @@ def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
         snr_db / 40.0,
         math.log(max(n_words, 1)),
     )
+
+
+def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
+    """P(the hypothesis is the command said) from the decode's scores (see CALIBRATION_WEIGHTS)."""
+    x = calibration_features(features, n_words)
     z = CALIBRATION_BIAS + sum(
         w * min(max((v - m) / s, -CALIBRATION_CLIP), CALIBRATION_CLIP)
         for w, v, m, s in zip(CALIBRATION_WEIGHTS, x, CALIBRATION_MEAN, CALIBRATION_SCALE)
