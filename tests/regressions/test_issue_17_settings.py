@@ -31,7 +31,7 @@ def test_terse_verbosity_still_answers_every_question_in_plain_mode(tmp_path):
     assert "You are in the Lobby" in text  # w
     assert "Within" in text or "Nothing" in text or "obstacle" in text.lower()  # a
     assert "Next waypoint in" in text  # f
-    assert "Keys:" in text or "keys" in text.lower()  # help (spoken) and the plain list
+    assert "Plain mode inputs:" in text  # help: the plain mode's own inputs, said through the navigator
     assert "I did not understand" not in text
 
 
