@@ -78,14 +78,15 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
     return facts
 
 
+#: the 16 compass points, counter-clockwise from east (every other one is the 8-point rose)
+_COMPASS_16 = ("east", "east-north-east", "north-east", "north-north-east", "north",
+               "north-north-west", "north-west", "west-north-west", "west", "west-south-west",
+               "south-west", "south-south-west", "south", "south-south-east", "south-east",
+               "east-south-east")
+
+
 def compass_words(deg: float, points: int = 8) -> str:
     """The compass point nearest ``deg`` (map yaw, counter-clockwise from east): "north-west";
     ``points=16`` adds the half-winds ("west-north-west") so a 15-degree turn is heard."""
-    if points == 16:
-        names16 = ("east", "east-north-east", "north-east", "north-north-east", "north",
-                   "north-north-west", "north-west", "west-north-west", "west", "west-south-west",
-                   "south-west", "south-south-west", "south", "south-south-east", "south-east",
-                   "east-south-east")
-        return names16[round(deg / 22.5) % 16]
-    names = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
-    return names[round(deg / 45) % 8]
+    step = 16 // points
+    return _COMPASS_16[round(deg / (22.5 * step)) % points * step]
