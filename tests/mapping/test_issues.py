@@ -12,15 +12,20 @@ from isana.mapping.build import build_semantic_map
 from isana.mapping.model import SemanticMap
 
 
-def _room_plan(tmp_path: Path, *, gap_m: float = 0.0, extra=None) -> Path:  # type: ignore[no-untyped-def]
-    """Two 5 m × 4 m rooms side by side with a door between them (metres, AIA layers)."""
+def _room_plan(tmp_path: Path, *, gap_m: float = 0.0, slip_m: float = 0.0, extra=None) -> Path:  # type: ignore[no-untyped-def]
+    """Two 5 m × 4 m rooms side by side with a door between them (metres, AIA layers); the middle
+    wall's top ``gap_m`` left open, or its upper part drawn as two pieces ``slip_m`` apart."""
     doc = ezdxf.new("R2010")
     doc.header["$INSUNITS"] = 6
     msp = doc.modelspace()
     w = {"layer": "A-WALL"}
     msp.add_lwpolyline([(0, 0), (10, 0), (10, 4), (0, 4)], close=True, dxfattribs=w)
     msp.add_line((5, 0), (5, 1.5), dxfattribs=w)
-    msp.add_line((5, 2.4), (5, 4 - gap_m), dxfattribs=w)  # an open wall when gap_m > 0
+    if slip_m > 0:  # two pieces in line, a drawing slip between them
+        msp.add_line((5, 2.4), (5, 3.0), dxfattribs=w)
+        msp.add_line((5, 3.0 + slip_m), (5, 4), dxfattribs=w)
+    else:
+        msp.add_line((5, 2.4), (5, 4 - gap_m), dxfattribs=w)  # an open wall when gap_m > 0
     msp.add_arc((5, 1.5), 0.9, 90, 180, dxfattribs={"layer": "A-DOOR"})
     msp.add_line((5, 1.5), (4.1, 1.5), dxfattribs={"layer": "A-DOOR"})
     for text, x in (("101", 2.5), ("102", 7.5)):
@@ -62,21 +67,7 @@ def test_a_small_gap_in_a_wall_is_closed_and_reported(tmp_path: Path) -> None:
 @pytest.mark.parametrize("gap_m", [0.3, 0.45])
 def test_a_slip_between_two_wall_ends_in_line_is_closed(tmp_path: Path, gap_m: float) -> None:
     """The middle wall drawn as two pieces in line, 0.3 or 0.45 m apart (a closing never joins those)."""
-
-    doc = ezdxf.new("R2010")
-    doc.header["$INSUNITS"] = 6
-    msp = doc.modelspace()
-    w = {"layer": "A-WALL"}
-    msp.add_lwpolyline([(0, 0), (10, 0), (10, 4), (0, 4)], close=True, dxfattribs=w)
-    msp.add_line((5, 0), (5, 1.5), dxfattribs=w)
-    msp.add_line((5, 2.4), (5, 3.0), dxfattribs=w)
-    msp.add_line((5, 3.0 + gap_m), (5, 4), dxfattribs=w)
-    msp.add_arc((5, 1.5), 0.9, 90, 180, dxfattribs={"layer": "A-DOOR"})
-    for text, x in (("101", 2.5), ("102", 7.5)):
-        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, 2))
-    p = tmp_path / "slip.dxf"
-    doc.saveas(p)
-    smap = _build(p)
+    smap = _build(_room_plan(tmp_path, slip_m=gap_m))
     assert "open_wall" in codes(smap) and "split_region" not in codes(smap)
     issue = next(i for i in smap.issues if i.code == "open_wall")
     assert issue.x_m == pytest.approx(5.0, abs=0.2) and issue.y_m == pytest.approx(3.0 + gap_m / 2, abs=0.2)
