@@ -36,6 +36,7 @@ from isana_tui.session import (
     TranscriptLine,
     TranscriptVoice,
 )
+from isana_tui.voice_input import VoiceInput
 
 __all__ = ["IsanaApp", "run_app"]
 
@@ -76,6 +77,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self.transcript: list[TranscriptLine] = []
         self.listening = False
         self._recognizer: Any = None
+        #: the recognizer, kept from one push to talk to the next (reopened on a new map)
+        self.voice_input = VoiceInput()
+        self.recognising = False
         self._place_text: str | None = None
         self._pending_notice: str | None = None
         self._map_notice: str | None = None
@@ -195,6 +199,9 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
             self._tone.close()
         if self.bump_tone:
             self.bump_tone.close()
+        if self._recognizer is not None:
+            self._recognizer.cancel()  # a microphone still open when the app quits
+        self.voice_input.close()
         session = getattr(self, "session", None)
         if session is not None:
             session.close()

@@ -12,6 +12,7 @@ from isana_tui.screens.prompt import PromptScreen
 
 if TYPE_CHECKING:
     from isana_tui.session import FieldSession, SessionOptions, TrainerSession
+    from isana_tui.voice_input import VoiceInput
 
 __all__ = ["ActionsMixin"]
 
@@ -30,10 +31,12 @@ class ActionsMixin:
     options: SessionOptions
     clock: Any
     listening: bool
+    recognising: bool
     asr_name: str
     vosk_model: str | None
     min_confidence: float | None
     _recognizer: Any
+    voice_input: VoiceInput
     _tone: Any
     bump_tone: Any
     _last_bump_s: float | None
@@ -159,14 +162,20 @@ class ActionsMixin:
 
     def action_listen(self) -> None:
         """Push to talk: the first press starts listening, the second recognises."""
+        if self.recognising:
+            self.session.notice("Still recognising the last command.")
+            self.refresh_main()
+            return
         if not self.listening:
             try:
-                from isana.hmi.asr import open_recognizer
                 from isana.hmi.asr.microphone import PushToTalk
 
                 names = [p.name for p in self.session.engine.destinations]
-                bar = {} if self.min_confidence is None else {"min_confidence": self.min_confidence}
-                recognizer = open_recognizer(self.asr_name, names, vosk_model=self.vosk_model, **bar)
+                # while a destination waits for its answer, only "yes" / "no" are heard
+                recognizer = self.voice_input.recognizer(
+                    self.asr_name, names, vosk_model=self.vosk_model,
+                    min_confidence=self.min_confidence,
+                    awaiting_answer=self.session.state.pending is not None)
                 self._recognizer = PushToTalk(recognizer)
                 self._recognizer.start()
             except (BackendUnavailable, IsanaError, ImportError) as err:
@@ -176,6 +185,7 @@ class ActionsMixin:
             self.session.notice("Listening. Press v again when you have spoken.")
         else:
             self.listening = False
+            self.recognising = True
             self.session.notice("Recognising.")
             recognizer = self._recognizer
             # decoding takes a moment: off the UI thread, the result comes back through
@@ -189,14 +199,19 @@ class ActionsMixin:
         try:
             result = recognizer.stop()
         except IsanaError as err:
-            call(self.say_error, f"Voice input failed: {err}")
+            call(self._voice_failed, f"Voice input failed: {err}")
             return
         call(self._heard, result)
+
+    def _voice_failed(self, message: str) -> None:
+        self.recognising = False
+        self.say_error(message)
 
     def _heard(self, result: Any) -> None:
         """A recognised utterance, back on the UI thread: shown, spoken and executed."""
         from isana.hmi.asr import voice_command
 
+        self.recognising = False
         cmd = voice_command(result) if result.text else None
         if cmd is None:
             self.session.notice("I did not understand.")

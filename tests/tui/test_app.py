@@ -368,8 +368,9 @@ async def test_a_live_source_that_goes_quiet_is_said_as_camera_lost(tmp_path, mo
         assert any(t.startswith("Camera lost") for t in said(app))
 
 
-def _speak_into_a_fake_microphone(tmp_path, monkeypatch, phrase: str) -> None:
-    """Real espeak-ng speech of ``phrase`` (with room tone around it) as the microphone."""
+def _speak_into_a_fake_microphone(tmp_path, monkeypatch, *phrases: str) -> None:
+    """Real espeak-ng speech of ``phrases`` (with room tone around it) as the microphone: each
+    push to talk hears the next phrase."""
     import shutil
     import subprocess
     import wave
@@ -378,14 +379,16 @@ def _speak_into_a_fake_microphone(tmp_path, monkeypatch, phrase: str) -> None:
 
     if shutil.which("espeak-ng") is None:
         pytest.skip("espeak-ng is not installed")
-    wav = tmp_path / "phrase.wav"
-    subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", phrase], check=True,
-                   capture_output=True)
-    with wave.open(str(wav)) as fh:
-        rate = fh.getframerate()
-        speech = np.frombuffer(fh.readframes(fh.getnframes()), dtype=np.int16)
-    quiet = np.zeros(rate // 2, dtype=np.int16)
-    audio = np.concatenate([quiet, speech, quiet])
+    recordings = []
+    for phrase in phrases:
+        wav = tmp_path / "phrase.wav"
+        subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", phrase], check=True,
+                       capture_output=True)
+        with wave.open(str(wav)) as fh:
+            rate = fh.getframerate()
+            speech = np.frombuffer(fh.readframes(fh.getnframes()), dtype=np.int16)
+        quiet = np.zeros(rate // 2, dtype=np.int16)
+        recordings.append(np.concatenate([quiet, speech, quiet]))
 
     import isana.hmi.asr.microphone as mic
 
@@ -396,6 +399,7 @@ def _speak_into_a_fake_microphone(tmp_path, monkeypatch, phrase: str) -> None:
         def start(self):
             from isana.hmi.asr.audio import to_pcm16
 
+            audio = recordings.pop(0) if len(recordings) > 1 else recordings[0]
             pcm = to_pcm16(audio.astype(np.float32) / 32768.0, rate, self.rate_hz)
             self.callback(pcm.reshape(-1, 1), len(pcm), None, None)
 
@@ -444,6 +448,36 @@ async def test_a_spoken_destination_is_confirmed_before_the_route_starts(tmp_pat
         await pilot.press("enter")
         await pilot.pause(0.3)
         assert app.session.state.mode == "navi", said(app)
+
+
+async def test_a_spoken_destination_is_confirmed_by_saying_yes(tmp_path, monkeypatch):
+    """Issue 20, by voice: the destination is asked back, "reset" said meanwhile is not acted on
+    (only yes / no are heard while the answer is awaited), and "yes" starts the route. One
+    recognizer serves every press."""
+    _speak_into_a_fake_microphone(tmp_path, monkeypatch, "take me to room one oh five", "reset", "yes")
+    import isana.hmi.asr as asr_pkg
+
+    opened = []
+    real_open = asr_pkg.open_recognizer
+
+    def counting_open(*args, **kwargs):
+        opened.append(args)
+        return real_open(*args, **kwargs)
+
+    monkeypatch.setattr(asr_pkg, "open_recognizer", counting_open)
+    app = IsanaApp(SessionOptions(log_path=str(tmp_path / "session.jsonl")), speech=None,
+                   no_speech=True, clock=FakeClock(), min_confidence=0.02)
+    async with app.run_test() as pilot:
+        await _talk(pilot, app, "press Enter")
+        assert any("Say yes" in t for t in said(app)), said(app)
+        before = len(said(app))
+        await _talk(pilot, app, "did not understand")
+        assert any("did not understand" in t for t in said(app)[before:]), said(app)
+        assert app.session.state.mode == "idle" and app.session.state.pending is not None
+        await _talk(pilot, app, "Heard: yes")
+        await pilot.pause(0.3)
+        assert app.session.state.mode == "navi", said(app)
+        assert len(opened) == 1
 
 
 def test_a_full_disk_mid_session_is_said_once_and_guidance_goes_on(tmp_path):
