@@ -48,6 +48,8 @@ PLAIN_HELP = (
     "w: where am I. a: what is around. f: how far. space: repeat. s: stop. plus, minus: more or "
     "less talk. c: confirm the heading.",
     "A phrase: take me to room 601, where am I, how far, what is around.",
+    "v: push to talk, v again when you have spoken. hear FILE.wav: a recorded command. "
+    "A destination heard by voice is said back: answer yes or no (or enter, escape).",
     "mark NAME: mark this place. help: this list. quit: leave.",
 )
 
@@ -99,6 +101,9 @@ class PlainConsole:
                                       on_line=self._print_line if print_lines else None)
         # help (typed, a phrase or a key) answers with this mode's own inputs, not the app's keys
         self.session.engine.navigator.help_keys = " ".join(("Plain mode inputs:", *PLAIN_HELP[1:]))
+        from isana_tui.plain_voice import PlainVoice
+
+        self.voice = PlainVoice(self.session, self.out.line, args)
         self._stop = threading.Event()
         self._ticker = threading.Thread(target=self._tick, name="isana-plain-tick", daemon=True)
 
@@ -155,9 +160,15 @@ class PlainConsole:
             except IsanaError as err:
                 self.session.notice(f"Could not mark the place: {err}")
             return True
+        if low.startswith("hear ") or low == "hear":
+            self.voice.hear(text[5:].strip())
+            self.session.advance()
+            return True
         key = KEY_ALIASES.get(" ".join(low.split()), low)
         ride = self._ride_key(low)
-        if ride is not None:
+        if key == "v":
+            self.voice.toggle()
+        elif ride is not None:
             self.session.press(ride)
         elif key in ("up", "down"):
             self._step(key)
@@ -217,6 +228,7 @@ class PlainConsole:
         finally:
             self._stop.set()
             self._ticker.join(timeout=2.0)
+            self.voice.close()
             self.session.close()
         self.out.line("Goodbye.")
         return 0

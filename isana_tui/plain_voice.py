@@ -1,0 +1,99 @@
+"""Voice input for the plain console: ``v`` is push to talk, ``hear FILE.wav`` a recorded command.
+
+The same path as the app's ``v`` (:mod:`isana_tui.voice_input`): one recognizer kept between
+utterances, a destination it may have misheard said back ("Room 105. Say yes or press Enter."),
+and while that waits only *yes* / *no* are heard. ``hear`` decodes a WAV file as if it had just
+been said: for a command recorded elsewhere, and for replaying real speech through the plain
+console in CI.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import Any
+
+from isana.errors import BackendUnavailable, IsanaError
+from isana_tui.voice_input import VoiceInput
+
+__all__ = ["PlainVoice"]
+
+
+class PlainVoice:
+    """Push to talk and recorded commands for one plain-console session."""
+
+    def __init__(
+        self, session: Any, line: Callable[[str], None], args: argparse.Namespace, stream_factory: Any = None
+    ) -> None:
+        self.session = session
+        self.line = line
+        self.asr_name: str | None = getattr(args, "asr", None)
+        self.vosk_model: str | None = getattr(args, "vosk_model", None)
+        self.min_confidence: float | None = getattr(args, "min_confidence", None)
+        self.voice_input = VoiceInput()
+        self._stream_factory = stream_factory
+        self._talk: Any = None
+
+    def _recognizer(self) -> Any:
+        names = [p.name for p in self.session.engine.destinations]
+        return self.voice_input.recognizer(
+            self.asr_name,
+            names,
+            vosk_model=self.vosk_model,
+            min_confidence=self.min_confidence,
+            awaiting_answer=self.session.state.pending is not None,
+        )
+
+    def toggle(self) -> None:
+        """``v``: the first starts listening, the second recognises what was said."""
+        if self._talk is None:
+            try:
+                from isana.hmi.asr.microphone import PushToTalk
+
+                talk = PushToTalk(self._recognizer(), stream_factory=self._stream_factory)
+                talk.start()
+            except (BackendUnavailable, IsanaError, ImportError) as err:
+                self.line(f"Voice input is unavailable: {err}. Type the command instead.")
+                return
+            self._talk = talk
+            self.line("Listening. Type v again when you have spoken.")
+            return
+        talk, self._talk = self._talk, None
+        self.line("Recognising.")
+        try:
+            result = talk.stop()
+        except IsanaError as err:
+            self.line(f"Voice input failed: {err}")
+            return
+        self._heard(result)
+
+    def hear(self, path: str) -> None:
+        """``hear FILE.wav``: the recorded command, as if it had just been said."""
+        if not path:
+            self.line("hear: give a WAV file, e.g. hear command.wav")
+            return
+        try:
+            result = self._recognizer().recognize_file(path)
+        except (BackendUnavailable, IsanaError, ImportError) as err:
+            self.line(f"Could not hear {path}: {err}")
+            return
+        self._heard(result)
+
+    def _heard(self, result: Any) -> None:
+        from isana.hmi.asr import voice_command
+
+        if result.note:
+            self.line(result.note)
+        cmd = voice_command(result) if result.text else None
+        if cmd is None:
+            self.session.notice("I did not understand.")
+            return
+        self.session.notice(f"Heard: {result.text}.")
+        self.session.submit(cmd)
+
+    def close(self) -> None:
+        """Stops a microphone still recording and closes the recognizer."""
+        if self._talk is not None:
+            self._talk.cancel()
+            self._talk = None
+        self.voice_input.close()
