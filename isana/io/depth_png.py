@@ -9,6 +9,7 @@ truncated file and an image whose size does not fit the intrinsics are refused w
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import os
 import struct
@@ -55,6 +56,7 @@ def _native_stderr_captured() -> Iterator[list[str]]:
         return
     if not _sink:
         _sink.append(tempfile.TemporaryFile())  # noqa: SIM115 - kept open for the process
+        atexit.register(_sink[0].close)  # closed at exit, not left to the garbage collector
     sink = _sink[0]
     with contextlib.suppress(AttributeError, OSError, ValueError):
         sys.stderr.flush()
