@@ -446,3 +446,30 @@ def test_the_word_loop_verifier_scores_a_command_above_other_speech():
         assert margin_command > rec.last_margin, (margin_command, rec.last_margin)
     finally:
         rec.close()
+
+
+def test_the_room_tone_pad_has_the_spectrum_of_the_recordings_quiet_part():
+    from isana.hmi.asr.frontend import pad_with_room_tone
+
+    rng = np.random.default_rng(3)
+    n = 16_000
+    spec = (rng.normal(size=n // 2 + 1) + 1j * rng.normal(size=n // 2 + 1)) / (
+        1.0 + (np.fft.rfftfreq(n, 1 / 16_000) / 300.0) ** 2
+    )
+    rumble = np.fft.irfft(spec, n)
+    rumble *= 100.0 / rumble.std()
+    x = rumble.copy()
+    x[6000:10000] += 3000.0 * np.sin(2 * np.pi * 1000.0 * np.arange(4000) / 16_000)  # the "speech"
+    padded = pad_with_room_tone(x.astype(np.int16), 0.3)
+    pad = padded[:4800].astype(np.float64)
+    assert np.array_equal(padded[4800:-4800], x.astype(np.int16))
+
+    def low_share(y: np.ndarray) -> float:
+        p = np.abs(np.fft.rfft(y)) ** 2
+        return float(p[np.fft.rfftfreq(y.size, 1 / 16_000) < 600].sum() / p.sum())
+
+    assert low_share(pad) > 0.8 and low_share(rumble[:4800]) > 0.8  # rumble, not hiss
+    assert 50.0 < pad.std() < 200.0  # at the level of the quiet part
+    silent = pad_with_room_tone(np.zeros(8000, dtype=np.int16), 0.3)[:4800].astype(np.float64)
+    assert 0.3 < low_share(silent) * 16_000 / 1200 < 3.0  # digital silence: a flat, faint hiss
+    assert 1.0 < silent.std() < 10.0

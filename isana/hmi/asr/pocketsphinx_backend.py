@@ -13,7 +13,9 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
 - no politeness fillers in the decoding grammar (typed text still accepts "please"): optional
   words let out-of-grammar speech hide in them ("repeat please please").
 - quiet room tone is added before and after the samples, so speech clipped at the edges
-  (push-to-talk released early) still starts and ends in silence.
+  (push-to-talk released early) still starts and ends in silence; it has the spectrum of the
+  recording's own quietest part (:func:`isana.hmi.asr.frontend.pad_with_room_tone`): a white
+  pad in low-frequency noise was heard as "find ..." (tuning set, HVAC 5 dB: 3 -> 26 of 31).
 - energy end pointing: only the span within 20 dB of the loudest speech (the speaker at the
   microphone) is decoded; other voices and noise around the command would become words.
 - confidence, in [0, 1]: by default *calibrated*, a logistic model (fitted on the tuning set by
@@ -41,6 +43,7 @@ from isana.errors import BackendUnavailable
 from isana.hmi.asr.audio import DECODER_RATE_HZ, frame_energy_db, to_pcm16, trim_to_loudest_speaker
 from isana.hmi.asr.base import Recognition, RecognizerBase
 from isana.hmi.asr.decision import AcceptPolicy
+from isana.hmi.asr.frontend import highpass, pad_with_room_tone, suppress_stationary_noise
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
 from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
 from isana.hmi.asr.verifier import LoopVerifier, competitor_words, margin_confidence, path_score_per_frame
@@ -257,7 +260,7 @@ class PocketSphinxRecognizer(RecognizerBase):
             return Recognition("", None, 0.0, duration_s=duration_s)
         if self.endpoint_db is not None:
             pcm = trim_to_loudest_speaker(pcm, self.endpoint_db)
-        pcm = self._pad(pcm)
+        pcm = pad_with_room_tone(pcm, self.pad_s)
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
         if heard and self._verifier is not None:
@@ -283,22 +286,6 @@ class PocketSphinxRecognizer(RecognizerBase):
             return 1.0
         self.last_margin = grammar - loop
         return margin_confidence(self.last_margin, MARGIN_CENTRE, MARGIN_SCALE)
-
-    def _pad(self, pcm: np.ndarray) -> np.ndarray:
-        """Quiet room tone before and after, at about the level of the recording's quietest part."""
-        n_pad = int(self.pad_s * DECODER_RATE_HZ)
-        if n_pad == 0:
-            return pcm
-        x = pcm.astype(np.float32)
-        if x.size >= 160:
-            frames = x[: x.size // 160 * 160].reshape(-1, 160)
-            floor = float(np.percentile(frames.std(axis=1), 10))
-        else:
-            floor = 0.0
-        level = min(max(floor, 3.0), 300.0)
-        rng = np.random.default_rng(0)  # the same tone every time: decoding stays reproducible
-        padded = np.concatenate([rng.normal(0.0, level, n_pad), x, rng.normal(0.0, level, n_pad)])
-        return np.clip(np.round(padded), -32768, 32767).astype(np.int16)
 
     def _decode(self, raw: bytes) -> tuple[str, float]:
         d = self._decoder
@@ -420,40 +407,6 @@ def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
         for w, v, m, s in zip(CALIBRATION_WEIGHTS, x, CALIBRATION_MEAN, CALIBRATION_SCALE)
     )
     return 1.0 / (1.0 + math.exp(-max(min(z, 50.0), -50.0)))
-
-
-def highpass(pcm: np.ndarray, cutoff_hz: float) -> np.ndarray:
-    """Mains hum and fan rumble removed below ``cutoff_hz`` (4th-order Butterworth, zero phase)."""
-    from scipy.signal import butter, sosfiltfilt
-
-    if pcm.size < 64:
-        return pcm
-    sos = butter(4, cutoff_hz, btype="highpass", fs=DECODER_RATE_HZ, output="sos")
-    y = sosfiltfilt(sos, pcm.astype(np.float64))
-    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
-
-
-def suppress_stationary_noise(pcm: np.ndarray, strength: float, floor: float = 0.1) -> np.ndarray:
-    """Spectral subtraction of a steady noise (hum, fans, hiss) estimated by minimum statistics.
-
-    The noise power of each frequency is its 20th percentile over the utterance's 32 ms frames
-    (speech comes and goes, steady noise stays); ``strength`` times it is subtracted from each
-    frame's power, never below ``floor`` of the frame's own power (less musical noise).
-    """
-    from scipy.signal import istft, stft
-
-    if pcm.size < 2048:
-        return pcm
-    x = pcm.astype(np.float64)
-    _f, _t, spec = stft(x, fs=DECODER_RATE_HZ, nperseg=512, noverlap=384)
-    power = np.abs(spec) ** 2
-    noise = np.percentile(power, 20, axis=1, keepdims=True)
-    gain = np.sqrt(np.maximum(1.0 - strength * noise / np.maximum(power, 1e-12), floor**2))
-    _t2, y = istft(spec * gain, fs=DECODER_RATE_HZ, nperseg=512, noverlap=384)
-    y = y[: x.size]
-    if y.size < x.size:
-        y = np.pad(y, (0, x.size - y.size))
-    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
 
 
 def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:

@@ -1,0 +1,107 @@
+"""Signal clean-up before PocketSphinx decodes: hum high-pass, steady-noise subtraction, room tone.
+
+All work on 16 kHz mono int16 (the decoder's input) and return the same.
+
+- :func:`highpass`: mains hum and fan rumble carry no speech but dominate the cepstral mean.
+- :func:`suppress_stationary_noise`: spectral subtraction of a steady noise (off by default).
+- :func:`pad_with_room_tone`: quiet before and after the speech, *shaped like the recording's own
+  quietest part*. The decoder needs silence around a command (speech clipped by an early
+  push-to-talk release must still start and end in silence), but a flat (white) pad in a room with
+  low-frequency noise (HVAC, traffic) is a hiss the noise itself does not have: the step from the
+  pad into the room's noise sounded like a fricative, and the decoder heard "find ..." before
+  nearly every command (tuning set, HVAC at 5 dB: 3 of 31 right hypotheses with the white pad,
+  26 with the shaped one).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["highpass", "pad_with_room_tone", "suppress_stationary_noise"]
+
+RATE_HZ = 16_000
+#: Frames the quiet part of a recording is measured on (32 ms, half overlapping).
+_WIN, _HOP = 512, 256
+#: The room tone's level: the 10th percentile of the frames' deviation, kept within these bounds
+#: (digital silence gets a faint hiss; a loud floor is not copied at full strength).
+_TONE_MIN, _TONE_MAX = 3.0, 300.0
+
+
+def highpass(pcm: np.ndarray, cutoff_hz: float) -> np.ndarray:
+    """Mains hum and fan rumble removed below ``cutoff_hz`` (4th-order Butterworth, zero phase)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    if pcm.size < 64:
+        return pcm
+    sos = butter(4, cutoff_hz, btype="highpass", fs=RATE_HZ, output="sos")
+    y = sosfiltfilt(sos, pcm.astype(np.float64))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+
+def suppress_stationary_noise(pcm: np.ndarray, strength: float, floor: float = 0.1) -> np.ndarray:
+    """Spectral subtraction of a steady noise (hum, fans, hiss) estimated by minimum statistics.
+
+    The noise power of each frequency is its 20th percentile over the utterance's 32 ms frames
+    (speech comes and goes, steady noise stays); ``strength`` times it is subtracted from each
+    frame's power, never below ``floor`` of the frame's own power (less musical noise).
+    """
+    from scipy.signal import istft, stft
+
+    if pcm.size < 2048:
+        return pcm
+    x = pcm.astype(np.float64)
+    _f, _t, spec = stft(x, fs=RATE_HZ, nperseg=512, noverlap=384)
+    power = np.abs(spec) ** 2
+    noise = np.percentile(power, 20, axis=1, keepdims=True)
+    gain = np.sqrt(np.maximum(1.0 - strength * noise / np.maximum(power, 1e-12), floor**2))
+    _t2, y = istft(spec * gain, fs=RATE_HZ, nperseg=512, noverlap=384)
+    y = y[: x.size]
+    if y.size < x.size:
+        y = np.pad(y, (0, x.size - y.size))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+
+def quiet_spectrum(pcm: np.ndarray) -> tuple[float, np.ndarray | None]:
+    """(level, magnitude spectrum) of the recording's quietest 10 % of 32 ms frames.
+
+    The level is their deviation (int16 units) within the room-tone bounds; the spectrum is None
+    when the recording is too short to measure or digitally silent there.
+    """
+    x = pcm.astype(np.float64)
+    if x.size < 2 * _WIN:
+        return _TONE_MIN, None
+    n = (x.size - _WIN) // _HOP + 1
+    frames = x[np.arange(_WIN)[None, :] + _HOP * np.arange(n)[:, None]]
+    std = frames.std(axis=1)
+    cut = float(np.percentile(std, 10))
+    level = min(max(cut, _TONE_MIN), _TONE_MAX)
+    quiet = frames[std <= cut] * np.hanning(_WIN)
+    mag = np.sqrt(np.mean(np.abs(np.fft.rfft(quiet, axis=1)) ** 2, axis=0))
+    return level, (mag if float(mag.max()) > 0 else None)
+
+
+def pad_with_room_tone(pcm: np.ndarray, pad_s: float, seed: int = 0) -> np.ndarray:
+    """``pad_s`` seconds of room tone before and after, with the recording's quiet part's spectrum.
+
+    Noise of the level and spectral shape of :func:`quiet_spectrum` (white when there is no quiet
+    part to copy), from a fixed seed so decoding stays reproducible.
+    """
+    n_pad = int(pad_s * RATE_HZ)
+    if n_pad == 0:
+        return pcm
+    level, mag = quiet_spectrum(pcm)
+    rng = np.random.default_rng(seed)
+    freqs = np.fft.rfftfreq(n_pad, 1.0 / RATE_HZ)
+    shape = (
+        np.interp(freqs, np.fft.rfftfreq(_WIN, 1.0 / RATE_HZ), mag) + 1e-3 * float(mag.max())
+        if mag is not None
+        else np.ones(freqs.size)
+    )
+
+    def tone() -> np.ndarray:
+        spec = (rng.normal(size=freqs.size) + 1j * rng.normal(size=freqs.size)) * shape
+        y = np.fft.irfft(spec, n_pad)
+        return y / (y.std() + 1e-12) * level
+
+    padded = np.concatenate([tone(), pcm.astype(np.float64), tone()])
+    return np.clip(np.round(padded), -32768, 32767).astype(np.int16)
