@@ -20,17 +20,22 @@ from isana.mapping.connectors import connector_symbols
 from isana.mapping.model import Door, LevelMap, MapIssue, Region
 from isana.mapping.openings import Opening, door_openings, door_sides, draw_door_cells, measure_pockets
 from isana.mapping.outline import bridge_wall_ends, close_gaps, seal_outline
-from isana.mapping.plan import FloorPlan, PlanText
+from isana.mapping.plan import FloorPlan, PlanShape, PlanText
 from isana.mapping.raster import GridFrame, dilate, draw_polylines, fill_polygons
 from isana.mapping.regions import label_regions
+from isana.mapping.seeding import seed_labels
 from isana.mapping.split import split_shared_regions
 from isana.mapping.wall_shapes import GAP_RULE
 
-__all__ = ["LABEL_SNAP_M", "LevelBuild", "MIN_UNKNOWN_AREA_M2", "SLIVER_HALF_WIDTH_M", "build_level_grids"]
+__all__ = ["LevelBuild", "MIN_UNKNOWN_AREA_M2", "SLIVER_HALF_WIDTH_M", "build_level_grids"]
 
 MIN_UNKNOWN_AREA_M2 = 0.5
 SLIVER_HALF_WIDTH_M = 0.2  # free strips narrower than 2× this (wall interiors) are wall
-LABEL_SNAP_M = 0.6  # a label drawn on a wall line moves to the nearest free cell within this
+_SPLIT_HOW = {
+    "narrowing": "across the {cut:.1f} m passage between them, where the space narrows",
+    "mouth": "along the {cut:.1f} m opening between the ends of two walls (a bay's, stall's or hall's mouth)",
+    "nearest": "half-way between the labels by walking distance (a {cut:.1f} m line; nothing drawn marks it)",
+}
 
 
 @dataclass(slots=True)
@@ -132,8 +137,8 @@ def _grow(
     walls1b, end_issues = bridge_wall_ends(walls1b, doors1b, frame, level, cls.walls)
     issues += gap_issues + end_issues
     comp = _components(cls, walls1b, doors1b, frame, level, issues)
-    comp_labels = _seed_labels(cls, comp, frame, level, issues)
-    comp = _split(comp, comp_labels, frame, level, issues)
+    comp_labels = seed_labels(cls.labels, comp.comps, comp.bad, frame, level, issues, walls_drawn)
+    comp = _split(comp, comp_labels, frame, level, issues, cls.walls)
     door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
     return walls1b, doors1b, comp, comp_labels, door_comps, issues
 
@@ -206,46 +211,25 @@ def _components(  # noqa: PLR0917 - one stage's inputs
     return _Components(comps, n, outside, sliver, areas, _centroids(comps, n, frame))
 
 
-def _seed_labels(
-    cls: Classified, comp: _Components, frame: GridFrame, level: int, issues: list[MapIssue]
-) -> dict[int, list[PlanText]]:
-    """Which component each label lies in (snapped off a wall line); labels outside are reported."""
-    out: dict[int, list[PlanText]] = {}
-    for t in cls.labels:
-        cid = _component_at(comp.comps, frame, t.x_m, t.y_m, comp.bad)
-        if cid is None:
-            issues.append(
-                MapIssue(
-                    "label_outside",
-                    f"label {t.text!r} lies outside every enclosed region (an open wall nearby, or a note)",
-                    level,
-                    round(t.x_m, 2),
-                    round(t.y_m, 2),
-                )
-            )
-            continue
-        out.setdefault(cid, []).append(t)
-    return out
-
-
-def _split(
+def _split(  # noqa: PLR0917 - one stage's inputs
     comp: _Components,
     comp_labels: dict[int, list[PlanText]],
     frame: GridFrame,
     level: int,
     issues: list[MapIssue],
+    walls: list[PlanShape],
 ) -> _Components:
     """Regions holding labels of two places are cut at the narrowest passage between them."""
-    n, splits = split_shared_regions(comp.comps, comp.n, comp_labels, frame, comp.bad)
+    n, splits = split_shared_regions(comp.comps, comp.n, comp_labels, frame, comp.bad, walls)
     if not splits:
         return comp
     for sp in splits:
+        how = _SPLIT_HOW[sp.how].format(cut=sp.cut_m)
         issues.append(
             MapIssue(
                 "split_region",
                 f"{', '.join(map(repr, sp.labels_a))} and {', '.join(map(repr, sp.labels_b))} shared one "
-                f"region; it is split across the {sp.cut_m:.1f} m passage between them (no wall or door "
-                "is drawn there)",
+                f"region (no wall or door is drawn between them); it is split {how}; check the cut",
                 level,
                 round(sp.x_m, 2),
                 round(sp.y_m, 2),
@@ -425,30 +409,6 @@ def _source(plan: FloorPlan, cls: Classified, level: int, name: str) -> dict[str
 
 def _natural(s: str) -> tuple[object, ...]:
     return tuple(int(p) if p.isdigit() else p.lower() for p in re.split(r"(\d+)", s))
-
-
-def _component_at(comps: np.ndarray, frame: GridFrame, x: float, y: float, bad: np.ndarray) -> int | None:
-    r, c = frame.cell_of(x, y)
-    rows, cols = comps.shape
-    reach = max(1, round(LABEL_SNAP_M / frame.resolution_m))
-    r0, r1 = max(r - reach, 0), min(r + reach + 1, rows)
-    c0, c1 = max(c - reach, 0), min(c + reach + 1, cols)
-    if r0 >= r1 or c0 >= c1:
-        return None
-    if 0 <= r < rows and 0 <= c < cols:
-        cid = int(comps[r, c])
-        if cid > 0:
-            return None if bad[cid] else cid
-    window = comps[r0:r1, c0:c1]
-    best: tuple[float, int] | None = None
-    for rr, cc in zip(*np.nonzero(window > 0), strict=True):
-        cid = int(window[rr, cc])
-        if bad[cid]:
-            continue
-        d = (rr + r0 - r) ** 2 + (cc + c0 - c) ** 2
-        if best is None or d < best[0]:
-            best = (d, cid)
-    return None if best is None else best[1]
 
 
 def _wall_edges(comps: np.ndarray, n: int) -> np.ndarray:

@@ -13,19 +13,24 @@ the labels lie apart and the space narrows between them, the region is cut there
   wider passage belongs to one open space) and both parts are at least MIN_PART_M2;
 * labels closer than MIN_LABEL_GAP_M (a number above a name) name one place and never split it.
 
-A region holding labels with no narrowing between them (two names in one open-plan space) is
-kept whole and reported as ``two_labels``. Each cut is reported as ``split_region``.
+With no narrowing, the region is cut along the mouth between the free ends of walls (a stall's
+open front, a hall's opening onto a corridor, :mod:`isana.mapping.mouths`), and failing that it
+is shared out among its places by walking distance from their labels. Each cut is reported as
+``split_region`` with how it was made; ``two_labels`` remains for regions too large to search.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from isana.mapping.plan import PlanText
+from isana.mapping.mouths import mouth_cut, nearest_label_parts
+from isana.mapping.plan import PlanShape, PlanText
 from isana.mapping.raster import GridFrame
+from isana.mapping.wall_shapes import wall_segment_ends
 
 __all__ = ["MIN_LABEL_GAP_M", "MIN_PART_M2", "NARROWING", "SPLIT_MAX_CUT_M", "Split", "split_shared_regions"]
 
@@ -38,50 +43,163 @@ _MAX_CELLS = 100_000  # larger regions are not searched (an open yard, a whole f
 
 @dataclass(frozen=True, slots=True)
 class Split:
-    """One cut: the labels on either side, the passage's length and its centre."""
+    """One cut: the labels on either side, the cut's length and centre, and how it was found
+    (``narrowing``, ``mouth`` or ``nearest``)."""
 
     labels_a: tuple[str, ...]
     labels_b: tuple[str, ...]
     cut_m: float
     x_m: float
     y_m: float
+    how: str = "narrowing"
 
 
-def split_shared_regions(
-    comps: np.ndarray, n: int, comp_labels: dict[int, list[PlanText]], frame: GridFrame, bad: np.ndarray
+_Cut = tuple[np.ndarray, list[PlanText], list[PlanText], float, tuple[float, float]]
+
+
+def split_shared_regions(  # noqa: PLR0917 - one stage's inputs
+    comps: np.ndarray,
+    n: int,
+    comp_labels: dict[int, list[PlanText]],
+    frame: GridFrame,
+    bad: np.ndarray,
+    walls: Sequence[PlanShape] = (),
 ) -> tuple[int, list[Split]]:
-    """Cut every good component holding two or more labels at its narrowest passage, in place.
+    """Cut every good component holding two or more places, in place: at its narrowest passage,
+    else along the mouth between wall ends, else between its labels by walking distance.
 
     ``comps`` gets new component numbers n, n+1, … for the parts cut off; ``comp_labels`` is
     updated. Returns the new component count and the cuts made.
     """
     queue = [cid for cid, ts in comp_labels.items() if len(ts) >= 2 and not bad[cid]]
     splits: list[Split] = []
+    ends: tuple[np.ndarray, np.ndarray] | None = None
     while queue:
         cid = queue.pop()
         rr, cc = np.nonzero(comps == cid)
-        if len(rr) > _MAX_CELLS or len(rr) == 0:
+        if len(rr) > _MAX_CELLS or len(rr) == 0 or len(_places(comp_labels[cid])) < 2:
             continue
         r0, r1, c0, c1 = int(rr.min()), int(rr.max()) + 1, int(cc.min()), int(cc.max()) + 1
         window = comps[r0:r1, c0:c1]
         mask = window == cid
+        how = "narrowing"
         cut = _best_cut(mask, comp_labels[cid], frame, (r0, c0))
         if cut is None:
+            if ends is None:
+                ends = _wall_ends_cells(walls, frame)
+            how = "mouth"
+            cut = _mouth(mask, comp_labels[cid], frame, (r0, c0), ends)
+        if cut is None:
+            n, parted = _share_out(window, mask, cid, n, comp_labels, frame, (r0, c0))
+            splits += parted
             continue
         part_a, labels_a, labels_b, cut_m, (ra, ca) = cut
         window[part_a] = n
         comp_labels[n] = labels_a
         comp_labels[cid] = labels_b
         x, y = frame.centre_of(ra + r0, ca + c0)
-        splits.append(Split(tuple(t.text for t in labels_a), tuple(t.text for t in labels_b), cut_m, x, y))
+        splits.append(
+            Split(tuple(t.text for t in labels_a), tuple(t.text for t in labels_b), cut_m, x, y, how)
+        )
         queue += [c for c in (cid, n) if len(comp_labels[c]) >= 2]
         n += 1
     return n, splits
 
 
+def _places(labels: list[PlanText]) -> list[list[PlanText]]:
+    """Labels grouped into places: those closer than MIN_LABEL_GAP_M (chained) name one place."""
+    groups: list[list[PlanText]] = []
+    for t in labels:
+        near = [
+            g for g in groups if any(math.hypot(t.x_m - u.x_m, t.y_m - u.y_m) < MIN_LABEL_GAP_M for u in g)
+        ]
+        merged = [t] + [u for g in near for u in g]
+        groups = [g for g in groups if g not in near] + [merged]
+    return groups
+
+
+def _wall_ends_cells(walls: Sequence[PlanShape], frame: GridFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Wall segment ends in grid cell coordinates (row, col as floats) and their heads (row, col)."""
+    e, h, _, _ = wall_segment_ends(list(walls))
+    if not len(e):
+        return e, h
+    res = frame.resolution_m
+    cells = np.column_stack([(e[:, 1] - frame.origin_y_m) / res, (e[:, 0] - frame.origin_x_m) / res])
+    return cells, np.column_stack([h[:, 1], h[:, 0]])
+
+
+def _mouth(
+    mask: np.ndarray,
+    labels: list[PlanText],
+    frame: GridFrame,
+    offset: tuple[int, int],
+    ends: tuple[np.ndarray, np.ndarray],
+) -> _Cut | None:
+    """The cut along the mouth between wall ends that parts the region's places (mouths.py)."""
+    cells, heads = ends
+    if not len(cells):
+        return None
+    local = cells - np.array(offset, dtype=np.float64)
+    rows, cols = mask.shape
+    near = (local[:, 0] >= -1) & (local[:, 0] <= rows + 1) & (local[:, 1] >= -1) & (local[:, 1] <= cols + 1)
+    places = _places(labels)
+    seeds = [_seed_cell(mask, frame, g[0], offset) for g in places]
+    found = mouth_cut(mask, seeds, (local[near], heads[near]), frame.resolution_m, MIN_PART_M2)
+    if found is None:
+        return None
+    part_a, cut_m, (mr, mc) = found
+    flat = part_a.ravel()
+    side = {id(t): bool(flat[_seed_cell(mask, frame, t, offset)]) for t in labels}
+    side_a = [t for t in labels if side[id(t)]]
+    side_b = [t for t in labels if not side[id(t)]]
+    if not side_a or not side_b:
+        return None
+    return part_a, side_a, side_b, cut_m, (mr - 0.5, mc - 0.5)
+
+
+def _share_out(  # noqa: PLR0917 - one stage's inputs
+    window: np.ndarray,
+    mask: np.ndarray,
+    cid: int,
+    n: int,
+    comp_labels: dict[int, list[PlanText]],
+    frame: GridFrame,
+    offset: tuple[int, int],
+) -> tuple[int, list[Split]]:
+    """Share the region out among its places by walking distance from their labels, in place."""
+    import cv2
+
+    places = _places(comp_labels[cid])
+    seeds = [_seed_cell(mask, frame, t, offset) for g in places for t in g]
+    which = [k for k, g in enumerate(places) for _ in g]
+    owner = nearest_label_parts(mask, seeds)
+    place_of = np.where(owner >= 0, np.array([*which, 0])[owner], -1)
+    ids = [cid, *range(n, n + len(places) - 1)]
+    parts = [mask & (place_of == k) for k in range(len(places))]
+    for k in range(1, len(places)):
+        window[parts[k]] = ids[k]
+    for k, g in enumerate(places):
+        comp_labels[ids[k]] = g
+    clear = cv2.distanceTransform(np.pad(mask, 1).astype(np.uint8), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    res = frame.resolution_m
+    splits = []
+    for a in range(len(places)):
+        for b in range(a + 1, len(places)):
+            cut_m, (ra, ca), _ = _cut_between(parts[a], parts[b], clear, res)
+            if cut_m <= res * 1.01:  # not neighbours
+                continue
+            x, y = frame.centre_of(ra + offset[0], ca + offset[1])
+            splits.append(
+                Split(
+                    tuple(t.text for t in places[a]), tuple(t.text for t in places[b]), cut_m, x, y, "nearest"
+                )
+            )
+    return n + len(places) - 1, splits
+
+
 def _best_cut(
     mask: np.ndarray, labels: list[PlanText], frame: GridFrame, offset: tuple[int, int]
-) -> tuple[np.ndarray, list[PlanText], list[PlanText], float, tuple[float, float]] | None:
+) -> _Cut | None:
     """The watershed cut between the two labels farthest apart that a narrowing separates."""
     import cv2
 

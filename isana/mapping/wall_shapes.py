@@ -23,6 +23,7 @@ __all__ = [
     "OPENING_WIDTH_M",
     "double_line_walls",
     "wall_openings",
+    "wall_segment_ends",
 ]
 
 DOUBLE_LINE_MIN_M = 1.0  # shorter lines are details (jambs, fixtures)
@@ -96,29 +97,9 @@ def wall_openings(walls: list[PlanShape], rule: str) -> list[DoorSwing]:
     give two gaps side by side: the wider-apart pair is kept once)."""
     from scipy.spatial import cKDTree
 
-    ends: list[np.ndarray] = []
-    heads: list[np.ndarray] = []  # unit vector along the segment towards its end
-    seg_a: list[np.ndarray] = []
-    seg_b: list[np.ndarray] = []
-    for s in walls:
-        if s.arc is not None or len(s.points_m) < 2 or s.dxftype == "HATCH":
-            continue
-        pts = np.vstack([s.points_m, s.points_m[:1]]) if s.closed else s.points_m
-        for a, b in itertools.pairwise(pts):
-            d = b - a
-            n = float(np.hypot(*d))
-            if n < 0.05:
-                continue
-            seg_a.append(a)
-            seg_b.append(b)
-            ends += [a, b]
-            heads += [-d / n, d / n]
-    if len(ends) < 2 or len(ends) > 200_000:
+    e, h, sa, sb = wall_segment_ends(walls)
+    if len(e) < 2 or len(e) > 200_000:
         return []
-    e = np.array(ends)
-    h = np.array(heads)
-    sa = np.array(seg_a)
-    sb = np.array(seg_b)
     pairs = cKDTree(e).query_pairs(OPENING_WIDTH_M[1], output_type="ndarray")
     if not len(pairs):
         return []
@@ -136,6 +117,32 @@ def wall_openings(walls: list[PlanShape], rule: str) -> list[DoorSwing]:
         DoorSwing(float(p[0]), float(p[1]), float(np.hypot(*(q - p))), ((float(q[0]), float(q[1])),), rule)
         for p, q in _one_per_doorway(found)
     ]
+
+
+def wall_segment_ends(walls: list[PlanShape]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every straight wall segment's two end points, each with the unit vector along the segment
+    towards that end (``heads``), and the segments themselves: (ends, heads, seg_a, seg_b)."""
+    ends: list[np.ndarray] = []
+    heads: list[np.ndarray] = []
+    seg_a: list[np.ndarray] = []
+    seg_b: list[np.ndarray] = []
+    for s in walls:
+        if s.arc is not None or len(s.points_m) < 2 or s.dxftype == "HATCH":
+            continue
+        pts = np.vstack([s.points_m, s.points_m[:1]]) if s.closed else s.points_m
+        for a, b in itertools.pairwise(pts):
+            d = b - a
+            n = float(np.hypot(*d))
+            if n < 0.05:
+                continue
+            seg_a.append(a)
+            seg_b.append(b)
+            ends += [a, b]
+            heads += [-d / n, d / n]
+    if not ends:
+        empty = np.zeros((0, 2))
+        return empty, empty, empty, empty
+    return np.array(ends), np.array(heads), np.array(seg_a), np.array(seg_b)
 
 
 def _crossed(mids: np.ndarray, sa: np.ndarray, sb: np.ndarray) -> np.ndarray:

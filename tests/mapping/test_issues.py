@@ -97,12 +97,27 @@ def _open_space(tmp_path: Path, labels: tuple[tuple[str, float, float], ...]) ->
     return p
 
 
-def test_two_labels_in_one_open_space_are_reported_not_split(tmp_path: Path) -> None:
+def test_two_labels_in_one_open_space_are_split_half_way_and_reported(tmp_path: Path) -> None:
+    """Nothing drawn between two names in one 10 m × 4 m space: each gets the floor nearest its
+    label on foot (the line falls half-way between them), and the issue says so."""
     smap = _build(_open_space(tmp_path, (("101", 2.5, 2.0), ("102", 7.5, 2.0))))
-    assert "split_region" not in codes(smap)
-    msg = next(i.message for i in smap.issues if i.code == "two_labels")
-    assert "'101'" in msg and "'102'" in msg
-    assert len(smap.levels[0].rooms) == 1
+    assert "two_labels" not in codes(smap)
+    issue = next(i for i in smap.issues if i.code == "split_region")
+    assert "'101'" in issue.message and "'102'" in issue.message and "half-way" in issue.message
+    rooms = smap.levels[0].rooms
+    assert [r.label for r in rooms] == ["101", "102"]
+    half_way = (rooms[0].label_x_m + rooms[1].label_x_m) / 2  # type: ignore[operator]
+    assert issue.x_m == pytest.approx(half_way, abs=0.2)
+    assert [r.area_m2 for r in rooms] == [
+        pytest.approx(4 * half_way, rel=0.05),
+        pytest.approx(4 * (10 - half_way), rel=0.05),
+    ]
+    assert lvl_region_x(smap, half_way - 0.3) == "101" and lvl_region_x(smap, half_way + 0.3) == "102"
+
+
+def lvl_region_x(smap: SemanticMap, x: float) -> str | None:
+    region = smap.levels[0].region_at(x, 2.0)
+    return None if region is None else region.label
 
 
 def test_a_number_beside_a_name_is_never_split_off(tmp_path: Path) -> None:

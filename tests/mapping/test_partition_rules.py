@@ -77,9 +77,14 @@ def test_a_partition_drawn_on_the_door_layer_or_as_double_lines_bounds_the_rooms
 
 
 def test_a_single_line_on_an_unrecognised_layer_is_no_wall(tmp_path: Path) -> None:
+    """The line is no wall, so the two labels share one space: it is split between them by
+    walking distance (reported), not along the line because it were a wall."""
     smap = _build(_plan(tmp_path, "single line"))
-    assert len(smap.levels[0].rooms) == 1
-    assert "two_labels" in _codes(smap)
+    assert "two_labels" not in _codes(smap)
+    issue = next(i for i in smap.issues if i.code == "split_region")
+    assert "half-way" in issue.message
+    rules = smap.meta["sources"][0]["rules"]["wall"]  # type: ignore[index]
+    assert not any("Layer 1" in r for r in rules)
 
 
 def test_a_column_casing_on_the_door_layer_is_no_door(tmp_path: Path) -> None:
