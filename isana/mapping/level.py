@@ -24,16 +24,18 @@ from isana.mapping.plan import FloorPlan, PlanShape, PlanText
 from isana.mapping.raster import GridFrame, dilate, draw_polylines, fill_polygons
 from isana.mapping.regions import label_regions
 from isana.mapping.seeding import seed_labels
-from isana.mapping.split import split_shared_regions
+from isana.mapping.split import cut_bays, split_shared_regions
 from isana.mapping.wall_shapes import GAP_RULE
 
 __all__ = ["LevelBuild", "MIN_UNKNOWN_AREA_M2", "SLIVER_HALF_WIDTH_M", "build_level_grids"]
 
 MIN_UNKNOWN_AREA_M2 = 0.5
 SLIVER_HALF_WIDTH_M = 0.2  # free strips narrower than 2× this (wall interiors) are wall
+PASSAGE_DOORS = 2  # a region with this many doors is passed through (a corridor): a bay's label names the bay
 _SPLIT_HOW = {
     "narrowing": "across the {cut:.1f} m passage between them, where the space narrows",
     "mouth": "along the {cut:.1f} m opening between the ends of two walls (a bay's, stall's or hall's mouth)",
+    "bay": "as the bay it names (a stall, a niche), along the {cut:.1f} m opening between two wall ends",
     "nearest": "half-way between the labels by walking distance (a {cut:.1f} m line; nothing drawn marks it)",
 }
 
@@ -79,11 +81,11 @@ def build_level_grids(
     name = plan.source.rsplit("/", 1)[-1]
     walls_drawn = _wall_grid(cls, frame)
     openings = _openings(cls, walls_drawn, frame, level, issues)
-    grown = _grow(cls, walls_drawn, openings, frame, level)
+    grown = _grow(cls, walls_drawn, openings, frame, level, door_min)
     kept = [op for op, cs in zip(openings, grown[4], strict=True) if len(cs) == 2 or GAP_RULE not in op.rule]
     if len(kept) < len(openings):  # doorway gaps onto the outside or into a wall: windows, niches
         openings = kept
-        grown = _grow(cls, walls_drawn, openings, frame, level)
+        grown = _grow(cls, walls_drawn, openings, frame, level, door_min)
     walls1b, doors1b, comp, comp_labels, door_comps, grow_issues = grown
     issues += grow_issues
     entries = _kinds(comp, comp_labels, door_comps, door_min, level, issues)
@@ -122,8 +124,13 @@ def build_level_grids(
     return LevelBuild(lvl, issues, _source(plan, cls, level, name), connector_symbols(cls, frame))
 
 
-def _grow(
-    cls: Classified, walls_drawn: np.ndarray, openings: list[Opening], frame: GridFrame, level: int
+def _grow(  # noqa: PLR0917 - one stage's inputs
+    cls: Classified,
+    walls_drawn: np.ndarray,
+    openings: list[Opening],
+    frame: GridFrame,
+    level: int,
+    door_min: int,
 ) -> tuple[
     np.ndarray, np.ndarray, _Components, dict[int, list[PlanText]], list[tuple[int, ...]], list[MapIssue]
 ]:
@@ -138,8 +145,14 @@ def _grow(
     issues += gap_issues + end_issues
     comp = _components(cls, walls1b, doors1b, frame, level, issues)
     comp_labels = seed_labels(cls.labels, comp.comps, comp.bad, frame, level, issues, walls_drawn)
-    comp = _split(comp, comp_labels, frame, level, issues, cls.walls)
+    comp = _split(comp, comp_labels, frame, level, issues, (cls.walls, None))
     door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
+    counts = np.bincount([c for cs in door_comps for c in cs], minlength=comp.n)
+    halls = {int(c) for c in np.flatnonzero(counts >= min(PASSAGE_DOORS, door_min))}
+    n_before = comp.n
+    comp = _split(comp, comp_labels, frame, level, issues, (cls.walls, halls))
+    if comp.n != n_before:
+        door_comps = [door_sides(op, comp.comps, frame, comp.bad) for op in openings]
     return walls1b, doors1b, comp, comp_labels, door_comps, issues
 
 
@@ -217,19 +230,30 @@ def _split(  # noqa: PLR0917 - one stage's inputs
     frame: GridFrame,
     level: int,
     issues: list[MapIssue],
-    walls: list[PlanShape],
+    walls_halls: tuple[list[PlanShape], set[int] | None],
 ) -> _Components:
     """Regions holding labels of two places are cut at the narrowest passage between them."""
-    n, splits = split_shared_regions(comp.comps, comp.n, comp_labels, frame, comp.bad, walls)
+    walls, halls = walls_halls
+    if halls is None:  # regions holding two places
+        n, splits = split_shared_regions(comp.comps, comp.n, comp_labels, frame, comp.bad, walls)
+    else:  # corridors named by a bay's label
+        good = {c for c in halls if not comp.bad[c]}
+        n, splits = cut_bays(comp.comps, comp.n, comp_labels, frame, good, walls)
     if not splits:
         return comp
     for sp in splits:
         how = _SPLIT_HOW[sp.how].format(cut=sp.cut_m)
+        names = ", ".join(map(repr, sp.labels_a))
+        what = (
+            f"{names} lay in a corridor (no wall or door is drawn around it); it is cut off {how}"
+            if sp.how == "bay"
+            else f"{names} and {', '.join(map(repr, sp.labels_b))} shared one region (no wall or door "
+            f"is drawn between them); it is split {how}"
+        )
         issues.append(
             MapIssue(
                 "split_region",
-                f"{', '.join(map(repr, sp.labels_a))} and {', '.join(map(repr, sp.labels_b))} shared one "
-                f"region (no wall or door is drawn between them); it is split {how}; check the cut",
+                f"{what}; check the cut",
                 level,
                 round(sp.x_m, 2),
                 round(sp.y_m, 2),

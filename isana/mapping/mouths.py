@@ -61,18 +61,20 @@ def mouth_cut(
     res: float,
     min_part_m2: float,
     *,
-    bay_share: float | None = None,
+    bay: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, float, tuple[float, float]] | None:
     """The shortest mouth chord that puts places on both sides: (part_a, length m, middle cell).
 
     ``seeds`` are flat window indices of each place's label cell; part_a holds the smaller
     side's places (the stall, the hall), the chord's cells stay with the rest. With
-    ``bay_share`` (one seed), the chord must instead cut off the seed's side as a bay of at
-    most that share of the region."""
+    ``bay`` = (share, m²) and one seed, the chord must instead join two wall ends and cut off
+    the seed's side as a bay of at most that share of the region and that area."""
     import cv2
 
     ends, heads = free_ends(*ends_heads, mask)
-    chords = _pair_chords(ends, heads, res) + _ray_chords(mask, ends, heads, res)
+    chords = _pair_chords(ends, heads, res)
+    if bay is None:  # a bay's mouth is between two wall ends, never a wall end and a side
+        chords += _ray_chords(mask, ends, heads, res)
     chords.sort(key=lambda c: c[0])
     cols = mask.shape[1]
     seed_rc = [divmod(s, cols) for s in seeds]
@@ -89,8 +91,8 @@ def mouth_cut(
         n, lab = cv2.connectedComponents((mask & ~on).astype(np.uint8), connectivity=4)
         owners = {int(lab[r, c]) for r, c in seed_rc if lab[r, c] > 0}
         sizes = np.bincount(lab.ravel(), minlength=n)
-        if bay_share is not None:
-            if len(owners) != 1 or sizes[min(owners)] > bay_share * sizes[1:].sum():
+        if bay is not None:
+            if len(owners) != 1 or not _is_bay(int(sizes[min(owners)]), int(sizes[1:].sum()), res, bay):
                 continue
         elif len(owners) < 2:
             continue
@@ -101,6 +103,12 @@ def mouth_cut(
         mid = ((p[0] + q[0]) / 2, (p[1] + q[1]) / 2)
         return part_a, length * res, mid
     return None
+
+
+def _is_bay(cells: int, total: int, res: float, bay: tuple[float, float]) -> bool:
+    """Whether a part of ``cells`` out of ``total`` is small enough to be a bay off the rest."""
+    share, max_m2 = bay
+    return cells <= share * total and cells * res * res <= max_m2
 
 
 def _px(p: tuple[float, float]) -> tuple[int, int]:

@@ -32,12 +32,22 @@ from isana.mapping.plan import PlanShape, PlanText
 from isana.mapping.raster import GridFrame
 from isana.mapping.wall_shapes import wall_segment_ends
 
-__all__ = ["MIN_LABEL_GAP_M", "MIN_PART_M2", "NARROWING", "SPLIT_MAX_CUT_M", "Split", "split_shared_regions"]
+__all__ = [
+    "BAY_SHARE",
+    "MIN_LABEL_GAP_M",
+    "MIN_PART_M2",
+    "NARROWING",
+    "SPLIT_MAX_CUT_M",
+    "Split",
+    "split_shared_regions",
+]
 
 SPLIT_MAX_CUT_M = 1.8  # at most a double door: a wider passage is part of one open space
 NARROWING = 1.25  # the middle of each place must be this much clearer of walls than the cut
 MIN_PART_M2 = 1.0  # each part at least a toilet stall
 MIN_LABEL_GAP_M = 1.0  # labels closer than this name one place
+BAY_SHARE = 0.2  # a hallway's label in a bay this small (share of its floor) names the bay ...
+BAY_MAX_M2 = 20.0  # ... and no larger than a lift lobby (a corridor's stretch between columns is no bay)
 _MAX_CELLS = 100_000  # larger regions are not searched (an open yard, a whole floor)
 
 
@@ -69,7 +79,8 @@ def split_shared_regions(  # noqa: PLR0917 - one stage's inputs
     else along the mouth between wall ends, else between its labels by walking distance.
 
     ``comps`` gets new component numbers n, n+1, … for the parts cut off; ``comp_labels`` is
-    updated. Returns the new component count and the cuts made.
+    updated. Returns the new component count and the
+    cuts made.
     """
     queue = [cid for cid, ts in comp_labels.items() if len(ts) >= 2 and not bad[cid]]
     splits: list[Split] = []
@@ -104,6 +115,62 @@ def split_shared_regions(  # noqa: PLR0917 - one stage's inputs
         queue += [c for c in (cid, n) if len(comp_labels[c]) >= 2]
         n += 1
     return n, splits
+
+
+def cut_bays(  # noqa: PLR0917 - one stage's inputs
+    comps: np.ndarray,
+    n: int,
+    comp_labels: dict[int, list[PlanText]],
+    frame: GridFrame,
+    halls: set[int],
+    walls: Sequence[PlanShape] = (),
+) -> tuple[int, list[Split]]:
+    """Cut off the bay that names a corridor, in place: a region passed through (``halls``: two
+    or more doors) whose one place's label lies in a bay off it, behind a mouth between two wall
+    ends and at most BAY_SHARE of its floor and BAY_MAX_M2 (an open-fronted stall, a lift
+    lobby), gets the bay cut off, and the label names the bay, not the corridor."""
+    splits: list[Split] = []
+    ends: tuple[np.ndarray, np.ndarray] | None = None
+    for cid in sorted(halls or ()):
+        labels = comp_labels.get(cid, [])
+        if not labels or len(_places(labels)) != 1:
+            continue
+        if ends is None:
+            ends = _wall_ends_cells(walls, frame)
+        bay = _bay(comps, (cid, n), labels, frame, ends)
+        if bay is not None:
+            comp_labels[n] = comp_labels.pop(cid)
+            splits.append(Split(tuple(t.text for t in labels), (), *bay, "bay"))
+            n += 1
+    return n, splits
+
+
+def _bay(
+    comps: np.ndarray,
+    ids: tuple[int, int],
+    labels: list[PlanText],
+    frame: GridFrame,
+    ends: tuple[np.ndarray, np.ndarray],
+) -> tuple[float, float, float] | None:
+    """Cut the bay holding hallway ``ids[0]``'s label off it, in place (its cells become ``ids[1]``)."""
+    cid = ids[0]
+    rr, cc = np.nonzero(comps == cid)
+    if len(rr) > _MAX_CELLS or len(rr) == 0:
+        return None
+    r0, c0 = int(rr.min()), int(cc.min())
+    window = comps[r0 : int(rr.max()) + 1, c0 : int(cc.max()) + 1]
+    mask = window == cid
+    local = ends[0] - np.array((r0, c0), dtype=np.float64)
+    seed = _seed_cell(mask, frame, labels[0], (r0, c0))
+    found = mouth_cut(
+        mask, [seed], (local, ends[1]), frame.resolution_m, MIN_PART_M2, bay=(BAY_SHARE, BAY_MAX_M2)
+    )
+    if found is None:
+        return None
+    part, cut_m, (mr, mc) = found
+    window[part] = ids[1]
+    x, y = frame.centre_of(mr - 0.5 + r0, mc - 0.5 + c0)
+    return cut_m, x, y
 
 
 def _places(labels: list[PlanText]) -> list[list[PlanText]]:

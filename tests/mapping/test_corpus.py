@@ -29,20 +29,23 @@ class Expect:
     names: tuple[str, ...] = ()  # rooms that must come out, each its own region
     outside: int | None = None  # at most this many labels outside every region (label_outside)
     merged: int | None = None  # at most this many regions holding two labels (two_labels)
+    unnamed: tuple[str, ...] = ()  # texts that must name no region (a duct's label, a note)
+    max_m2: tuple[tuple[str, float], ...] = ()  # regions so named are at most this large (no corridor)
 
 
 CORPUS: dict[str, Expect] = {
     # open-plan pavilion, no text: regions but no named rooms; a few of its swings are doors
     "barcelona_pavilion_plan.dxf": Expect("m", (52.0, 23.0), 0, 6),
     # long structured labels (房间编号：301 房间名称：…): numbers and names, no staff notes
+    # 电梯厅 open onto 走廊 with no narrowing: cut along the opening between wall ends
     "daoshi_floor3.dxf": Expect(
         "mm",
         None,
-        36,
+        38,
         66,
         ("301 学生会办公室", "303,305 ERP实验室", "313 多功能室", "322 教工之家"),
         outside=1,
-        merged=1,
+        merged=0,
     ),
     # POLYLINE outlines and dimensions only (no doors, no text): the unit from the dimensions
     "evilspirit_house_plan.dxf": Expect("m", None, 0, 0),
@@ -71,19 +74,21 @@ CORPUS: dict[str, Expect] = {
     # reconstructed from a point cloud: few imprecise lines, door blocks
     "pointcloud2cad_floor_plan.dxf": Expect("mm", None, 0, 6),
     # header mm, drawn in m: all floors side by side, about 540 m across in all; its MTEXT
-    # labels sit in 85-265 m wrapping columns
+    # labels sit in 85-265 m wrapping columns; open-fronted toilet stalls cut along their mouths
     "proxymix_escaldes_school.dxf": Expect(
         "m",
         None,
-        18,
+        23,
         140,
         ("AULA", "CAPELLA", "CUINA", "MENJADOR", "PIS CONSERGE", "Q.E.G"),
         outside=1,
-        merged=2,
+        merged=0,
+        max_m2=(("W.C", 30.0),),  # a stall's label never names the corridor it opens onto
     ),
     # partitions on the door layer and on "Layer 1", column casings on the door layer
+    # the "Riser" label is on a 0.4 m duct: a note, not a second name of G01-02
     "roomsize_office_ground_floor_lhs.dxf": Expect(
-        "m", (35.0, 28.0), 3, 28, ("LIFT 4", "G03"), outside=0, merged=1
+        "m", (35.0, 28.0), 3, 28, ("LIFT 4", "G03", "G01-02"), outside=0, merged=0, unnamed=("Riser",)
     ),
     # no door symbols at all (arcs are the curved facade): doorways are the gaps in its walls
     "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 110),
@@ -136,6 +141,12 @@ def test_each_plan_keeps_its_unit_size_rooms_labels_and_doors(shared_data: Path,
     for room in want.names:
         assert labels.count(room) == 1 and room not in merged, (room, labels)
     codes = [i.code for i in smap.issues]
+    named = {r.label for r in lvl.regions if r.label}
+    shared = " ".join(i.message for i in smap.issues if i.code == "two_labels")
+    for text in want.unnamed:
+        assert text not in named and repr(text) not in shared, text
+    for text, most in want.max_m2:
+        assert all(r.area_m2 <= most for r in lvl.regions if r.label == text), text
     if want.outside is not None:
         assert codes.count("label_outside") <= want.outside, [i.message for i in smap.issues]
     if want.merged is not None:

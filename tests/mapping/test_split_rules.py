@@ -126,3 +126,48 @@ def test_a_label_on_a_duct_names_no_room(tmp_path: Path, duct_w: float, narrow: 
         assert "'Riser'" in msg and "too narrow to walk in" in msg
     else:
         assert labels == ["101", "Riser"] and "narrow_space_label" not in codes
+
+
+def _corridor_with_rooms(msp, length: float = 20.0) -> None:  # type: ignore[no-untyped-def]
+    """A ``length`` × 3 m corridor with two rooms above it, each with a door swing onto it."""
+    msp.add_lwpolyline([(0, 0), (length, 0), (length, 3), (0, 3)], close=True, dxfattribs=W)
+    for x0 in (2.0, length - 6):
+        msp.add_lwpolyline([(x0 + 0.9, 3), (x0 + 4, 3), (x0 + 4, 6), (x0, 6), (x0, 3)], dxfattribs=W)
+        msp.add_arc((x0, 3), 0.9, 0, 90, dxfattribs={"layer": "A-DOOR"})
+        msp.add_line((x0, 3), (x0, 3.9), dxfattribs={"layer": "A-DOOR"})
+        _text(msp, f"R{x0:g}", x0 + 2, 4.5)
+
+
+def test_a_stalls_label_in_a_corridor_names_the_stall_not_the_corridor(tmp_path: Path) -> None:
+    """One open-fronted stall off a corridor that has no label of its own: the stall's label
+    must not name the corridor; the stall is cut off along its mouth."""
+    doc, msp = _new()
+    _corridor_with_rooms(msp)
+    for x in (9.0, 10.5):  # the stall's partitions, each with a 0.25 m return at its front
+        msp.add_line((x, 0), (x, 1.5), dxfattribs=W)
+    msp.add_line((9.0, 1.5), (9.25, 1.5), dxfattribs=W)
+    msp.add_line((10.5, 1.5), (10.25, 1.5), dxfattribs=W)
+    _text(msp, "W.C", 9.75, 0.75)
+    smap = _save(doc, tmp_path, "stall.dxf")
+    lvl = smap.levels[0]
+    stall = lvl.region_at(9.75, 0.75)
+    corridor = lvl.region_at(5.0, 1.5)
+    assert stall is not None and stall.label == "W.C" and stall.area_m2 == pytest.approx(2.25, rel=0.15)
+    assert corridor is not None and corridor.label is None
+    (msg,) = _splits(smap)
+    assert "'W.C' lay in a corridor" in msg and "1.0 m opening between two wall ends" in msg
+
+
+def test_a_corridors_own_label_between_two_columns_stays_the_corridors(tmp_path: Path) -> None:
+    """Two 0.4 m piers face each other across a 40 m corridor (their faces are wall ends running
+    at each other, 2.2 m apart); the 22 m² stretch holding the corridor's label, though under a
+    fifth of the corridor, is larger than any bay: no cut."""
+    doc, msp = _new()
+    _corridor_with_rooms(msp, 40.0)
+    for y0 in (0.0, 2.6):
+        msp.add_lwpolyline([(7.5, y0), (7.9, y0), (7.9, y0 + 0.4), (7.5, y0 + 0.4)], close=True, dxfattribs=W)
+    _text(msp, "Corridor", 4.0, 1.5)
+    smap = _save(doc, tmp_path, "piers.dxf")
+    corridor = smap.levels[0].region_at(30.0, 1.5)
+    assert corridor is not None and corridor.label == "Corridor"
+    assert _splits(smap) == []
