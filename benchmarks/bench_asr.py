@@ -8,9 +8,12 @@ same audio:
 - ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, energy end pointing,
   calibrated confidence, per-action thresholds, confirmation of destinations that could be a
   mishearing);
-- ``start``: the recognizer as shipped at the start of the 2026-12-25 session (no end pointing,
+- ``start``: the recognizer as shipped on main at cef70bd (2026-12-25, before issue 20's
+  decoder work: white room-tone pad, that day's calibration and thresholds, decoder settings of
+  then);
+- ``acoustic``: the recognizer as shipped at the start of the 2026-12-25 session (no end pointing,
   the acoustic confidence worst word x covered x path^2, thresholds 0.328 / +0.02, navigation at
-  half the bar);
+  half the bar, white pad);
 - ``before``: the recognizer of the previous release (no front-end cleaning, one threshold 0.27
   for every command, no confirmation: every navigation starts at once).
 
@@ -34,8 +37,12 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from isana.hmi.asr.calibration import MAIN_2026_12_25  # noqa: E402
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer  # noqa: E402
 from tests.voice.evalset import HELDOUT, TUNING, demo_destinations, evaluate, load_set  # noqa: E402
+
+#: The decoder settings shipped at cef70bd (beyond the bundled model's defaults).
+START_SETTINGS: dict[str, object] = {"bestpath": False, "beam": 1e-60, "wbeam": 1e-40, "pbeam": 1e-60}
 
 
 class Before:
@@ -53,6 +60,7 @@ class Before:
             denoise=0.0,
             confidence="acoustic",
             endpoint_db=None,
+            room_tone="white",
         )
 
     def recognize_pcm(self, samples, rate_hz):
@@ -76,7 +84,12 @@ def systems(names: Sequence[str]) -> dict:
     """name -> recognizer factory, the shipped one first."""
     return {
         "isana": lambda: PocketSphinxRecognizer(names),
-        "start": lambda: PocketSphinxRecognizer(names, confidence="acoustic", endpoint_db=None),
+        "start": lambda: PocketSphinxRecognizer(
+            names, calibration=MAIN_2026_12_25, room_tone="white", settings=START_SETTINGS
+        ),
+        "acoustic": lambda: PocketSphinxRecognizer(
+            names, confidence="acoustic", endpoint_db=None, room_tone="white", settings=START_SETTINGS
+        ),
         "before": lambda: Before(names),
     }
 
@@ -87,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--limit", type=int, default=None, help="first N commands and sentences only")
     parser.add_argument(
         "--only",
-        choices=["isana", "start", "before"],
+        choices=["isana", "start", "acoustic", "before"],
         action="append",
         default=None,
         help="measure only this system (repeatable)",

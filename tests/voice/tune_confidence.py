@@ -19,8 +19,9 @@ from collections import defaultdict
 
 import numpy as np
 
+from isana.hmi.asr.calibration import CALIBRATION_CLIP, calibration_features
 from isana.hmi.asr.decision import STATE_CHANGING
-from isana.hmi.asr.pocketsphinx_backend import CALIBRATION_CLIP, PocketSphinxRecognizer, calibration_features
+from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
 from isana.intent import parse_intent
 from tests.voice.evalset import RATE, TUNING, demo_destinations, load_set, render
 

@@ -80,15 +80,18 @@ def quiet_spectrum(pcm: np.ndarray) -> tuple[float, np.ndarray | None]:
     return level, (mag if float(mag.max()) > 0 else None)
 
 
-def pad_with_room_tone(pcm: np.ndarray, pad_s: float, seed: int = 0) -> np.ndarray:
+def pad_with_room_tone(pcm: np.ndarray, pad_s: float, seed: int = 0, *, white: bool = False) -> np.ndarray:
     """``pad_s`` seconds of room tone before and after, with the recording's quiet part's spectrum.
 
     Noise of the level and spectral shape of :func:`quiet_spectrum` (white when there is no quiet
-    part to copy), from a fixed seed so decoding stays reproducible.
+    part to copy), from a fixed seed so decoding stays reproducible. ``white=True``: the pad
+    shipped until 2026-12-25 (flat noise at the 10th percentile of the 10 ms frames' deviation).
     """
     n_pad = int(pad_s * RATE_HZ)
     if n_pad == 0:
         return pcm
+    if white:
+        return _white_pad(pcm, n_pad, seed)
     level, mag = quiet_spectrum(pcm)
     rng = np.random.default_rng(seed)
     freqs = np.fft.rfftfreq(n_pad, 1.0 / RATE_HZ)
@@ -104,4 +107,17 @@ def pad_with_room_tone(pcm: np.ndarray, pad_s: float, seed: int = 0) -> np.ndarr
         return y / (y.std() + 1e-12) * level
 
     padded = np.concatenate([tone(), pcm.astype(np.float64), tone()])
+    return np.clip(np.round(padded), -32768, 32767).astype(np.int16)
+
+
+def _white_pad(pcm: np.ndarray, n_pad: int, seed: int) -> np.ndarray:
+    x = pcm.astype(np.float32)
+    if x.size >= 160:
+        frames = x[: x.size // 160 * 160].reshape(-1, 160)
+        floor = float(np.percentile(frames.std(axis=1), 10))
+    else:
+        floor = 0.0
+    level = min(max(floor, _TONE_MIN), _TONE_MAX)
+    rng = np.random.default_rng(seed)
+    padded = np.concatenate([rng.normal(0.0, level, n_pad), x, rng.normal(0.0, level, n_pad)])
     return np.clip(np.round(padded), -32768, 32767).astype(np.int16)

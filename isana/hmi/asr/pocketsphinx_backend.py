@@ -42,6 +42,7 @@ import numpy as np
 from isana.errors import BackendUnavailable
 from isana.hmi.asr.audio import DECODER_RATE_HZ, frame_energy_db, to_pcm16, trim_to_loudest_speaker
 from isana.hmi.asr.base import Recognition, RecognizerBase
+from isana.hmi.asr.calibration import SHIPPED, Calibration, calibration_features
 from isana.hmi.asr.decision import AcceptPolicy
 from isana.hmi.asr.frontend import highpass, pad_with_room_tone, suppress_stationary_noise
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
@@ -62,18 +63,12 @@ __all__ = [
     "suppress_stationary_noise",
 ]
 
-#: Utterances whose calibrated confidence is below this are rejected (questions); chosen on
-#: tests/voice/tuning_set.toml (tests/voice/tune_confidence.py): best mean accuracy over clean /
-#: 20 / 10 / 5 dB with >= 90 % of its out-of-grammar speech rejected, >= 75 % of it clean.
-DEFAULT_MIN_CONFIDENCE = 0.45
-#: Extra confidence cancel / stop / reset / confirm / rides need (same grid search, margins of at
-#: least 0.05 searched; +0.05 scored the same as +0.10 within 0.004, the larger one is kept).
-DEFAULT_STATE_MARGIN = 0.10
-#: A navigation needs this share of the base threshold (0.50; it is confirmed anyway, see below).
-DEFAULT_NAVIGATE_SHARE = 0.50 / 0.45
-#: A destination heard with at least this confidence (and no close neighbour) needs no
-#: confirmation: above every wrong navigation of the tuning set (highest 0.93).
-DEFAULT_SURE_ABOVE = 0.97
+#: The calibrated confidence's thresholds (questions; state-changing margin; a navigation's bar;
+#: a destination sure enough to start unconfirmed), chosen with the fit on the tuning set
+#: (tests/voice/tune_confidence.py): see isana.hmi.asr.calibration.SHIPPED.
+DEFAULT_MIN_CONFIDENCE = SHIPPED.min_confidence
+DEFAULT_STATE_MARGIN = SHIPPED.state_margin
+DEFAULT_SURE_ABOVE = SHIPPED.sure_above
 #: The session-start settings of the "acoustic" confidence (threshold, state margin, navigate
 #: share, sure above), kept so the benchmark can measure the earlier system.
 ACOUSTIC_POLICY = (0.328, 0.02, 0.5, 0.6)
@@ -90,17 +85,9 @@ DEFAULT_ENDPOINT_DB: float | None = 20.0
 #: (grammar vs. a competing word loop, isana.hmi.asr.verifier: measured, too slow to ship).
 CONFIDENCE_MODES = ("calibrated", "acoustic", "margin")
 DEFAULT_CONFIDENCE = "calibrated"
-#: The calibrated confidence: logistic regression of "the hypothesis is the command said" on
-#: (ln worst word, ln path/s, ln word score/s, covered, SNR/40 dB, ln words), standardized by
-#: the means and deviations below. Fitted by tests/voice/tune_confidence.py on the tuning set.
-CALIBRATION_MEAN = (-0.5881, -0.35, -0.4601, 0.8746, 0.8678, 1.1303)
-CALIBRATION_SCALE = (0.167, 0.1167, 0.1264, 0.1794, 0.2389, 0.6066)
-CALIBRATION_WEIGHTS = (0.9339, 0.278, 1.0175, 0.6415, 0.6411, -1.1007)
-CALIBRATION_BIAS = -0.348
-#: Each standardized feature is clipped to this many deviations: beyond the range it was fitted
-#: on (a studio-quiet recording's 75 dB SNR, where the tuning set's cleanest is about 45 dB) a
-#: straight line says nothing, and must not make a guess sure.
-CALIBRATION_CLIP = 2.0
+#: The room tone padded around an utterance: "shaped" like the recording's quietest part, or
+#: "white" (flat; shipped until 2026-12-25, heard as "find ..." in low-frequency noise).
+ROOM_TONES = ("shaped", "white")
 #: Frequent words in the competing loop (plus the grammar's own words).
 DEFAULT_LOOP_WORDS = 100
 #: Margin (per frame, grammar minus loop) at which the confidence is 0.5, and its scale.
@@ -168,6 +155,8 @@ class PocketSphinxRecognizer(RecognizerBase):
         endpoint_db: float | None = DEFAULT_ENDPOINT_DB,
         confidence: str = DEFAULT_CONFIDENCE,
         loop_words: int = DEFAULT_LOOP_WORDS,
+        calibration: Calibration = SHIPPED,
+        room_tone: str = "shaped",
     ) -> None:
         try:
             import pocketsphinx
@@ -177,14 +166,12 @@ class PocketSphinxRecognizer(RecognizerBase):
             ) from None
         self.grammar = grammar or load_grammar()
         self.destinations = tuple(destinations)
-        self.policy = accept_policy(confidence, min_confidence, state_margin, sure_above)
+        self.calibration = calibration
+        self.policy = accept_policy(confidence, min_confidence, state_margin, sure_above, calibration)
         self.min_confidence = self.policy.min_confidence
-        if cmn not in CMN_MODES:
-            raise ValueError(f"cmn must be one of {CMN_MODES}, got {cmn!r}")
-        self.cmn = cmn
-        if confidence not in CONFIDENCE_MODES:
-            raise ValueError(f"confidence must be one of {CONFIDENCE_MODES}, got {confidence!r}")
-        self.confidence_mode = confidence
+        self.cmn = _choice("cmn", cmn, CMN_MODES)
+        self.confidence_mode = _choice("confidence", confidence, CONFIDENCE_MODES)
+        self.room_tone = _choice("room_tone", room_tone, ROOM_TONES)
         self.endpoint_db = endpoint_db
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
@@ -260,13 +247,13 @@ class PocketSphinxRecognizer(RecognizerBase):
             return Recognition("", None, 0.0, duration_s=duration_s)
         if self.endpoint_db is not None:
             pcm = trim_to_loudest_speaker(pcm, self.endpoint_db)
-        pcm = pad_with_room_tone(pcm, self.pad_s)
+        pcm = pad_with_room_tone(pcm, self.pad_s, white=self.room_tone == "white")
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
         if heard and self._verifier is not None:
             confidence = self._margin_confidence(pcm.tobytes())
         elif heard and self.confidence_mode == "calibrated":
-            confidence = calibrated_confidence(self.last_features, len(heard.split()))
+            confidence = self.calibration.confidence(self.last_features, len(heard.split()))
         intent = parse_intent(heard, self.destinations, self.grammar) if heard else None
         if not self.policy.accepts(intent, confidence):
             return Recognition("", None, confidence, heard=heard, duration_s=duration_s)
@@ -370,11 +357,16 @@ class PocketSphinxRecognizer(RecognizerBase):
 
 
 def accept_policy(
-    confidence: str, min_confidence: float | None, state_margin: float | None, sure_above: float | None
+    confidence: str,
+    min_confidence: float | None,
+    state_margin: float | None,
+    sure_above: float | None,
+    calibration: Calibration = SHIPPED,
 ) -> AcceptPolicy:
     """The thresholds of a confidence mode, each overridable (None: the mode's tuned value)."""
+    c = calibration
     base = (
-        (DEFAULT_MIN_CONFIDENCE, DEFAULT_STATE_MARGIN, DEFAULT_NAVIGATE_SHARE, DEFAULT_SURE_ABOVE)
+        (c.min_confidence, c.state_margin, c.navigate / c.min_confidence, c.sure_above)
         if confidence == "calibrated"
         else ACOUSTIC_POLICY
     )
@@ -386,27 +378,17 @@ def accept_policy(
     )
 
 
-def calibration_features(features: tuple[float, ...], n_words: int) -> tuple[float, ...]:
-    """The calibrated confidence's inputs from the decode's scores (the tuning script fits on these)."""
-    path, words, worst, covered, snr_db = features
-    return (
-        math.log(max(worst, 1e-6)),
-        math.log(max(path, 1e-6)),
-        math.log(max(words, 1e-6)),
-        covered,
-        snr_db / 40.0,
-        math.log(max(n_words, 1)),
-    )
+def calibrated_confidence(
+    features: tuple[float, ...], n_words: int, calibration: Calibration = SHIPPED
+) -> float:
+    """P(the hypothesis is the command said) from the decode's scores (:class:`Calibration`)."""
+    return calibration.confidence(features, n_words)
 
 
-def calibrated_confidence(features: tuple[float, ...], n_words: int) -> float:
-    """P(the hypothesis is the command said) from the decode's scores (see CALIBRATION_WEIGHTS)."""
-    x = calibration_features(features, n_words)
-    z = CALIBRATION_BIAS + sum(
-        w * min(max((v - m) / s, -CALIBRATION_CLIP), CALIBRATION_CLIP)
-        for w, v, m, s in zip(CALIBRATION_WEIGHTS, x, CALIBRATION_MEAN, CALIBRATION_SCALE)
-    )
-    return 1.0 / (1.0 + math.exp(-max(min(z, 50.0), -50.0)))
+def _choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
+    return value
 
 
 def _frame_energy_db(pcm: np.ndarray) -> np.ndarray:

@@ -1,0 +1,76 @@
+"""PocketSphinx's calibrated confidence: a logistic model of the decode's scores, and its thresholds.
+
+P(the hypothesis is the command that was said) from six scores of one decode — ln *worst word*,
+ln *path*/s, ln *word score*/s, *covered*, SNR/40 dB and ln(number of words) (defined in
+:mod:`isana.hmi.asr.pocketsphinx_backend`) — each standardized and clipped to ±2 deviations.
+Weights and thresholds are fitted on ``tests/voice/tuning_set.toml`` only
+(``python -m tests.voice.tune_confidence``, which prints a :class:`Calibration` to paste here).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["CALIBRATION_CLIP", "MAIN_2026_12_25", "SHIPPED", "Calibration", "calibration_features"]
+
+#: Each standardized feature is clipped to this many deviations: beyond the range it was fitted
+#: on (a studio-quiet recording's 75 dB SNR, where the tuning set's cleanest is about 45 dB) a
+#: straight line says nothing, and must not make a guess sure.
+CALIBRATION_CLIP = 2.0
+
+
+@dataclass(frozen=True, slots=True)
+class Calibration:
+    """A fitted logistic model and the thresholds chosen on its outputs."""
+
+    mean: tuple[float, ...]
+    scale: tuple[float, ...]
+    weights: tuple[float, ...]
+    bias: float
+    #: questions need this; state-changing commands this plus ``state_margin``
+    min_confidence: float
+    state_margin: float
+    #: a navigation's threshold (it is asked back anyway below ``sure_above``)
+    navigate: float
+    #: a destination heard this surely (and not confusable) starts without confirmation
+    sure_above: float
+
+    def confidence(self, features: tuple[float, ...], n_words: int) -> float:
+        """P(the hypothesis is the command said) from the decode's scores."""
+        x = calibration_features(features, n_words)
+        z = self.bias + sum(
+            w * min(max((v - m) / s, -CALIBRATION_CLIP), CALIBRATION_CLIP)
+            for w, v, m, s in zip(self.weights, x, self.mean, self.scale)
+        )
+        return 1.0 / (1.0 + math.exp(-max(min(z, 50.0), -50.0)))
+
+
+def calibration_features(features: tuple[float, ...], n_words: int) -> tuple[float, ...]:
+    """The calibrated confidence's inputs from the decode's scores (the tuning script fits on these)."""
+    path, words, worst, covered, snr_db = features
+    return (
+        math.log(max(worst, 1e-6)),
+        math.log(max(path, 1e-6)),
+        math.log(max(words, 1e-6)),
+        covered,
+        snr_db / 40.0,
+        math.log(max(n_words, 1)),
+    )
+
+
+#: As shipped on main at cef70bd (white room-tone pad), kept so the benchmark can measure it:
+#: thresholds 0.45 / +0.10 / 0.50 (grid search, >= 90 % of the tuning set's other speech rejected
+#: and >= 75 % of it clean), sure above 0.97 (the highest wrong navigation of the tuning set: 0.93).
+MAIN_2026_12_25 = Calibration(
+    mean=(-0.5881, -0.35, -0.4601, 0.8746, 0.8678, 1.1303),
+    scale=(0.167, 0.1167, 0.1264, 0.1794, 0.2389, 0.6066),
+    weights=(0.9339, 0.278, 1.0175, 0.6415, 0.6411, -1.1007),
+    bias=-0.348,
+    min_confidence=0.45,
+    state_margin=0.10,
+    navigate=0.50,
+    sure_above=0.97,
+)
+
+SHIPPED = MAIN_2026_12_25
