@@ -61,7 +61,12 @@ class PlaceSettings:
     """describe(): outside every region but this close to a door, the user is "at the door"."""
     around_m: float = 5.0
     """around(): the default radius."""
-    around_max_items: int = 6
+    around_max_items: int = 3
+    """around(): the nearest this many are said (about 2.5 s each); asking again says the next."""
+    around_more_s: float = 30.0
+    """around() asked again within this time, less than ``around_same_m`` from where it was
+    asked, goes on with what was not said yet (0: always from the nearest)."""
+    around_same_m: float = 1.0
     distance_unit: DistanceUnit = "steps"
     step_m: float = 0.7
     ttl_s: float = 4.0
@@ -165,6 +170,8 @@ class _State:
     pending: tuple[int, int] | None = None
     pending_since_ns: int = 0
     marks: dict[tuple[int, str, int], _Mark] = field(default_factory=dict)
+    #: the last "what is around": (stamp_ns, level, x_m, y_m, names said since the first page)
+    around: tuple[int, int, float, float, frozenset[str]] | None = None
 
 
 class PlaceTracker:
@@ -395,19 +402,41 @@ class PlaceTracker:
         return text + "."
 
     def around(self, pose: Pose, radius_m: float | None = None) -> str:
-        """The "what is around" answer: nearest doors, POIs and connectors, nearest first."""
+        """The "what is around" answer: the nearest doors, POIs and connectors, nearest first.
+
+        A few at a time (``around_max_items``), so the answer does not hold up guidance for
+        long; asked again soon at about the same spot, it goes on with the ones not said yet."""
         s = self.settings
         radius = s.around_m if radius_m is None else radius_m
         reach = self._words(radius)
         region = self.region_at(pose) or self.place
         items = self._nearby(pose, radius, region)
         if not items:
+            self._state.around = None
             return f"Nothing mapped within {reach}."
-        shown = items[: s.around_max_items]
+        said = self._said_around(pose)
+        rest = [it for it in items if it[1] not in said] or items
+        if len(rest) == len(items):
+            said = frozenset()
+        shown = rest[: max(1, s.around_max_items)]
+        said = said | {name for _, name, _, _ in shown}
+        more = sum(1 for it in items if it[1] not in said)
+        self._state.around = (pose.stamp_ns, pose.level, pose.x_m, pose.y_m, said) if more else None
         parts = [f"{name}, {self._direction(pose, x, y, d)}" for d, name, x, y in shown]
-        more = len(items) - len(shown)
-        tail = f"; and {more} more" if more > 0 else ""
-        return f"Within {reach}: " + "; ".join(parts) + tail + "."
+        head = f"Within {reach}: " if len(rest) == len(items) else f"Also within {reach}: "
+        tail = f"; {more} more, ask again for {'it' if more == 1 else 'them'}" if more > 0 else ""
+        return head + "; ".join(parts) + tail + "."
+
+    def _said_around(self, pose: Pose) -> frozenset[str]:
+        """Names the last "what is around" said, if it was asked recently close by."""
+        last, s = self._state.around, self.settings
+        if last is None:
+            return frozenset()
+        stamp_ns, level, x, y, said = last
+        recent = 0 <= pose.stamp_ns - stamp_ns <= s.around_more_s * _NS_PER_S
+        if level != pose.level or not recent or math.hypot(pose.x_m - x, pose.y_m - y) > s.around_same_m:
+            return frozenset()
+        return said
 
 
 _DOOR_OF = re.compile(r"^(?:the\s+)?(?:door\s+(?:of|to)\s+(?P<a>.+)|(?P<b>.+?)(?:'s|s')?\s+door)$",

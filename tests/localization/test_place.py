@@ -195,3 +195,27 @@ def test_long_distances_round_to_fives_like_guidance_and_a_phrasebook_can_word_t
     tracker = PlaceTracker(build_demo_map(), distance_words=lambda d: f"{d:.0f} m")
     text = tracker.around(Pose(7.5, 1.0, NORTH, 1), 2.0)
     assert text == "Within 2 m: the door of room 102, 1 m at 12 o'clock."
+
+
+def test_what_is_around_says_a_few_and_goes_on_when_asked_again(demo_building):
+    """Issue 17: a 6-item answer took 7-22 s and held up the directions; now the nearest three,
+    and asking again soon at the same spot says the rest (then starts over)."""
+    tracker = PlaceTracker(demo_building)
+    s = 1_000_000_000
+
+    def ask(t_s: float, x: float = 14.0) -> str:
+        return tracker.around(Pose(x, 4.5, 0.0, 1, stamp_ns=int(t_s * s)), 5.0)
+
+    first = ask(0.0)
+    assert first.startswith("Within 7 steps: ") and first.count(" o'clock") == 3, first
+    assert first.endswith("; 1 more, ask again for it."), first
+    second = ask(10.0)
+    assert second.startswith("Also within 7 steps: ") and second.count(" o'clock") == 1, second
+    said = [part.split(",")[0] for part in (first + " " + second).replace("Also within 7 steps: ", "; ")
+            .replace("Within 7 steps: ", "").split("; ") if "o'clock" in part]
+    assert len(said) == len(set(said)) == 4, said
+    assert ask(20.0) == first  # everything was said: from the nearest again
+    ask(30.0)
+    assert ask(61.0) == first  # too long after
+    ask(70.0)
+    assert ask(71.0, x=15.5).startswith("Within 7 steps: ")  # moved on: from the nearest
