@@ -10,6 +10,7 @@ line DOUBLE_LINE_GAP_M apart, overlapping it for at least half the shorter one, 
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -89,6 +90,8 @@ def _pairs(
 OPENING_WIDTH_M = (0.6, 1.8)  # a doorway's clear width between its jambs, up to a double door
 GAP_RULE = "doorway gap between wall ends"
 _OPENING_ALIGN_COS = float(np.cos(np.radians(10.0)))
+_DRAWING_TOL_M = 0.02  # a 1.8 m opening drawn 1.81 m apart is still a double door
+_RUN_ON_M = 0.05  # a wall drawn within half this of the point this far beyond a line's end runs on
 
 
 def wall_openings(walls: list[PlanShape], rule: str) -> list[DoorSwing]:
@@ -100,16 +103,30 @@ def wall_openings(walls: list[PlanShape], rule: str) -> list[DoorSwing]:
     e, h, sa, sb = wall_segment_ends(walls)
     if len(e) < 2 or len(e) > 200_000:
         return []
-    pairs = cKDTree(e).query_pairs(OPENING_WIDTH_M[1], output_type="ndarray")
+    lo, hi = OPENING_WIDTH_M[0], OPENING_WIDTH_M[1] + _DRAWING_TOL_M
+    pairs = cKDTree(e).query_pairs(math.hypot(hi, DOUBLE_LINE_GAP_M[1]), output_type="ndarray")
     if not len(pairs):
         return []
     i, j = pairs[:, 0], pairs[:, 1]
     gap = e[j] - e[i]
     width = np.hypot(gap[:, 0], gap[:, 1])
-    ok = width >= OPENING_WIDTH_M[0]
+    # the clear width is measured along the wall (a pair across a double wall's two faces is a
+    # wall's thickness longer on the diagonal)
+    along = np.abs((gap * h[i]).sum(axis=1))
+    ok = (along >= lo) & (along <= hi)
     u = gap / np.maximum(width, 1e-9)[:, None]
     ok &= ((h[i] * u).sum(axis=1) >= _OPENING_ALIGN_COS) & ((h[j] * -u).sum(axis=1) >= _OPENING_ALIGN_COS)
     i, j = i[ok], j[ok]
+    # each line must really stop: no wall runs on from its end (a face drawn in pieces, a
+    # junction with a mullion or a cross wall is no jamb: pairs across a double wall's two faces
+    # there were false doorways in a wall drawn whole), and it must not butt into a wall running
+    # across its end (two partitions meeting a corridor's walls face each other across it)
+    ends = np.unique(np.concatenate([i, j]))
+    runs_on = np.zeros(len(e), dtype=bool)
+    runs_on[ends] = _crossed(e[ends] + _RUN_ON_M * h[ends], sa, sb, tol=_RUN_ON_M / 2)
+    runs_on[ends] |= _butts(ends, e, h, (sa, sb))
+    keep = ~(runs_on[i] | runs_on[j])
+    i, j = i[keep], j[keep]
     mids = (e[i] + e[j]) / 2
     clear = ~_crossed(mids, sa, sb)
     found = [(e[a], e[b]) for a, b in zip(i[clear], j[clear], strict=True)]
@@ -145,10 +162,45 @@ def wall_segment_ends(walls: list[PlanShape]) -> tuple[np.ndarray, np.ndarray, n
     return np.array(ends), np.array(heads), np.array(seg_a), np.array(seg_b)
 
 
-def _crossed(mids: np.ndarray, sa: np.ndarray, sb: np.ndarray) -> np.ndarray:
-    """Per gap, whether any wall segment passes within 5 cm of its middle (a window, a sill)."""
+def _butts(ends: np.ndarray, e: np.ndarray, h: np.ndarray, segs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Per end (indices into ``e``), whether another wall passes through it, reaching at least
+    _RUN_ON_M to both sides of the line (a T-junction). A jamb's cap, or a corner, reaches one
+    side only."""
     from scipy.spatial import cKDTree
 
+    sa, sb = segs
+    out = np.zeros(len(ends), dtype=bool)
+    if not len(ends):
+        return out
+    d = sb - sa
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
+    mids = (sa + sb) / 2
+    tree = cKDTree(mids)
+    for k, idx in enumerate(ends):
+        p, head = e[idx], h[idx]
+        near = np.asarray(tree.query_ball_point(p, float(length.max()) / 2 + _RUN_ON_M), dtype=int)
+        near = near[near != idx // 2]  # not the line's own segment
+        if not len(near):
+            continue
+        rel = p - sa[near]
+        t = np.clip((rel * d[near]).sum(axis=1) / length[near] ** 2, 0.0, 1.0)
+        off = rel - t[:, None] * d[near]
+        touching = near[np.hypot(off[:, 0], off[:, 1]) < _RUN_ON_M / 2]
+        if not len(touching):
+            continue
+        normal = np.array([-head[1], head[0]])
+        reach = np.concatenate([(sa[touching] - p) @ normal, (sb[touching] - p) @ normal])
+        out[k] = bool(reach.min() < -_RUN_ON_M and reach.max() > _RUN_ON_M)
+    return out
+
+
+def _crossed(mids: np.ndarray, sa: np.ndarray, sb: np.ndarray, tol: float = 0.05) -> np.ndarray:
+    """Per point, whether any wall segment passes within ``tol`` of it (a window, a sill across a
+    gap's middle)."""
+    from scipy.spatial import cKDTree
+
+    if not len(mids):
+        return np.zeros(0, dtype=bool)
     d = sb - sa
     length = np.hypot(d[:, 0], d[:, 1])
     pieces = np.maximum(np.ceil(length / 0.5), 1).astype(int)  # index points at most 0.5 m apart
@@ -164,7 +216,7 @@ def _crossed(mids: np.ndarray, sa: np.ndarray, sb: np.ndarray) -> np.ndarray:
         rel = mids[k] - sa[segs]
         t = np.clip((rel * d[segs]).sum(axis=1) / np.maximum(length[segs] ** 2, 1e-12), 0.0, 1.0)
         off = rel - t[:, None] * d[segs]
-        out[k] = bool((np.hypot(off[:, 0], off[:, 1]) < 0.05).any())
+        out[k] = bool((np.hypot(off[:, 0], off[:, 1]) < tol).any())
     return out
 
 

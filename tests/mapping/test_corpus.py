@@ -68,6 +68,7 @@ CORPUS: dict[str, Expect] = {
         merged=0,
     ),
     # rooms drawn on layers named for their numbers; no door symbols: doorways are wall gaps
+    # (181: 29 false gaps dropped, where lines run on or butt into a wall, judged by eye)
     "mit_medialab_E15_floor3_ML_3.dxf": Expect(
         "cm", (95.0, 59.0), 50, 180, ("E15-344", "E14-348P", "E15-368"), outside=0, merged=0
     ),
@@ -90,8 +91,9 @@ CORPUS: dict[str, Expect] = {
     "roomsize_office_ground_floor_lhs.dxf": Expect(
         "m", (35.0, 28.0), 3, 28, ("LIFT 4", "G03", "G01-02"), outside=0, merged=0, unnamed=("Riser",)
     ),
-    # no door symbols at all (arcs are the curved facade): doorways are the gaps in its walls
-    "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 110),
+    # no door symbols at all (arcs are the curved facade): doorways are the gaps in its walls;
+    # its lecture rooms' 1.8 m doorways are drawn 1.81 m apart
+    "shanghaitech_SIST_F3_filtered.dxf": Expect("mm", (168.0, 93.0), 0, 140),
 }
 SLOW = {"daoshi_floor3.dxf", "proxymix_escaldes_school.dxf", "roomsize_office_ground_floor_lhs.dxf"}
 REFUSED = {

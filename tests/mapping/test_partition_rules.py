@@ -179,3 +179,79 @@ def test_a_plan_without_door_symbols_gets_its_doorways_from_the_gaps(tmp_path: P
     assert sorted(d.x_m for d in lvl.doors) == [pytest.approx(2.45, abs=0.15), pytest.approx(8.45, abs=0.15)]
     assert all(d.width_m == pytest.approx(0.9, abs=0.1) for d in lvl.doors)
     assert "no_doors" not in _codes(smap)
+
+
+def _gap_rule_plan(tmp_path: Path, name: str, draw, south: float = 0.0) -> SemanticMap:  # type: ignore[no-untyped-def]
+    """No door symbol anywhere (so doorways come from wall gaps): a 12 m corridor (y ``south``-2)
+    whose north wall is drawn by ``draw(msp)``, and room 101 (x 0-6) north of it with a bare
+    0.9 m doorway (x 2-2.9) in that wall's west half, room 102 (x 6-12) east of it."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    w = {"layer": "A-WALL"}
+    msp.add_lwpolyline([(0, 2), (0, south), (12, south), (12, 2)], dxfattribs=w)
+    msp.add_lwpolyline([(0, 2.2), (0, 6), (12, 6), (12, 2.2)], dxfattribs=w)
+    msp.add_line((6, 2.2), (6, 6), dxfattribs=w)
+    for y in (2.0, 2.2):  # room 101's doorway, capped jambs
+        msp.add_line((0, y), (2, y), dxfattribs=w)
+        msp.add_line((2.9, y), (6, y), dxfattribs=w)
+    msp.add_line((2, 2), (2, 2.2), dxfattribs=w)
+    msp.add_line((2.9, 2), (2.9, 2.2), dxfattribs=w)
+    draw(msp, w)
+    for text, x in (("101", 3.0), ("102", 9.0)):
+        msp.add_text(text, height=0.3, dxfattribs={"layer": "A-AREA-IDEN"}).set_placement((x, 4.5))
+    p = tmp_path / f"{name}.dxf"
+    doc.saveas(p)
+    return _build(p)
+
+
+def test_a_wall_drawn_whole_in_pieces_has_no_doorway(tmp_path: Path) -> None:
+    """Room 102's wall drawn whole, its two faces in pieces broken at different places (at a
+    mullion tick and further on): the pieces' ends face each other on the diagonal, 1.2 m apart,
+    but each line runs on from its end, so no doorway."""
+
+    def whole(msp, w) -> None:  # type: ignore[no-untyped-def]
+        msp.add_line((6, 2.0), (8, 2.0), dxfattribs=w)
+        msp.add_line((8, 2.0), (12, 2.0), dxfattribs=w)
+        msp.add_line((6, 2.2), (9.2, 2.2), dxfattribs=w)
+        msp.add_line((9.2, 2.2), (12, 2.2), dxfattribs=w)
+        msp.add_line((8, 2.0), (8, 2.2), dxfattribs=w)  # the tick
+
+    lvl = _gap_rule_plan(tmp_path, "whole", whole).levels[0]
+    assert [d.x_m for d in lvl.doors] == [pytest.approx(2.45, abs=0.15)]
+    assert [(r.label, len(r.door_ids)) for r in lvl.rooms] == [("101", 1), ("102", 0)]
+
+
+def test_partitions_meeting_a_corridor_across_it_are_no_doorway(tmp_path: Path) -> None:
+    """A partition north of the corridor and one south of it both end on the corridor's walls
+    (T-junctions), facing each other 1.7 m apart across it: no doorway across the corridor."""
+
+    def whole(msp, w) -> None:  # type: ignore[no-untyped-def]
+        for y in (2.0, 2.2):
+            msp.add_line((6, y), (12, y), dxfattribs=w)
+        msp.add_line((9, 0.3), (9, -3), dxfattribs=w)  # a partition south of the corridor ...
+        msp.add_lwpolyline([(6, 0.3), (6, -3), (12, -3), (12, 0.3)], dxfattribs=w)
+
+    def across(msp, w) -> None:  # type: ignore[no-untyped-def]
+        whole(msp, w)
+        msp.add_line((9, 2.0), (9, 2.2), dxfattribs=w)  # ... and one north of it, through the wall
+        msp.add_line((9, 2.2), (9, 6), dxfattribs=w)
+
+    lvl = _gap_rule_plan(tmp_path, "across", across, south=0.3).levels[0]
+    assert not [d for d in lvl.doors if abs(d.x_m - 9) < 0.3]
+    assert [d.x_m for d in lvl.doors] == [pytest.approx(2.45, abs=0.15)]
+
+
+def test_a_double_door_opening_drawn_a_little_over_1_8_m_is_a_doorway(tmp_path: Path) -> None:
+    """Room 102's doorway drawn 1805 mm wide (a double door; CAD sizes are rarely exact)."""
+
+    def double(msp, w) -> None:  # type: ignore[no-untyped-def]
+        for y in (2.0, 2.2):
+            msp.add_line((6, y), (8, y), dxfattribs=w)
+            msp.add_line((9.805, y), (12, y), dxfattribs=w)
+        msp.add_line((8, 2.0), (8, 2.2), dxfattribs=w)
+        msp.add_line((9.805, 2.0), (9.805, 2.2), dxfattribs=w)
+
+    lvl = _gap_rule_plan(tmp_path, "double", double).levels[0]
+    assert sorted(round(d.width_m, 2) for d in lvl.doors) == [0.9, pytest.approx(1.8, abs=0.03)]
+    assert [(r.label, len(r.door_ids)) for r in lvl.rooms] == [("101", 1), ("102", 1)]
