@@ -371,45 +371,12 @@ async def test_a_live_source_that_goes_quiet_is_said_as_camera_lost(tmp_path, mo
 def _speak_into_a_fake_microphone(tmp_path, monkeypatch, *phrases: str) -> None:
     """Real espeak-ng speech of ``phrases`` (with room tone around it) as the microphone: each
     push to talk hears the next phrase."""
-    import shutil
-    import subprocess
-    import wave
-
-    import numpy as np
-
-    if shutil.which("espeak-ng") is None:
-        pytest.skip("espeak-ng is not installed")
-    recordings = []
-    for phrase in phrases:
-        wav = tmp_path / "phrase.wav"
-        subprocess.run(["espeak-ng", "-w", str(wav), "-s", "150", phrase], check=True,
-                       capture_output=True)
-        with wave.open(str(wav)) as fh:
-            rate = fh.getframerate()
-            speech = np.frombuffer(fh.readframes(fh.getnframes()), dtype=np.int16)
-        quiet = np.zeros(rate // 2, dtype=np.int16)
-        recordings.append(np.concatenate([quiet, speech, quiet]))
-
     import isana.hmi.asr.microphone as mic
+    from tests.tui.fake_microphone import spoken, stream_factory
 
-    class FakeStream:
-        def __init__(self, rate_hz, callback):
-            self.rate_hz, self.callback = rate_hz, callback
-
-        def start(self):
-            from isana.hmi.asr.audio import to_pcm16
-
-            audio = recordings.pop(0) if len(recordings) > 1 else recordings[0]
-            pcm = to_pcm16(audio.astype(np.float32) / 32768.0, rate, self.rate_hz)
-            self.callback(pcm.reshape(-1, 1), len(pcm), None, None)
-
-        def stop(self):
-            pass
-
-        def close(self):
-            pass
-
-    monkeypatch.setattr(mic, "sounddevice_stream", lambda device=None: FakeStream)
+    recordings = [spoken(tmp_path, phrase) for phrase in phrases]
+    factory = stream_factory([audio for audio, _ in recordings], recordings[0][1])
+    monkeypatch.setattr(mic, "sounddevice_stream", lambda device=None: factory)
 
 
 async def _talk(pilot, app, until: str) -> None:

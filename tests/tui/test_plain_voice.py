@@ -6,9 +6,7 @@ import argparse
 import io
 import shutil
 import subprocess
-import wave
 
-import numpy as np
 import pytest
 
 from isana_tui.plain import PlainConsole
@@ -104,30 +102,11 @@ def test_a_missing_or_broken_recording_is_one_line(tmp_path):
 
 def test_push_to_talk_hears_the_microphone(tmp_path):
     """``v``, speak, ``v``: a fake microphone stream carries real speech."""
-    from isana.hmi.asr.audio import to_pcm16
+    from tests.tui.fake_microphone import spoken, stream_factory
 
-    path = _wav(tmp_path, "where am i")
-    with wave.open(path) as fh:
-        rate = fh.getframerate()
-        speech = np.frombuffer(fh.readframes(fh.getnframes()), dtype=np.int16)
-    audio = np.concatenate([np.zeros(rate // 2, np.int16), speech, np.zeros(rate // 2, np.int16)])
-
-    class Stream:
-        def __init__(self, rate_hz, callback):
-            self.rate_hz, self.callback = rate_hz, callback
-
-        def start(self):
-            pcm = to_pcm16(audio.astype(np.float32) / 32768.0, rate, self.rate_hz)
-            self.callback(pcm.reshape(-1, 1), len(pcm), None, None)
-
-        def stop(self):
-            pass
-
-        def close(self):
-            pass
-
+    audio, rate = spoken(tmp_path, "where am i")
     console, out = _console(tmp_path, min_confidence=None)
-    console.voice._stream_factory = Stream
+    console.voice._stream_factory = stream_factory([audio], rate)
     try:
         console.handle("v")
         assert "Listening. Type v again" in out.getvalue()
