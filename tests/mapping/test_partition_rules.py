@@ -78,7 +78,7 @@ def test_a_partition_drawn_on_the_door_layer_or_as_double_lines_bounds_the_rooms
 
 def test_a_single_line_on_an_unrecognised_layer_is_no_wall(tmp_path: Path) -> None:
     """The line is no wall, so the two labels share one space: it is split between them by
-    walking distance (reported), not along the line because it were a wall."""
+    walking distance (reported), not along the line as if it were a wall."""
     smap = _build(_plan(tmp_path, "single line"))
     assert "two_labels" not in _codes(smap)
     issue = next(i for i in smap.issues if i.code == "split_region")
