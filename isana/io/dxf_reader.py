@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sized
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,6 +33,9 @@ __all__ = ["EntityReader", "MAX_BLOCK_DEPTH", "PROGRESS_STEP", "repair_text", "s
 MAX_BLOCK_DEPTH = 16
 PROGRESS_STEP = 25_000  # entities between progress reports
 FLATTEN_TOL_M = 0.02  # metres of sagitta when flattening curves
+#: a block reference at least this large (metres), and at least half the drawing's bulk, is a
+#: part of the plan (a bound XREF, a floor pasted as one block), not an object in it
+PLAN_BLOCK_M = 10.0
 
 
 def repair_text(text: str, encodings: tuple[str, ...] = ("gb18030", "cp1252")) -> str:
@@ -77,6 +80,9 @@ class EntityReader:
     _batch: ShapeBatch = field(default_factory=ShapeBatch)
     _arcs: ArcTemplates | None = None
     _stacks: dict[str, StackedBlock] = field(default_factory=dict)
+    plan_extent_m: float = 0.0  # the drawing's bulk across (the unit evidence's extent)
+    _plan_blocks: dict[tuple[str, float], float] = field(default_factory=dict)
+    _layout_size: int = 0
 
     def __post_init__(self) -> None:
         try:  # the code page the header declares is the first guess for undecodable names
@@ -98,6 +104,7 @@ class EntityReader:
         """Read every entity of a layout; ``progress(n)`` is called every PROGRESS_STEP entities."""
         tol = FLATTEN_TOL_M / max(self.scale, 1e-9)
         self._arcs = ArcTemplates(tol)
+        self._layout_size = len(layout) if isinstance(layout, Sized) else 0
         batch = self._batch
         for n, entity in enumerate(layout, start=1):
             if progress is not None and n % PROGRESS_STEP == 0:
@@ -106,6 +113,9 @@ class EntityReader:
             self.counts[dxftype] += 1
             handle = str(vars(entity.dxf).get("handle", "") or "")
             try:
+                if dxftype == "INSERT" and self._plan_block(entity, tol):
+                    self._read_plan_block(entity, tol, handle)
+                    continue
                 locals_, texts = self._read_entity(entity, tol, depth=0)
             except MapError:
                 raise
@@ -252,6 +262,63 @@ class EntityReader:
                 out_t.append(text_entity(attrib, str(attrib.dxf.get("layer", layer) or layer)))
         return out, out_t
 
+    def _plan_block(self, e: Any, tol: float) -> bool:
+        """Whether a modelspace block reference is a part of the plan rather than an object: the
+        block holds more entities than the rest of modelspace and spans at least PLAN_BLOCK_M
+        and half the drawing's bulk (a plan bound from an XREF or pasted as one block). Its
+        contents are then read as modelspace entities."""
+        if is_grid(e):
+            return False
+        name = str(e.dxf.name)
+        scale = _reference_scale(e)
+        key = (name, scale)
+        if key not in self._plan_blocks:
+            block = self.doc.blocks.get(name)
+            across = 0.0
+            if (
+                block is not None
+                and len(block) >= max(self._layout_size, 1)
+                and not (block.block is not None and block.block.is_xref)
+            ):
+                across = _across(self._block_contents(name, tol, 0)[0]) * scale * self.scale
+            self._plan_blocks[key] = across
+        across = self._plan_blocks[key]
+        return across >= max(PLAN_BLOCK_M, 0.5 * self.plan_extent_m)
+
+    def _read_plan_block(self, e: Any, tol: float, handle: str) -> None:
+        """A block that is part of the plan: each entity in it as if drawn in modelspace."""
+        name = str(e.dxf.name)
+        block = self.doc.blocks.get(name)
+        layer = str(vars(e.dxf).get("layer", "0") or "0")
+        m = plain_insert_matrix(vars(e.dxf), self._base_point(name, block))
+        if m is None:
+            m = insert_matrix(e, self._base_point(name, block))
+        self.issues.append(
+            MapIssue(
+                "plan_block",
+                f"block {name!r} spans {self._plan_blocks[(name, _reference_scale(e))]:.0f} m: "
+                "read as part of the plan, not as an object",
+            )
+        )
+        for n, sub in enumerate(block):
+            if sub.dxftype() == "ATTDEF":
+                continue
+            sub_handle = f"{handle}/{vars(sub.dxf).get('handle', '') or n}"
+            locals_, texts = self._read_entity(sub, tol, depth=1)
+            for loc in locals_:
+                arc = None if loc.arc is None else apply_matrix(m, loc.arc)
+                pts = apply_matrix(m, loc.pts) if loc.pts.ndim == 2 and len(loc.pts) else loc.pts
+                sub_layer = layer if loc.layer == "0" else loc.layer
+                self._batch.add(
+                    Local(pts, loc.closed, sub_layer, loc.dxftype, arc, loc.arc_full, loc.ratio, loc.block),
+                    sub_handle,
+                )
+            for t in texts:
+                pos = apply_matrix(m, t.pos[None, :])[0]
+                hv = apply_matrix(m, t.height_vec[None, :], translate=False)[0]
+                sub_layer = layer if t.layer == "0" else t.layer
+                self._emit_text(LocalText(t.text, pos, hv, sub_layer, t.dxftype, t.block), sub_handle)
+
     def _stacked(self, name: str, prims: list[Local]) -> StackedBlock | None:
         if not prims:
             return None
@@ -297,3 +364,18 @@ class EntityReader:
         self._in_progress.discard(name)
         self._blocks[name] = (prims, texts)
         return prims, texts
+
+
+def _reference_scale(e: Any) -> float:
+    """A block reference's larger scale factor (absolute, rounded: a cache key)."""
+    dxf = vars(e.dxf)
+    return round(max(abs(float(dxf.get(k, 1.0) or 1.0)) for k in ("xscale", "yscale")), 6)
+
+
+def _across(prims: list[Local]) -> float:
+    """The larger side of the primitives' bounding box (their own units; 0 for none)."""
+    pts = [p.pts[:, :2] for p in prims if p.pts.ndim == 2 and len(p.pts)]
+    if not pts:
+        return 0.0
+    arr = np.vstack(pts)
+    return float((arr.max(axis=0) - arr.min(axis=0)).max())

@@ -44,6 +44,7 @@ _MAX_SAMPLES = 20_000
 _SAMPLED = frozenset({"LINE", "POLYLINE", "CIRCLE", "HATCH", "SPLINE"})
 _MAX_GAP_SEGMENTS = 6_000
 _MAX_POINTS = 4 * _MAX_SAMPLES  # vertices kept for the extent
+_FEW_POINTS = 32  # a modelspace with fewer points of its own than this holds its plan in blocks
 
 
 @dataclass(frozen=True, slots=True)
@@ -161,13 +162,52 @@ def gather_evidence(doc: Any) -> UnitEvidence:
             _gather_one(doc, e, doors, texts, dims, pts, segs, block_radii)
         except Exception:  # noqa: BLE001 - evidence is a heuristic; an odd entity adds none
             continue
+    if len(pts) - len(block_radii) < _FEW_POINTS:
+        # modelspace holds hardly anything but block references: the plan is in the blocks
+        # (bound from an XREF, pasted as one block); their contents vote, at their scale
+        for (name, scale), _ in list(block_radii.items())[:4]:
+            _gather_block(doc, name, scale, (doors, texts, dims, pts, segs))
+    turn = _main_direction(segs)  # walls drawn at an angle are measured in their own frame
     return UnitEvidence(
         tuple(doors[:_MAX_SAMPLES]),
-        tuple(_wall_gaps(segs)),
+        tuple(_wall_gaps(_turned(segs, turn))),
         tuple(texts[:_MAX_SAMPLES]),
         tuple(dims[:_MAX_SAMPLES]),
-        _extent(pts),
+        _extent(_turned(pts, turn)),
     )
+
+
+def _main_direction(segs: list[tuple[float, float, float, float]]) -> float:
+    """The walls' main direction modulo 90° (radians): the length-weighted peak of the straight
+    lines' directions, refined to the median direction of the lines near it (0 for none)."""
+    if not segs:
+        return 0.0
+    arr = np.asarray(segs[:_MAX_GAP_SEGMENTS], dtype=np.float64)
+    dx, dy = arr[:, 2] - arr[:, 0], arr[:, 3] - arr[:, 1]
+    length = np.hypot(dx, dy)
+    ok = length > 0
+    if not ok.any():
+        return 0.0
+    ang = np.mod(np.degrees(np.arctan2(dy[ok], dx[ok])), 90.0)
+    hist, _ = np.histogram(ang, bins=90, range=(0.0, 90.0), weights=length[ok])
+    peak = float(np.argmax(hist)) + 0.5
+    near = np.abs((ang - peak + 45.0) % 90.0 - 45.0) <= 1.0
+    turn = peak + float(np.median((ang[near] - peak + 45.0) % 90.0 - 45.0))
+    return 0.0 if abs(turn) < 1e-9 or abs(turn - 90.0) < 1e-9 else math.radians(turn)
+
+
+def _turned(rows: list[Any], turn: float) -> list[Any]:
+    """Points (x, y) or segments (x0, y0, x1, y1) turned by -turn about the first point."""
+    if not turn or not rows:
+        return rows
+    arr = np.asarray(rows, dtype=np.float64)
+    c, s = math.cos(turn), math.sin(turn)
+    x0, y0 = arr[0, 0], arr[0, 1]
+    out = arr.copy()
+    for i in range(0, arr.shape[1], 2):
+        x, y = arr[:, i] - x0, arr[:, i + 1] - y0
+        out[:, i], out[:, i + 1] = c * x + s * y, -s * x + c * y
+    return [tuple(r) for r in out.tolist()]
 
 
 def _gather_one(  # noqa: PLR0917 - the collectors of one pass
@@ -189,6 +229,8 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
             segs.append((s[0], s[1], en[0], en[1]))
     elif t == "LWPOLYLINE":
         arr = np.asarray(e.lwpoints.values, dtype=np.float64).reshape(-1, 5)  # x, y, sw, ew, bulge
+        if _mirrored_ocs(e):  # drawn in an OCS with extrusion (0, 0, -1): x runs the other way
+            arr = arr * np.array([-1.0, 1.0, 1.0, 1.0, 1.0])  # a copy: the entity's own points stay
         vs = list(zip(arr[:, 0].tolist(), arr[:, 1].tolist(), arr[:, 4].tolist(), strict=True))
         if len(pts) < _MAX_POINTS:
             pts += [(v[0], v[1]) for v in vs[:: max(1, len(vs) // 64)]]
@@ -207,7 +249,7 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
     elif t == "ARC":
         sweep = (float(e.dxf.end_angle) - float(e.dxf.start_angle)) % 360
         c = e.dxf.center
-        pts.append((c[0], c[1]))
+        pts.append((-c[0] if _mirrored_ocs(e) else c[0], c[1]))
         if 60 <= sweep <= 120:
             doors.append(float(e.dxf.radius))
     elif t in ("TEXT", "MTEXT"):
@@ -223,7 +265,7 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
         # are one piece of evidence, not forty
         dxf = e.dxf
         ip = dxf.insert
-        pts.append((ip[0], ip[1]))
+        pts.append((-ip[0] if _mirrored_ocs(e) else ip[0], ip[1]))
         scale = abs(float(vars(dxf).get("xscale", 1.0)))
         key = (str(dxf.name), round(scale, 4))
         if key not in block_radii:
@@ -231,6 +273,34 @@ def _gather_one(  # noqa: PLR0917 - the collectors of one pass
             doors += [r * scale for r in block_radii[key]]
     elif t == "POLYLINE":
         pts += [(v.dxf.location[0], v.dxf.location[1]) for v in e.vertices]
+
+
+def _gather_block(doc: Any, name: str, scale: float, into: tuple[list[Any], ...]) -> None:
+    """The evidence of one block's contents, scaled by its reference's scale, added to ``into``
+    (door radii, text heights, dimension lengths, points, segments)."""
+    block = doc.blocks.get(name)
+    if block is None or (block.block is not None and block.block.is_xref):
+        return
+    got: tuple[list[Any], ...] = ([], [], [], [], [])
+    nested: dict[tuple[str, float], list[float]] = {}
+    for i, e in enumerate(block):
+        if i >= 4 * _MAX_SAMPLES:
+            break
+        try:
+            _gather_one(doc, e, got[0], got[1], got[2], got[3], got[4], nested)
+        except Exception:  # noqa: BLE001 - evidence is a heuristic; an odd entity adds none
+            continue
+    for k in range(3):
+        into[k].extend(v * scale for v in got[k])
+    into[3].extend((x * scale, y * scale) for x, y in got[3])
+    into[4].extend(tuple(v * scale for v in sg) for sg in got[4])
+
+
+def _mirrored_ocs(e: Any) -> bool:
+    """An entity in the OCS of extrusion (0, 0, -1) (how CAD mirrors arcs and polylines):
+    its x is the world's -x. Other tilted extrusions are too rare in plans to matter here."""
+    ex = vars(e.dxf).get("extrusion")
+    return ex is not None and ex[2] < 0 and abs(ex[0]) < 1e-9 and abs(ex[1]) < 1e-9
 
 
 def _block_door_radii(doc: Any, name: str) -> list[float]:
@@ -288,7 +358,7 @@ def _wall_gaps(segs: list[tuple[float, float, float, float]]) -> list[float]:
             gap = b[k:] - b[:-k]
             overlap = np.minimum(hi[:-k], hi[k:]) - np.maximum(lo[:-k], lo[k:])
             ok = (
-                (gap > 0)
+                (gap > 1e-6 * np.maximum(hi[:-k] - lo[:-k], hi[k:] - lo[k:]))  # not float noise
                 & (overlap > 0.5 * np.minimum(hi[:-k] - lo[:-k], hi[k:] - lo[k:]))
                 & (overlap > 2 * gap)
             )

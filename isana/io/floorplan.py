@@ -130,7 +130,7 @@ def read_floorplan(
         with map_errors(p):
             total = _entity_count(doc, p)
             judged = _drawing_units(doc, units, issues, p, strict_extent)
-            reader = EntityReader(doc, judged.metres_per_unit)
+            reader = EntityReader(doc, judged.metres_per_unit, plan_extent_m=judged.extent_m)
             report = None
             if progress is not None and total > PROGRESS_STEP:
                 say = progress

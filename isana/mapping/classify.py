@@ -57,6 +57,7 @@ _NUMBER_RE = re.compile(r"^\s*[-+]?\d+[.,]\d+\s*$|^\s*\d+'\s*-?\s*\d*\"?\s*$|^\s
 # a straight line on a door layer longer than the widest leaf a door layer's swing may have
 # (DOOR_RADIUS_LAYER_M) is a partition or glazed screen drawn with the doors, so a wall
 _LONGEST_LEAF_M = DOOR_RADIUS_LAYER_M[1] + 0.2
+_ROOM_OUTLINE_ENTITIES = 3  # a room-number layer holds its room's outline (one or a few entities)
 _TEXT_REJECT_LAYER_RX = r"dim|title|border|sheet|grid|axis|achse|bemaß|bemass"
 _TITLE_RE = re.compile(
     r"^\s*(level|floor|storey|story|etage|stockwerk|geschoss|plan|sal|niveau|planta|楼层)\s*[-:]?\s*\d+\s*$"
@@ -172,6 +173,7 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
     layer_cat: dict[str, tuple[str | None, str]] = {}
     for layer in {s.layer for s in plan.shapes} | {t.layer for t in plan.texts}:
         layer_cat[layer] = classify_layer(layer, rules)
+    _room_number_layers(plan, layer_cat)
     out.layer_categories = {k: (v[0] or "unrecognised") for k, v in sorted(layer_cat.items())}
     override_cats = {c for c, _ in rules}
     named_walls = any(c == "wall" for c, _ in layer_cat.values()) or "wall" in override_cats
@@ -189,6 +191,24 @@ def classify_plan(plan: FloorPlan, overrides: tuple[tuple[str, str], ...] | None
         out.count("door", f"geometry: {GAP_RULE} (no door symbols)", len(out.doors))
     _sort_texts(plan, st)
     return out
+
+
+def _room_number_layers(plan: FloorPlan, layer_cat: dict[str, tuple[str | None, str]]) -> None:
+    """A layer named like a room number ("E15-344") holds that room's outline: one or a few
+    entities, in a plan whose other layers say what they hold (its walls are named). One that
+    holds more, or in a plan where no layer names its walls ("L001", "L002" … throughout), is a
+    numbered layer, not a room."""
+    named_walls = any(c == "wall" for c, _ in layer_cat.values())
+    entities: dict[str, set[str]] = {}
+    for s in plan.shapes:
+        if layer_cat[s.layer][0] == "room_outline":
+            entities.setdefault(s.layer, set()).add(s.handle or str(id(s)))
+    for layer, cat in list(layer_cat.items()):
+        n = len(entities.get(layer, ()))
+        if cat[0] != "room_outline" or cat[1].startswith("--layers"):
+            continue
+        if n > _ROOM_OUTLINE_ENTITIES or not named_walls:
+            layer_cat[layer] = (None, f"layer {layer!r}: numbered, not a room's outline")
 
 
 def _sort_shape(s: PlanShape, st: _Pass) -> None:
