@@ -8,9 +8,9 @@ same audio:
 - ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, energy end pointing,
   calibrated confidence, per-action thresholds, confirmation of destinations that could be a
   mishearing);
-- ``start``: the recognizer as shipped on main at cef70bd (2026-12-25, before issue 20's
-  decoder work: white room-tone pad, that day's calibration and thresholds, decoder settings of
-  then);
+- ``start``: the recognizer as shipped on main at cef70bd (2026-12-25, before this round of
+  issue 20: white room-tone pad, end pointing at a fixed 20 dB, that day's calibration and
+  thresholds, its decoder settings);
 - ``acoustic``: the recognizer as shipped at the start of the 2026-12-25 session (no end pointing,
   the acoustic confidence worst word x covered x path^2, thresholds 0.328 / +0.02, navigation at
   half the bar, white pad);
@@ -85,7 +85,11 @@ def systems(names: Sequence[str]) -> dict:
     return {
         "isana": lambda: PocketSphinxRecognizer(names),
         "start": lambda: PocketSphinxRecognizer(
-            names, calibration=MAIN_2026_12_25, room_tone="white", settings=START_SETTINGS
+            names,
+            calibration=MAIN_2026_12_25,
+            room_tone="white",
+            settings=START_SETTINGS,
+            endpoint_above_floor_db=None,
         ),
         "acoustic": lambda: PocketSphinxRecognizer(
             names, confidence="acoustic", endpoint_db=None, room_tone="white", settings=START_SETTINGS

@@ -473,3 +473,14 @@ def test_the_room_tone_pad_has_the_spectrum_of_the_recordings_quiet_part():
     silent = pad_with_room_tone(np.zeros(8000, dtype=np.int16), 0.3)[:4800].astype(np.float64)
     assert 0.3 < low_share(silent) * 16_000 / 1200 < 3.0  # digital silence: a flat, faint hiss
     assert 1.0 < silent.std() < 10.0
+
+
+def test_end_pointing_narrows_only_when_the_floor_is_near_the_speech():
+    from isana.hmi.asr.pocketsphinx_backend import ENDPOINT_MIN_DB, endpoint_within_db
+
+    quiet_room = np.r_[np.full(50, 20.0), np.full(100, 75.0)]  # speech 55 dB above the floor
+    assert endpoint_within_db(quiet_room, 20.0) == 20.0  # cut as always: soft word ends kept
+    babble = np.r_[np.full(50, 50.0), np.full(100, 75.0)]  # other voices 25 dB below the speaker
+    assert endpoint_within_db(babble, 20.0) == pytest.approx(10.0)
+    noisy = np.r_[np.full(50, 68.0), np.full(100, 75.0)]  # the floor nearly as loud as the speech
+    assert endpoint_within_db(noisy, 20.0) == ENDPOINT_MIN_DB

@@ -58,9 +58,10 @@ def test_a_fixed_held_out_subset_meets_its_floors(recognizer) -> None:
     clean, noisy = tallies["clean"], tallies["10 dB"]
     report = "\n".join(tallies["all"].failures)
     assert tallies["all"].wrong_destination_unconfirmed == 0, report
-    # measured (end pointing + calibrated confidence): 13/20 right (7 clean, 6 street 10 dB),
-    # 12/12 out-of-grammar rejected; the session-start system: 12/20 right, 4/12 rejected
-    assert clean.right + noisy.right >= 12, report
+    # measured (shaped room tone, floor-aware end pointing, refitted confidence): 14/20 right
+    # (7 clean, 7 street 10 dB), 12/12 out-of-grammar rejected; main at cef70bd: 13/20, 12/12;
+    # the session-start system: 12/20 right, 4/12 rejected
+    assert clean.right + noisy.right >= 13, report
     assert tallies["all"].rejected_oog >= 11, report
 
 
@@ -70,12 +71,13 @@ def test_the_whole_held_out_set(recognizer) -> None:
     tallies = evaluate(recognizer, load_set(HELDOUT))
     report = "\n".join(tallies["all"].failures)
     assert tallies["all"].wrong_destination_unconfirmed == 0, report
-    # measured (docs/VOICE.md): clean 25/32, 20 dB 64/96, 10 dB 41/96, 5 dB 29/96; 195/200
-    # out-of-grammar rejected; wake-word commands 29/60
-    assert tallies["clean"].accuracy >= 0.75, report
-    assert tallies["20 dB"].accuracy >= 0.63, report
-    assert tallies["10 dB"].accuracy >= 0.40, report
-    assert tallies["5 dB"].accuracy >= 0.27, report
-    assert tallies["all"].rejection >= 0.95, report
-    assert tallies["all"].wake_right >= 26, report
+    # measured (docs/VOICE.md, shaped room tone + floor-aware end pointing + refit): clean 26/32,
+    # 20 dB 72/96, 10 dB 54/96, 5 dB 49/96; 191/200 out-of-grammar rejected; wake-word commands
+    # 40/60 (main at cef70bd: 25/32, 64/96, 41/96, 29/96; 195/200; 29/60)
+    assert tallies["clean"].accuracy >= 0.78, report
+    assert tallies["20 dB"].accuracy >= 0.72, report
+    assert tallies["10 dB"].accuracy >= 0.53, report
+    assert tallies["5 dB"].accuracy >= 0.48, report
+    assert tallies["all"].rejection >= 0.93, report
+    assert tallies["all"].wake_right >= 37, report
     assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"

@@ -73,4 +73,18 @@ MAIN_2026_12_25 = Calibration(
     sure_above=0.97,
 )
 
-SHIPPED = MAIN_2026_12_25
+#: Shipped: refitted (``python -m tests.voice.tune_confidence``) on the decodes with the shaped
+#: room-tone pad and the floor-aware end pointing: best mean accuracy 0.742 over clean / 20 / 10 /
+#: 5 dB (84 / 80 / 72 / 61 %) at 91 % of the other speech rejected (86 % clean); thresholds 0.50 /
+#: +0.05 / 0.45 (+0.10 scored 0.734); the highest wrong navigation scored 0.80, so 0.97 stays the
+#: bar for "sure". Leave-one-voice-out: 0.714.
+SHIPPED = Calibration(
+    mean=(-0.57, -0.3379, -0.4569, 0.8749, 0.8599, 1.0718),
+    scale=(0.1661, 0.111, 0.1327, 0.1794, 0.2292, 0.6222),
+    weights=(0.8892, 0.0372, 1.3112, 0.759, 0.3092, -1.2156),
+    bias=0.3966,
+    min_confidence=0.50,
+    state_margin=0.05,
+    navigate=0.45,
+    sure_above=0.97,
+)

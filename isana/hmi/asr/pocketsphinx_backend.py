@@ -16,7 +16,7 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
   (push-to-talk released early) still starts and ends in silence; it has the spectrum of the
   recording's own quietest part (:func:`isana.hmi.asr.frontend.pad_with_room_tone`): a white
   pad in low-frequency noise was heard as "find ..." (tuning set, HVAC 5 dB: 3 -> 26 of 31).
-- energy end pointing: only the span within 20 dB of the loudest speech (the speaker at the
+- energy end pointing: only the span within 10 dB of the loudest speech (the speaker at the
   microphone) is decoded; other voices and noise around the command would become words.
 - confidence, in [0, 1]: by default *calibrated*, a logistic model (fitted on the tuning set by
   ``tests/voice/tune_confidence.py``) of the decode's scores: *worst word* (the lowest per-second
@@ -77,9 +77,13 @@ ACOUSTIC_POLICY = (0.328, 0.02, 0.5, 0.6)
 #: 26, and quiet clean speech ("where am i") came out as other commands.
 DEFAULT_HIGHPASS_HZ = 250.0
 DEFAULT_DENOISE = 0.0
-#: Energy end pointing: only the span within this many dB of the loudest speech is decoded (the
-#: speaker close to the microphone); None decodes everything.
+#: Energy end pointing: only the span from the first to the last *loud* frame is decoded (the
+#: speaker close to the microphone is the loudest); None decodes everything. Loud: within
+#: DEFAULT_ENDPOINT_DB of the loudest speech, and at least ENDPOINT_ABOVE_FLOOR_DB above the
+#: recording's floor, but never less than ENDPOINT_MIN_DB below the loudest (see endpoint_within_db).
 DEFAULT_ENDPOINT_DB: float | None = 20.0
+ENDPOINT_ABOVE_FLOOR_DB = 15.0
+ENDPOINT_MIN_DB = 10.0
 #: How the confidence is made: "calibrated" (a logistic model of the decode's scores, fitted on the
 #: tuning set), "acoustic" (worst word x covered x path^2, the earlier measure) or "margin"
 #: (grammar vs. a competing word loop, isana.hmi.asr.verifier: measured, too slow to ship).
@@ -157,6 +161,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         loop_words: int = DEFAULT_LOOP_WORDS,
         calibration: Calibration = SHIPPED,
         room_tone: str = "shaped",
+        endpoint_above_floor_db: float | None = ENDPOINT_ABOVE_FLOOR_DB,
     ) -> None:
         try:
             import pocketsphinx
@@ -172,7 +177,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         self.cmn = _choice("cmn", cmn, CMN_MODES)
         self.confidence_mode = _choice("confidence", confidence, CONFIDENCE_MODES)
         self.room_tone = _choice("room_tone", room_tone, ROOM_TONES)
-        self.endpoint_db = endpoint_db
+        self.endpoint_db, self.endpoint_above_floor_db = endpoint_db, endpoint_above_floor_db
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
         self.denoise = float(denoise)
@@ -246,7 +251,10 @@ class PocketSphinxRecognizer(RecognizerBase):
             # nothing above the floor (silence, steady hiss): no command, and no decoding either
             return Recognition("", None, 0.0, duration_s=duration_s)
         if self.endpoint_db is not None:
-            pcm = trim_to_loudest_speaker(pcm, self.endpoint_db)
+            within = self.endpoint_db
+            if self.endpoint_above_floor_db is not None:
+                within = endpoint_within_db(own, within, self.endpoint_above_floor_db)
+            pcm = trim_to_loudest_speaker(pcm, within)
         pcm = pad_with_room_tone(pcm, self.pad_s, white=self.room_tone == "white")
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
@@ -383,6 +391,20 @@ def calibrated_confidence(
 ) -> float:
     """P(the hypothesis is the command said) from the decode's scores (:class:`Calibration`)."""
     return calibration.confidence(features, n_words)
+
+
+def endpoint_within_db(
+    energy_db: np.ndarray, widest_db: float, above_floor_db: float = ENDPOINT_ABOVE_FLOOR_DB
+) -> float:
+    """How far below the loudest speech (99th percentile frame) a frame still counts as speech.
+
+    ``widest_db`` in a quiet room; in noise, a frame must also stand ``above_floor_db`` above the
+    floor (10th percentile): nearer the floor it may as well be the noise (other voices), but at
+    least ENDPOINT_MIN_DB is kept. Clean speech is cut as before (its floor is far below).
+    """
+    peak, floor = np.percentile(energy_db, [99, 10])
+    room = float(peak - floor) - above_floor_db
+    return max(min(widest_db, room), min(ENDPOINT_MIN_DB, widest_db))
 
 
 def _choice(name: str, value: str, choices: tuple[str, ...]) -> str:
