@@ -16,8 +16,9 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
   (push-to-talk released early) still starts and ends in silence; it has the spectrum of the
   recording's own quietest part (:func:`isana.hmi.asr.frontend.pad_with_room_tone`): a white
   pad in low-frequency noise was heard as "find ..." (tuning set, HVAC 5 dB: 3 -> 26 of 31).
-- energy end pointing: only the span within 10 dB of the loudest speech (the speaker at the
-  microphone) is decoded; other voices and noise around the command would become words.
+- energy end pointing: only the span within 20 dB of the loudest speech (the speaker at the
+  microphone) is decoded, and in noise only frames 15 dB above the floor count (the bar between
+  10 and 20 dB below the loudest); other voices and noise around the command would become words.
 - confidence, in [0, 1]: by default *calibrated*, a logistic model (fitted on the tuning set by
   ``tests/voice/tune_confidence.py``) of the decode's scores: *worst word* (the lowest per-second
   acoustic score of a word relative to the best senone of each frame), *path* and *word* scores
@@ -81,6 +82,9 @@ DEFAULT_DENOISE = 0.0
 #: speaker close to the microphone is the loudest); None decodes everything. Loud: within
 #: DEFAULT_ENDPOINT_DB of the loudest speech, and at least ENDPOINT_ABOVE_FLOOR_DB above the
 #: recording's floor, but never less than ENDPOINT_MIN_DB below the loudest (see endpoint_within_db).
+#: Tuning set, right hypotheses of 403 commands: 304 at a fixed 20 dB, 315 with the floor rule
+#: (babble at 10 dB SNR 12 -> 17 of 31, clean unchanged); a fixed 10 dB gave 319 but cut soft word
+#: ends in quiet rooms ("what is around me" -> "what is around").
 DEFAULT_ENDPOINT_DB: float | None = 20.0
 ENDPOINT_ABOVE_FLOOR_DB = 15.0
 ENDPOINT_MIN_DB = 10.0
