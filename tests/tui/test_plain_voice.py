@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import io
 import shutil
-import subprocess
+import wave
 
 import pytest
 
@@ -36,8 +36,17 @@ def _console(tmp_path, **extra) -> tuple[PlainConsole, io.StringIO]:
 
 
 def _wav(tmp_path, text: str) -> str:
+    """A recorded command: espeak-ng speech with half a second of quiet each side (as a push to
+    talk records it; the recognizer's own accuracy on bare synthesizer files is docs/VOICE.md's)."""
+    from tests.tui.fake_microphone import spoken
+
+    audio, rate = spoken(tmp_path, text)
     path = tmp_path / (text.replace(" ", "_") + ".wav")
-    subprocess.run(["espeak-ng", "-s", "150", "-w", str(path), text], check=True, capture_output=True)
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(audio.astype("<i2").tobytes())
     return str(path)
 
 
