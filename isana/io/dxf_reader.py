@@ -306,13 +306,7 @@ class EntityReader:
             sub_handle = f"{handle}/{vars(sub.dxf).get('handle', '') or n}"
             locals_, texts = self._read_entity(sub, tol, depth=1)
             for loc in locals_:
-                arc = None if loc.arc is None else apply_matrix(m, loc.arc)
-                pts = apply_matrix(m, loc.pts) if loc.pts.ndim == 2 and len(loc.pts) else loc.pts
-                sub_layer = layer if loc.layer == "0" else loc.layer
-                self._batch.add(
-                    Local(pts, loc.closed, sub_layer, loc.dxftype, arc, loc.arc_full, loc.ratio, loc.block),
-                    sub_handle,
-                )
+                self._batch.add(_placed(loc, m, layer), sub_handle)
             for t in texts:
                 pos = apply_matrix(m, t.pos[None, :])[0]
                 hv = apply_matrix(m, t.height_vec[None, :], translate=False)[0]
@@ -379,3 +373,11 @@ def _across(prims: list[Local]) -> float:
         return 0.0
     arr = np.vstack(pts)
     return float((arr.max(axis=0) - arr.min(axis=0)).max())
+
+
+def _placed(loc: Local, m: np.ndarray, layer: str) -> Local:
+    """A primitive of a block under its reference's matrix (layer "0" takes the reference's)."""
+    arc = None if loc.arc is None else apply_matrix(m, loc.arc)
+    pts = apply_matrix(m, loc.pts) if loc.pts.ndim == 2 and len(loc.pts) else loc.pts
+    sub_layer = layer if loc.layer == "0" else loc.layer
+    return Local(pts, loc.closed, sub_layer, loc.dxftype, arc, loc.arc_full, loc.ratio, loc.block)

@@ -224,6 +224,12 @@ def mtext_entity(e: Any, layer: str) -> LocalText:
     dy = (-0.5 + 0.5 * row) * tot_h
     ins = e.dxf.insert
     direction = e.dxf.get("text_direction", None)
+    extrusion = tuple(e.dxf.get("extrusion", (0.0, 0.0, 1.0)))
+    if extrusion != (0.0, 0.0, 1.0):
+        cx, cy = _mtext_centre_in_ocs(e, ins, dx, dy, extrusion)
+        return LocalText(
+            " ".join(text.split()), np.array([cx, cy, ins[2]]), np.array([0.0, height, 0.0]), layer, "MTEXT"
+        )
     if direction is not None and (direction[0] or direction[1]):
         rot = math.atan2(direction[1], direction[0])
     else:
@@ -233,6 +239,25 @@ def mtext_entity(e: Any, layer: str) -> LocalText:
     return LocalText(
         " ".join(text.split()), np.array([cx, cy, ins[2]]), np.array([0.0, height, 0.0]), layer, "MTEXT"
     )
+
+
+def _mtext_centre_in_ocs(
+    e: Any, ins: Any, dx: float, dy: float, extrusion: tuple[float, ...]
+) -> tuple[float, float]:
+    """An MTEXT's visual centre when its extrusion is not (0, 0, 1) (a mirrored text): the
+    text runs along its direction (WCS, or its rotation in the OCS) and its lines go down
+    along extrusion × direction, so a mirrored text's lines still go down the page."""
+    ez = np.asarray(extrusion, dtype=np.float64)
+    ez = ez / (np.linalg.norm(ez) or 1.0)
+    direction = e.dxf.get("text_direction", None)
+    if direction is not None and (direction[0] or direction[1] or direction[2]):
+        u = np.asarray(tuple(direction), dtype=np.float64)
+    else:
+        rot = math.radians(float(e.dxf.get("rotation", 0.0) or 0.0))
+        u = np.asarray(tuple(e.ocs().to_wcs((math.cos(rot), math.sin(rot), 0.0))), dtype=np.float64)
+    u = u / (np.linalg.norm(u) or 1.0)
+    v = np.cross(ez, u)
+    return float(ins[0] + dx * u[0] + dy * v[0]), float(ins[1] + dx * u[1] + dy * v[1])
 
 
 def insert_matrix(ins: Any, base: tuple[float, float, float]) -> np.ndarray:

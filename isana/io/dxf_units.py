@@ -39,7 +39,7 @@ _TEXT_M = (0.08, 1.2)
 _DIM_M = (0.3, 60.0)
 _EXTENT_GOOD_M = (5.0, 1000.0)
 _HEADER_BONUS = 1.5
-_MIN_MARGIN = 0.5  # the geometry overrules the header only when one unit clearly explains it best
+_MIN_MARGIN = 0.5  # the geometry overrules the header only when it explains the drawing clearly better
 _MAX_SAMPLES = 20_000
 _SAMPLED = frozenset({"LINE", "POLYLINE", "CIRCLE", "HATCH", "SPLINE"})
 _MAX_GAP_SEGMENTS = 6_000
@@ -90,9 +90,27 @@ def _score(ev: UnitEvidence, unit: str, header: str | None) -> float:
         score += 1.0
     else:
         score -= 5.0
-    if unit == header:
+    if unit == header and not _contradicted(ev, unit):
         score += _HEADER_BONUS
     return score
+
+
+def _kinds(ev: UnitEvidence) -> list[tuple[tuple[float, ...], tuple[float, float]]]:
+    """The kinds of size evidence with enough samples to speak (values, plausible range in m)."""
+    kinds = [(ev.door_radii, _DOOR_M, 3), (ev.wall_gaps, _WALL_GAP_M, 10)]
+    kinds += [(ev.text_heights, _TEXT_M, 3), (ev.dim_lengths, _DIM_M, 3)]
+    return [(v, rng) for v, rng, n in kinds if len(v) >= n]
+
+
+def _contradicted(ev: UnitEvidence, unit: str) -> bool:
+    """Whether the geometry speaks against ``unit``: in it, at most a quarter of every kind of
+    evidence is of plausible size, while another unit makes most of one kind plausible (a
+    header that explains nothing drawn gets no say)."""
+    kinds = _kinds(ev)
+    if not kinds or any(_frac(v, UNIT_SCALES[unit], rng) > 0.25 for v, rng in kinds):
+        return False
+    others = [u for u in _CANDIDATES if u != unit]
+    return any(_frac(v, UNIT_SCALES[u], rng) >= 0.6 for v, rng in kinds for u in others)
 
 
 def judge_units(ev: UnitEvidence, header: str | None, forced: str | None = None) -> UnitJudgement:
@@ -103,9 +121,9 @@ def judge_units(ev: UnitEvidence, header: str | None, forced: str | None = None)
     candidates = list(_CANDIDATES) + ([header] if header and header not in _CANDIDATES else [])
     scores = {u: _score(ev, u, header) for u in candidates}
     best = max(candidates, key=lambda u: (scores[u], u == header, u == "m"))
-    runner_up = max((scores[u] for u in candidates if u != best), default=-math.inf)
-    if header is not None and best != header and scores[best] - runner_up < _MIN_MARGIN:
-        best = header  # the geometry cannot tell two units apart: too weak to overrule the header
+    close = header is not None and scores[best] - scores.get(header, -math.inf) < _MIN_MARGIN
+    if header is not None and best != header and close and not _contradicted(ev, header):
+        best = header  # the geometry cannot tell the header's unit from the best: keep the header
     s = UNIT_SCALES[best]
     facts = _facts(ev, s)
     if header is None:

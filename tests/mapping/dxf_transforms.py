@@ -77,10 +77,14 @@ def _explode(doc: Any) -> None:
         if not inserts:
             return
         for ins in inserts:
+            layer = ins.dxf.layer
             try:
-                ins.explode()
+                parts = ins.explode()
             except Exception:  # noqa: BLE001 - an XREF or a broken block stays
                 continue
+            for e in parts:  # as AutoCAD's BURST: what was on layer 0 keeps the reference's layer
+                if e.dxf.hasattr("layer") and e.dxf.layer == "0":
+                    e.dxf.layer = layer
 
 
 def _wrap_in_block(doc: Any) -> None:
@@ -129,6 +133,7 @@ def _turn_shift(deg: float, dx: float, dy: float) -> Matrix44:
 
 
 _TURN = _turn_shift(37.0, 1e6, -1e6)
+_SHIFT = Matrix44.translate(1e7, 1e7, 0)
 _MIRROR = Matrix44.scale(-1, 1, 1)
 #: metres per unit of the units a plan is redrawn in
 _UNIT_M = {"mm": 0.001, "cm": 0.01, "m": 1.0, "in": 0.0254, "ft": 0.3048}
@@ -137,6 +142,7 @@ _INSUNITS = {"in": 1, "ft": 2, "mm": 4, "cm": 5, "m": 6}
 CHANGES: dict[str, Change] = {
     c.name: c
     for c in (
+        Change("shift1e7", _geometry(_SHIFT), _SHIFT),
         Change("turn37_shift1e6", _geometry(_TURN), _TURN),
         Change("mirror_x", _geometry(_MIRROR), _MIRROR),
         Change("layers_renamed", _rename_layers, same_layers=False),

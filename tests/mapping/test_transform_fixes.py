@@ -6,6 +6,8 @@
 - The unit evidence measures double wall lines in the walls' own direction (a plan drawn at 37°
   had none) and reads arcs and polylines drawn in a mirrored OCS where they are (a mirrored plan
   looked twice as wide; the hackerspace plan, turned and mirrored, came out in mm).
+- A header unit that makes the plan implausible is overruled even when two other units fit
+  about as well (m and ft); before, the close call between them kept the wrong header.
 - A block reference that holds the plan (more entities than the rest of modelspace, building
   sized) is read as the plan, not as a piece of furniture: a plan pasted as one block, or bound
   from an XREF, had "no walls"; its unit comes from the block's contents.
@@ -18,9 +20,10 @@ from pathlib import Path
 
 import ezdxf
 import numpy as np
+import pytest
 from ezdxf.math import Matrix44
 
-from isana.io.dxf_units import gather_evidence
+from isana.io.dxf_units import UnitEvidence, gather_evidence, judge_units
 from isana.io.floorplan import read_floorplan
 from isana.mapping.build import build_semantic_map
 from isana.mapping.classify import classify_plan
@@ -80,14 +83,8 @@ def test_wall_thickness_is_measured_on_walls_drawn_at_any_angle(tmp_path: Path) 
     for deg in (37.0, 90.0, 123.0):
         ev = gather_evidence(_turned_doc(src, deg))
         assert len(ev.wall_gaps) >= 0.8 * len(straight.wall_gaps) > 0, deg
-        assert float(np.median(ev.wall_gaps)) == pytest_approx(float(np.median(straight.wall_gaps)))
+        assert float(np.median(ev.wall_gaps)) == pytest.approx(float(np.median(straight.wall_gaps)), rel=1e-6)
         assert abs(ev.extent - straight.extent) <= 0.01 * straight.extent, deg
-
-
-def pytest_approx(x: float) -> object:
-    import pytest
-
-    return pytest.approx(x, rel=1e-6)
 
 
 def test_a_mirrored_drawing_is_as_wide_as_the_drawing(tmp_path: Path) -> None:
@@ -117,3 +114,32 @@ def test_a_furniture_block_stays_furniture(tmp_path: Path) -> None:
     src = _plan(tmp_path, scheme="zero")
     plan = read_floorplan(src)
     assert not any(i.code == "plan_block" for i in plan.issues)
+
+
+def test_a_header_the_geometry_rules_out_is_overruled_even_when_two_units_fit() -> None:
+    """The hackerspace plan redrawn in metres, header still cm: m and ft both fit its 0.25 texts
+    and 24 m extent (close scores), cm makes it 0.24 m across. The close call between m and ft
+    used to hand the decision back to the header."""
+    ev = UnitEvidence(text_heights=(0.25,) * 18, wall_gaps=(0.6, 0.6, 0.67, 0.71, 0.67), extent=23.8)
+    judged = judge_units(ev, "cm")
+    assert judged.unit == "m" and judged.disagrees, judged.reason
+    # the header still decides when it is as good as the best (mm or cm: walls 60..71 units)
+    assert judge_units(UnitEvidence(wall_gaps=(60.0,) * 20, extent=2382.0), "cm").unit == "cm"
+
+
+def test_a_mirrored_mtext_is_read_at_the_mirror_image_of_its_place(tmp_path: Path) -> None:
+    """CAD mirrors an MTEXT into the OCS (0, 0, -1) with its direction reversed; its lines still
+    run down the page. It was read as turned 180°: 2.4 m too high on the daoshi plan's
+    three-line room texts, so five rooms lost their names."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    attribs = {"char_height": 0.5, "attachment_point": 1, "insert": (10.0, 20.0, 0.0)}
+    msp.add_mtext("Room 301\\POffice\\PStaff", dxfattribs=attribs)
+    msp.add_lwpolyline([(0, 0), (30, 0), (30, 30), (0, 30)], close=True)
+    doc.saveas(tmp_path / "a.dxf")
+    for e in msp:
+        e.transform(Matrix44.scale(-1, 1, 1))
+    doc.saveas(tmp_path / "b.dxf")
+    (a,) = read_floorplan(tmp_path / "a.dxf", units="m").texts
+    (b,) = read_floorplan(tmp_path / "b.dxf", units="m").texts
+    assert (b.x_m, b.y_m) == pytest.approx((-a.x_m, a.y_m), abs=1e-9)
