@@ -44,6 +44,7 @@ _MAX_SAMPLES = 20_000
 _SAMPLED = frozenset({"LINE", "POLYLINE", "CIRCLE", "HATCH", "SPLINE"})
 _MAX_GAP_SEGMENTS = 6_000
 _MAX_POINTS = 4 * _MAX_SAMPLES  # vertices kept for the extent
+_ALIGNED = 2e-3  # a line within this slope of an axis runs along it (about 0.1°)
 _FEW_POINTS = 32  # a modelspace with fewer points of its own than this holds its plan in blocks
 
 
@@ -366,8 +367,10 @@ def _wall_gaps(segs: list[tuple[float, float, float, float]]) -> list[float]:
     for axis in (0, 1):
         a0, b0, a1, b1 = (arr[:, i] for i in ((0, 1, 2, 3) if axis == 0 else (1, 0, 3, 2)))
         length = np.abs(a1 - a0)
-        keep = (length > 0) & (np.abs(b1 - b0) <= 1e-6 * np.maximum(length, 1.0))
-        b, lo, hi = b0[keep], np.minimum(a0, a1)[keep], np.maximum(a0, a1)[keep]
+        # in line with the axis within about 0.1° (walls drawn at an angle, turned to the axis
+        # by their main direction, keep the CAD's rounding); each at its middle's offset
+        keep = (length > 0) & (np.abs(b1 - b0) <= _ALIGNED * np.maximum(length, 1e-9))
+        b, lo, hi = (0.5 * (b0 + b1))[keep], np.minimum(a0, a1)[keep], np.maximum(a0, a1)[keep]
         order = np.lexsort((hi, lo, b))
         b, lo, hi = b[order], lo[order], hi[order]
         gaps = np.zeros(len(b))

@@ -143,3 +143,16 @@ def test_a_mirrored_mtext_is_read_at_the_mirror_image_of_its_place(tmp_path: Pat
     (a,) = read_floorplan(tmp_path / "a.dxf", units="m").texts
     (b,) = read_floorplan(tmp_path / "b.dxf", units="m").texts
     assert (b.x_m, b.y_m) == pytest.approx((-a.x_m, a.y_m), abs=1e-9)
+
+
+def test_walls_at_an_angle_with_rounded_coordinates_still_show_their_thickness(tmp_path: Path) -> None:
+    """The SIST plan's walls run at about 5° and 85°, drawn to whole millimetres: no line was
+    exactly in line with the turned axis, so no wall thickness was measured at all."""
+    src = _plan(tmp_path, double_walls=True, wall_thickness_m=0.2, units="mm")
+    doc = _turned_doc(src, 23.0)
+    for e in doc.modelspace().query("LWPOLYLINE"):  # the walls, to whole millimetres
+        e.set_points([(round(x), round(y), s, w, b) for x, y, s, w, b in e.get_points("xyseb")])
+    ev = gather_evidence(doc)
+    straight = gather_evidence(ezdxf.readfile(src))
+    assert len(ev.wall_gaps) >= 0.8 * len(straight.wall_gaps) > 0
+    assert float(np.median(ev.wall_gaps)) == pytest.approx(200.0, abs=2.0)

@@ -146,6 +146,7 @@ KNOWN: dict[tuple[str, str], str] = {
     ("mit_medialab_E15_floor3_ML_3.dxf", "turn37_mirrored"): _TURN_RASTER + ": wall-gap doors 181 -> 195",
     ("proxymix_escaldes_school.dxf", "turn37_shift1e6"): _TURN_RASTER + ": Q.E.G merges into its neighbour",
     ("proxymix_escaldes_school.dxf", "turn37_mirrored"): _TURN_RASTER + ": Q.E.G merges into its neighbour",
+    ("shanghaitech_SIST_F3_filtered.dxf", "turn37_mirrored"): _TURN_RASTER + ": wall-gap doors 145 -> 161",
     (
         "daoshi_floor3.dxf",
         "mtext_as_text",
