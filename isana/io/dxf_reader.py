@@ -82,6 +82,7 @@ class EntityReader:
     _stacks: dict[str, StackedBlock] = field(default_factory=dict)
     plan_extent_m: float = 0.0  # the drawing's bulk across (the unit evidence's extent)
     _plan_blocks: dict[tuple[str, float], float] = field(default_factory=dict)
+    _big_blocks: dict[str, bool] = field(default_factory=dict)
     _layout_size: int = 0
 
     def __post_init__(self) -> None:
@@ -267,23 +268,22 @@ class EntityReader:
         block holds more entities than the rest of modelspace and spans at least PLAN_BLOCK_M
         and half the drawing's bulk (a plan bound from an XREF or pasted as one block). Its
         contents are then read as modelspace entities."""
-        if is_grid(e):
-            return False
         name = str(e.dxf.name)
-        scale = _reference_scale(e)
-        key = (name, scale)
-        if key not in self._plan_blocks:
+        big = self._big_blocks.get(name)
+        if big is None:  # once per block: most are small (chairs, doors) and end here
             block = self.doc.blocks.get(name)
-            across = 0.0
-            if (
+            big = self._big_blocks[name] = (
                 block is not None
                 and len(block) >= max(self._layout_size, 1)
                 and not (block.block is not None and block.block.is_xref)
-            ):
-                across = _across(self._block_contents(name, tol, 0)[0]) * scale * self.scale
-            self._plan_blocks[key] = across
-        across = self._plan_blocks[key]
-        return across >= max(PLAN_BLOCK_M, 0.5 * self.plan_extent_m)
+            )
+        if not big or is_grid(e):
+            return False
+        key = (name, _reference_scale(e))
+        if key not in self._plan_blocks:
+            across = _across(self._block_contents(name, tol, 0)[0])
+            self._plan_blocks[key] = across * key[1] * self.scale
+        return self._plan_blocks[key] >= max(PLAN_BLOCK_M, 0.5 * self.plan_extent_m)
 
     def _read_plan_block(self, e: Any, tol: float, handle: str) -> None:
         """A block that is part of the plan: each entity in it as if drawn in modelspace."""

@@ -219,7 +219,7 @@ def test_every_plan_redrawn_builds_the_same_map(
 
 def _renamed_params() -> list[object]:
     return [
-        pytest.param(n, marks=[] if n == "roomsize_office_ground_floor_lhs.dxf" else [pytest.mark.slow])
+        pytest.param(n, marks=[] if n == "fortcollins_creatorhub_floorplan.dxf" else [pytest.mark.slow])
         for n in CORPUS
     ]
 
@@ -227,10 +227,14 @@ def _renamed_params() -> list[object]:
 @pytest.mark.parametrize("name", _renamed_params())
 def test_meaningless_layer_names_keep_the_walls(shared_data: Path, tmp_path: Path, name: str) -> None:
     """Layers L001, L002 …: rooms and doors may degrade, walls stay walls, nothing crashes."""
-    old, _, _ = _original(shared_data, name)
+    old, old_smap, _ = _original(shared_data, name)
     path = apply_change(shared_data / "dxf" / name, tmp_path / f"renamed_{name}", CHANGES["layers_renamed"])
-    new, _, _ = summarize(path)
+    new, new_smap, _ = summarize(path)
     assert abs(new.unit_to_m - old.unit_to_m) <= 0.01 * old.unit_to_m
-    # every wall cell of the named plan is still a wall: unrecognised layers may add walls
-    # (furniture, hatches drawn as lines) but never lose the building's own
+    # the named plan's walls are still walls: unrecognised layers may add walls (furniture,
+    # hatches drawn as lines) but the building's own stay
     assert new.walls >= 0.9 * old.walls, (new.walls, old.walls)
+    a, b = old_smap.levels[0], new_smap.levels[0]
+    if a.shape == b.shape and (a.origin_x_m, a.origin_y_m) == (b.origin_x_m, b.origin_y_m):
+        kept = np.count_nonzero(a.walls & b.walls) / max(1, np.count_nonzero(a.walls))
+        assert kept >= 0.9, kept
