@@ -120,7 +120,8 @@ def test_a_header_the_geometry_rules_out_is_overruled_even_when_two_units_fit() 
     """The hackerspace plan redrawn in metres, header still cm: m and ft both fit its 0.25 texts
     and 24 m extent (close scores), cm makes it 0.24 m across. The close call between m and ft
     used to hand the decision back to the header."""
-    ev = UnitEvidence(text_heights=(0.25,) * 18, wall_gaps=(0.6, 0.6, 0.67, 0.71, 0.67), extent=23.8)
+    gaps = (0.6, 0.6, 0.71, 0.67, 0.67, 0.62, 0.62, 0.71)  # what gather_evidence finds there
+    ev = UnitEvidence(text_heights=(0.25,) * 12 + (0.5,) * 6, wall_gaps=gaps, extent=23.82)
     judged = judge_units(ev, "cm")
     assert judged.unit == "m" and judged.disagrees, judged.reason
     # the header still decides when it is as good as the best (mm or cm: walls 60..71 units)
