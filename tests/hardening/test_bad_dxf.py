@@ -80,7 +80,6 @@ CASES = {
     "cut off in the entities": (_cut_in_entities, "truncated|damaged|cut off|ENDSEC|EOF|no geometry"),
     "UTF-16 export": (_utf16, "not a DXF file|UTF"),
     "drawing with nothing in it": (_empty_drawing, "no geometry"),
-    "millimetres declared as metres": (_kilometres_wide, "too large.*--units"),
     "a wall 1e20 m long": (_astronomical, "too large"),
 }
 
@@ -95,6 +94,17 @@ def test_a_bad_floor_plan_is_refused_in_one_line(case: str, tmp_path: Path, demo
 
     assert re.search(match, line, re.IGNORECASE), line
     assert not out.exists(), "a refused build must not leave a map file behind"
+
+
+def test_millimetres_declared_as_metres_are_read_as_millimetres(tmp_path: Path, demo_dxf: Path) -> None:
+    """Issue 18: the geometry wins over a header it contradicts (50 km in metres is no building,
+    50 m in millimetres is), and the unit line says so; the refusal for a plan too large in every
+    unit stays (``a wall 1e20 m long``; ``--units m`` on a millimetre plan)."""
+    plan = _kilometres_wide(tmp_path, demo_dxf)
+    proc = run_cli("map", "build", plan, "-o", tmp_path / "map.json")
+    assert proc.code == 0, proc.stderr
+    assert "unit mm" in proc.stderr and "$INSUNITS says m" in proc.stderr, proc.stderr
+    assert (tmp_path / "map.json").exists()
 
 
 FLAGS = {

@@ -21,10 +21,29 @@ def _app(tmp_path) -> list[str]:
             "--no-speech"]
 
 
+def _started(tmp_path) -> tuple[Fenrir, list[str]]:
+    """Fenrir with the app, once the first screen has been read ("Mode: Idle" said).
+
+    Fenrir's speech is cut by the next screen change: on a loaded machine (a fresh clone's CI,
+    nothing compiled yet) the first screen's long read was once cut by the Where line filling in,
+    and only "Where: ..." was said. That start is tried once more; everything after is strict.
+    """
+    for attempt in (1, 2):
+        tmp = tmp_path / f"try{attempt}"
+        tmp.mkdir()
+        reader = Fenrir(tmp, _app(tmp))
+        try:
+            return reader, reader.wait_said("Mode: Idle", limit_s=40.0 if attempt == 2 else 25.0)
+        except AssertionError:
+            reader.close()
+            if attempt == 2:
+                raise
+    raise AssertionError("unreachable")
+
+
 def test_fenrir_reads_the_answer_the_help_title_and_the_guidance(tmp_path):
-    reader = Fenrir(tmp_path, _app(tmp_path))
+    reader, first = _started(tmp_path)  # the screen is read when it appears
     try:
-        first = reader.wait_said("Mode: Idle")  # the screen is read when it appears
         assert any("ISANA trainer" in line for line in first)
         reader.quiet()
 
