@@ -170,12 +170,10 @@ class ActionsMixin:
             try:
                 from isana.hmi.asr.microphone import PushToTalk
 
-                names = [p.name for p in self.session.engine.destinations]
                 # while a destination waits for its answer, only "yes" / "no" are heard
-                recognizer = self.voice_input.recognizer(
-                    self.asr_name, names, vosk_model=self.vosk_model,
-                    min_confidence=self.min_confidence,
-                    awaiting_answer=self.session.state.pending is not None)
+                recognizer = self.voice_input.for_session(
+                    self.session, self.asr_name, vosk_model=self.vosk_model,
+                    min_confidence=self.min_confidence)
                 self._recognizer = PushToTalk(recognizer)
                 self._recognizer.start()
             except (BackendUnavailable, IsanaError, ImportError) as err:
@@ -208,16 +206,12 @@ class ActionsMixin:
         self.say_error(message)
 
     def _heard(self, result: Any) -> None:
-        """A recognised utterance, back on the UI thread: shown, spoken and executed."""
-        from isana.hmi.asr import voice_command
+        """A recognised utterance, back on the UI thread: shown, spoken and executed (a destination
+        the recognizer may have misheard is confirmed first)."""
+        from isana_tui.voice_input import act_on
 
         self.recognising = False
-        cmd = voice_command(result) if result.text else None
-        if cmd is None:
-            self.session.notice("I did not understand.")
-        else:  # the recognizer's own command: a destination it may have misheard is confirmed first
-            self.session.notice(f"Heard: {result.text}.")
-            self.session.submit(cmd)
+        act_on(self.session, result)
         self.refresh_main()
 
     def _bump(self) -> None:

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 from isana.errors import BackendUnavailable, IsanaError
-from isana_tui.voice_input import VoiceInput
+from isana_tui.voice_input import VoiceInput, act_on
 
 __all__ = ["PlainVoice"]
 
@@ -35,13 +35,8 @@ class PlainVoice:
         self._talk: Any = None
 
     def _recognizer(self) -> Any:
-        names = [p.name for p in self.session.engine.destinations]
-        return self.voice_input.recognizer(
-            self.asr_name,
-            names,
-            vosk_model=self.vosk_model,
-            min_confidence=self.min_confidence,
-            awaiting_answer=self.session.state.pending is not None,
+        return self.voice_input.for_session(
+            self.session, self.asr_name, vosk_model=self.vosk_model, min_confidence=self.min_confidence
         )
 
     def toggle(self) -> None:
@@ -80,16 +75,9 @@ class PlainVoice:
         self._heard(result)
 
     def _heard(self, result: Any) -> None:
-        from isana.hmi.asr import voice_command
-
         if result.note:
             self.line(result.note)
-        cmd = voice_command(result) if result.text else None
-        if cmd is None:
-            self.session.notice("I did not understand.")
-            return
-        self.session.notice(f"Heard: {result.text}.")
-        self.session.submit(cmd)
+        act_on(self.session, result)
 
     def close(self) -> None:
         """Stops a microphone still recording and closes the recognizer."""

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # the recognizer packages load at the first push to talk, not with the app
     from isana.hmi.asr.base import Recognizer
 
-__all__ = ["VoiceInput"]
+__all__ = ["VoiceInput", "act_on"]
 
 #: (backend name, destinations, options) -> a new recognizer
 Opener = Callable[[str | None, Sequence[str], dict[str, Any]], "Recognizer"]
@@ -65,6 +65,25 @@ class VoiceInput:
             self._answers = answers_only(self._full, YES_NO)
         return self._answers
 
+    def for_session(
+        self,
+        session: Any,
+        name: str | None,
+        *,
+        vosk_model: str | None = None,
+        min_confidence: float | None = None,
+    ) -> Recognizer:
+        """The recognizer for the session's next utterance: its map's destinations, and only
+        yes / no while a destination waits for its answer."""
+        names = [p.name for p in session.engine.destinations]
+        return self.recognizer(
+            name,
+            names,
+            vosk_model=vosk_model,
+            min_confidence=min_confidence,
+            awaiting_answer=session.state.pending is not None,
+        )
+
     def close(self) -> None:
         """Closes the recognizer (and its view); the next utterance opens a new one."""
         answers, full = self._answers, self._full
@@ -74,3 +93,16 @@ class VoiceInput:
             answers.close()
         if full is not None:
             full.close()
+
+
+def act_on(session: Any, result: Any) -> bool:
+    """Says what was heard and runs it ("I did not understand." when rejected); True if run."""
+    from isana.hmi.asr import voice_command
+
+    cmd = voice_command(result) if result.text else None
+    if cmd is None:
+        session.notice("I did not understand.")
+        return False
+    session.notice(f"Heard: {result.text}.")
+    session.submit(cmd)
+    return True
