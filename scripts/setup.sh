@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install what ISANA console needs on a fresh Debian machine with Python 3.11:
 # system packages (espeak-ng, sox, pulseaudio, speech-dispatcher, tmux, the Fenrir screen reader for
-# the accessibility tests, a CJK font for map rendering) when missing, then a virtual environment
+# the accessibility tests, a CJK font for map rendering; flite for the voice tests with --dev) when missing, then a virtual environment
 # in .venv with the project (and its dev extra with --dev). A second run installs nothing unless
 # pyproject.toml (or this script) changed: a stamp in .venv records what was installed.
 set -euo pipefail
@@ -11,6 +11,9 @@ want_dev=0
 [ "${1:-}" = "--dev" ] && want_dev=1
 
 packages=(espeak-ng sox pulseaudio speech-dispatcher speech-dispatcher-espeak-ng tmux fenrir fonts-wqy-zenhei)
+# the voice tests also speak with flite's voices (diphone and statistical voices made from
+# recordings of people), a second synthesizer beside espeak-ng's formant voices
+[ "$want_dev" -eq 1 ] && packages+=(flite)
 missing=()
 for pkg in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
