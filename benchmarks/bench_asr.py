@@ -1,9 +1,11 @@
 """Voice-command benchmark on the held-out set: accuracy per condition, rejection, safety, speed.
 
-Decodes ``tests/voice/heldout_set.toml`` (or ``--set tuning``): espeak-ng voices, rates and
-pitches in room tone, clean and in babble / HVAC hum / street noise at 20, 10 and 5 dB SNR, plus
-out-of-grammar sentences; destinations from the demo building. Two systems in the same run on the
-same audio:
+Decodes ``tests/voice/heldout_set.toml`` (or ``--set tuning``): voices, rates and pitches in room
+tone, clean and in babble / HVAC hum / street noise at 20, 10 and 5 dB SNR, plus out-of-grammar
+sentences; destinations from the demo building. ``--family`` chooses the synthesizer: ``espeak``
+(espeak-ng formant voices, the default and the issue's main figures), ``flite`` (flite's voices,
+made from recordings of people) or ``all`` (one table per family, each decoded from the set's
+seed as on its own). The systems, in the same run on the same audio:
 
 - ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, energy end pointing,
   calibrated confidence, per-action thresholds, confirmation of destinations that could be a
@@ -17,11 +19,13 @@ same audio:
 - ``before``: the recognizer of the previous release (no front-end cleaning, one threshold 0.27
   for every command, no confirmation: every navigation starts at once).
 
-    python benchmarks/bench_asr.py [--set heldout|tuning] [--limit N] [--failures]
+    python benchmarks/bench_asr.py [--set heldout|tuning] [--family espeak|flite|all] [--limit N]
+        [--only SYSTEM]... [--failures]
 
-Prints, per system and condition: commands right, out-of-grammar speech rejected, navigations
+Prints, per family, system and condition: commands right, out-of-grammar speech rejected, navigations
 to a wrong destination started without confirmation, and the real-time factor (decode CPU time /
-audio time: the machine is shared, so CPU time, not wall time; < 0.1 = faster than 10x real time).
+audio time: the machine is shared, so CPU time, not wall time; < 0.1 = faster than 10x real time),
+then commands right per noise type and SNR.
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ sys.path.insert(0, str(REPO))
 
 from isana.hmi.asr.calibration import MAIN_2026_12_25  # noqa: E402
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer  # noqa: E402
-from tests.voice.evalset import HELDOUT, TUNING, demo_destinations, evaluate, load_set  # noqa: E402
+from tests.voice.evalset import HELDOUT, TUNING, EvalSet, demo_destinations, evaluate, load_families  # noqa: E402
 
 #: The decoder settings shipped at cef70bd (beyond the bundled model's defaults).
 START_SETTINGS: dict[str, object] = {"bestpath": False, "beam": 1e-60, "wbeam": 1e-40, "pbeam": 1e-60}
@@ -101,6 +105,7 @@ def systems(names: Sequence[str]) -> dict:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--set", choices=["heldout", "tuning"], default="heldout")
+    parser.add_argument("--family", choices=["espeak", "flite", "all"], default="espeak", help="synthesizer")
     parser.add_argument("--limit", type=int, default=None, help="first N commands and sentences only")
     parser.add_argument(
         "--only",
@@ -111,15 +116,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--failures", action="store_true", help="list every miss of the shipped system")
     args = parser.parse_args(argv)
-    if shutil.which("espeak-ng") is None:
-        print("bench_asr: espeak-ng is needed to synthesize the set (apt install espeak-ng)")
-        return 2
-    evalset = load_set(HELDOUT if args.set == "heldout" else TUNING)
+    # the babble bed is espeak-ng voices whatever the family
+    for tool in ("espeak-ng", *(["flite"] if args.family != "espeak" else [])):
+        if shutil.which(tool) is None:
+            print(f"bench_asr: {tool} is needed to synthesize the set (apt install {tool})", file=sys.stderr)
+            return 2
     names = demo_destinations()
+    made = {name: make for name, make in systems(names).items() if not args.only or name in args.only}
+    failures: list[str] = []
+    for evalset in load_families(HELDOUT if args.set == "heldout" else TUNING, args.family):
+        failures += table(evalset, made, names, args.limit)
+    if args.failures:
+        print()
+        print("Misses (isana):")
+        for line in failures:
+            print("  " + line)
+    return 0
+
+
+def table(evalset: EvalSet, made: dict, names: Sequence[str], limit: int | None) -> list[str]:
+    """Print one family's table (every system) and per-noise line; return the shipped system's misses."""
     print(
-        f"set {evalset.name}: {len(evalset.commands)} commands + {len(evalset.out_of_grammar)} "
-        f"out-of-grammar, conditions {len(evalset.conditions())}; {len(names)} destinations "
-        "(demo building)"
+        f"set {evalset.name}, {evalset.family} voices: {len(evalset.commands)} commands + "
+        f"{len(evalset.out_of_grammar)} out-of-grammar, conditions {len(evalset.conditions())}; "
+        f"{len(names)} destinations (demo building)"
     )
     print()
     print(
@@ -128,13 +148,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     print("|---|---|---|---|---|---|---|")
     failures: list[str] = []
-    for name, make in systems(names).items():
-        if args.only and name not in args.only:
-            continue
+    per_noise: list[str] = []
+    for name, make in made.items():
         t0 = time.process_time()
         rec = make()
         open_s = time.process_time() - t0
-        tallies = evaluate(rec, evalset, limit=args.limit)
+        tallies = evaluate(rec, evalset, limit=limit)
         rec.close()
         for cond, t in tallies.items():
             print(
@@ -144,14 +163,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                 flush=True,
             )
         print(f"| {name} | (open on the map) | | | | | {open_s:.2f} s CPU |")
+        per_noise.append(
+            f"{name}: " + ", ".join(f"{k} {r}/{n}" for k, (r, n) in tallies["all"].by_noise.items())
+        )
         if name == "isana":
-            failures = tallies["all"].failures
-    if args.failures:
-        print()
-        print("Misses (isana):")
-        for line in failures:
-            print("  " + line)
-    return 0
+            failures = [f"({evalset.family}) {line}" for line in tallies["all"].failures]
+    print()
+    print(f"Commands right per noise type ({evalset.family}):")
+    for line in per_noise:
+        print("  " + line)
+    print()
+    return failures
 
 
 if __name__ == "__main__":

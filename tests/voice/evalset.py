@@ -1,8 +1,11 @@
-"""Voice evaluation sets: TOML lists of phrases → espeak-ng speech in room tone and noise, scored.
+"""Voice evaluation sets: TOML lists of phrases → synthetic speech in room tone and noise, scored.
 
 ``tuning_set.toml`` is where thresholds are chosen; ``heldout_set.toml`` is only ever measured.
-Speech is synthesized at test time (espeak-ng voice, rate, pitch); room tone and the noises
-(babble, HVAC hum, street, pink) are generated from the set's fixed seed, so a run is reproducible.
+Speech is synthesized at test time by two synthesizer families: **espeak** (espeak-ng formant
+voices; the set's top-level ``voices`` / ``rates_wpm`` / ``pitches``) and **flite** (the set's
+``[flite]`` table: flite's voices, made from recordings of people; an item's voice is then
+``"flite:<name>"``). Room tone and the noises (babble, HVAC hum, street, pink) are generated from
+the set's fixed seed, so a run is reproducible; the babble bed is always espeak-ng voices.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import io
 import re
 import subprocess
+import tempfile
 import time
 import tomllib
 import wave
@@ -26,6 +30,10 @@ HERE = Path(__file__).parent
 TUNING = HERE / "tuning_set.toml"
 HELDOUT = HERE / "heldout_set.toml"
 RATE = DECODER_RATE_HZ
+#: Synthesizer families a set can hold; "all" in :func:`load_set` means every one of them.
+FAMILIES = ("espeak", "flite")
+#: flite's nominal speaking rate at duration_stretch 1 (words per minute).
+FLITE_WPM = 150.0
 
 #: Long sentences several voices say at once to make babble (none is a command).
 _BABBLE_TEXT = (
@@ -48,14 +56,22 @@ def demo_destinations() -> list[str]:
 
 @dataclass(frozen=True)
 class Item:
-    """One utterance: its text, what it means (None: out of grammar) and how it is spoken."""
+    """One utterance: its text, what it means (None: out of grammar) and how it is spoken.
+
+    ``voice`` names the synthesizer too: an espeak-ng voice ("en-gb") or "flite:<voice>".
+    ``pitch`` is espeak-ng's pitch (0-99) or, for flite, a factor on the voice's own pitch.
+    """
 
     text: str
     expected: Intent | None
     voice: str
     rate_wpm: int
-    pitch: int
+    pitch: float
     room_tone_dbfs: float
+
+    @property
+    def family(self) -> str:
+        return family_of(self.voice)
 
 
 @dataclass(frozen=True)
@@ -66,16 +82,26 @@ class EvalSet:
     out_of_grammar: tuple[Item, ...]
     noises: tuple[str, ...]
     snrs_db: tuple[float, ...]
+    #: "espeak", "flite" or "all"
+    family: str = "espeak"
 
     def conditions(self) -> list[tuple[str, float | None]]:
         """("clean", None) then every (noise, SNR) pair."""
         return [("clean", None), *((n, s) for s in self.snrs_db for n in self.noises)]
 
 
-def load_set(path: Path = HELDOUT) -> EvalSet:
-    data = tomllib.loads(path.read_text(encoding="utf-8"))
-    voices, rates, pitches = data["voices"], data["rates_wpm"], data["pitches"]
-    tones = data["room_tone_dbfs"]
+def family_of(voice: str) -> str:
+    """The synthesizer family of an item's voice: "flite" for "flite:<name>", else "espeak"."""
+    return voice.split(":", 1)[0] if ":" in voice else "espeak"
+
+
+def _family_items(data: dict, family: str) -> tuple[tuple[Item, ...], tuple[Item, ...]]:
+    """The set's commands and sentences as spoken by one family, voices/rates/pitches cycled."""
+    spec = data if family == "espeak" else data[family]
+    prefix = "" if family == "espeak" else f"{family}:"
+    voices = [prefix + v for v in spec["voices"]]
+    rates, pitches = spec["rates_wpm"], spec["pitches"]
+    tones = spec.get("room_tone_dbfs", data["room_tone_dbfs"])
 
     def item(k: int, text: str, expected: Intent | None) -> Item:
         return Item(
@@ -91,26 +117,94 @@ def load_set(path: Path = HELDOUT) -> EvalSet:
         item(k, c["text"], Intent(c["action"], c.get("destination"))) for k, c in enumerate(data["commands"])
     )
     oog = tuple(item(k + 3, text, None) for k, text in enumerate(data["out_of_grammar"]))
+    return commands, oog
+
+
+def load_set(path: Path = HELDOUT, family: str = "espeak") -> EvalSet:
+    """The set spoken by one synthesizer family, or by every one ("all": espeak's items first).
+
+    Raises:
+        ValueError: an unknown family, or one the set has no table for.
+    """
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    wanted = FAMILIES if family == "all" else (family,)
+    for f in wanted:
+        if f not in FAMILIES or (f != "espeak" and f not in data):
+            raise ValueError(
+                f"{path.name}: no synthesizer family {f!r} (families: {', '.join(FAMILIES)}, all)"
+            )
+    parts = [_family_items(data, f) for f in wanted]
     return EvalSet(
         path.stem,
         int(data["seed"]),
-        commands,
-        oog,
+        tuple(i for commands, _ in parts for i in commands),
+        tuple(i for _, oog in parts for i in oog),
         tuple(data["noises"]),
         tuple(float(s) for s in data["snrs_db"]),
+        family,
     )
 
 
+def load_families(path: Path = HELDOUT, family: str = "espeak") -> list[EvalSet]:
+    """One set per family ("all": each family on its own), so each is decoded with the set's
+    seed from the start and a family's figures do not depend on which others run with it."""
+    return [load_set(path, f) for f in (FAMILIES if family == "all" else (family,))]
+
+
 @lru_cache(maxsize=512)
-def synthesize(text: str, voice: str, rate_wpm: int, pitch: int = 50) -> np.ndarray:
-    """espeak-ng speech as float32 at 16 kHz (int16 scale)."""
+def synthesize(text: str, voice: str, rate_wpm: int, pitch: float = 50) -> np.ndarray:
+    """Speech as float32 at 16 kHz (int16 scale), by espeak-ng or, for "flite:<voice>", flite."""
+    if family_of(voice) == "flite":
+        return _flite(text, voice.split(":", 1)[1], rate_wpm, pitch)
     raw = subprocess.run(
-        ["espeak-ng", "-v", voice, "-s", str(rate_wpm), "-p", str(pitch), "--stdout", text],
+        ["espeak-ng", "-v", voice, "-s", str(rate_wpm), "-p", f"{pitch:g}", "--stdout", text],
         capture_output=True,
         check=True,
         timeout=60,
     ).stdout
-    with wave.open(io.BytesIO(raw)) as w:
+    return _wav_to_16k(io.BytesIO(raw))
+
+
+def _flite(text: str, voice: str, rate_wpm: int, pitch: float) -> np.ndarray:
+    """flite's speech: rate as duration_stretch = 150 / wpm, pitch as f0_shift (a factor on the
+    voice's own pitch; flite 2.2's rms ignores it). Its 16 or 8 kHz output goes via a temp file.
+
+    Raises:
+        ValueError: flite has no such voice (flite itself would speak with its default voice).
+    """
+    if voice not in flite_voices():
+        raise ValueError(f"flite has no voice {voice!r} (flite -lv: {', '.join(flite_voices())})")
+    with tempfile.NamedTemporaryFile(suffix=".wav") as out:
+        subprocess.run(
+            [
+                "flite",
+                "-voice",
+                voice,
+                "--setf",
+                f"duration_stretch={FLITE_WPM / rate_wpm:.4f}",
+                "--setf",
+                f"f0_shift={pitch:g}",
+                "-t",
+                text,
+                "-o",
+                out.name,
+            ],
+            capture_output=True,
+            check=True,
+            timeout=60,
+        )
+        return _wav_to_16k(out.name)
+
+
+@lru_cache(maxsize=1)
+def flite_voices() -> tuple[str, ...]:
+    """The voices ``flite -lv`` lists."""
+    out = subprocess.run(["flite", "-lv"], capture_output=True, text=True, check=True, timeout=30).stdout
+    return tuple(out.split(":", 1)[-1].split())
+
+
+def _wav_to_16k(source) -> np.ndarray:
+    with wave.open(source) as w:
         rate = w.getframerate()
         frames = w.readframes(w.getnframes())
     x = np.frombuffer(frames[: len(frames) // 2 * 2], dtype=np.int16)
@@ -203,6 +297,8 @@ class Tally:
     decode_s: float = 0.0
     audio_s: float = 0.0
     failures: list[str] = field(default_factory=list)
+    #: commands [right, said] per noise and SNR ("babble 10 dB", "clean")
+    by_noise: dict[str, list[int]] = field(default_factory=dict)
 
     @property
     def accuracy(self) -> float:
@@ -231,7 +327,7 @@ def evaluate(recognizer, evalset: EvalSet, conditions=None, limit: int | None = 
             rec = recognizer.recognize_pcm(pcm, RATE)
             tally.decode_s += time.process_time() - t0
             tally.audio_s += pcm.size / RATE
-            score(tally, item, rec, f"{noise} {snr}")
+            score(tally, item, rec, noise if snr is None else f"{noise} {snr:g} dB")
     total = Tally()
     for t in tallies.values():
         for name in (
@@ -247,6 +343,7 @@ def evaluate(recognizer, evalset: EvalSet, conditions=None, limit: int | None = 
         total.decode_s += t.decode_s
         total.audio_s += t.audio_s
         total.failures.extend(t.failures)
+        total.by_noise.update(t.by_noise)
     tallies["all"] = total
     return tallies
 
@@ -263,6 +360,9 @@ def score(tally: Tally, item: Item, rec, where: str) -> None:
         tally.commands += 1
         ok = got == item.expected
         tally.right += ok
+        counts = tally.by_noise.setdefault(where, [0, 0])
+        counts[0] += ok
+        counts[1] += 1
         if _WAKE.match(item.text):
             tally.wake_commands += 1
             tally.wake_right += ok
