@@ -1,8 +1,9 @@
 """Refit PocketSphinx's calibrated confidence and thresholds on the tuning set (never the held-out).
 
-    python -m tests.voice.tune_confidence
+    python -m tests.voice.tune_confidence [--family espeak|flite|all] [SAVE.pkl | --load SAVE.pkl]
 
-Decodes ``tuning_set.toml`` (every condition) with the shipped front end, fits a logistic
+Decodes ``tuning_set.toml`` (every condition; every synthesizer family unless ``--family`` says
+one, each family from the set's seed as on its own) with the shipped front end, fits a logistic
 regression of "the hypothesis is the command said" on the decode's scores (the features of
 :func:`isana.hmi.asr.pocketsphinx_backend.calibrated_confidence`), then grid-searches the
 thresholds (questions, state-changing margin of at least 0.05: a misheard "cancel" costs more than
@@ -23,27 +24,28 @@ from isana.hmi.asr.calibration import CALIBRATION_CLIP, calibration_features
 from isana.hmi.asr.decision import STATE_CHANGING
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
 from isana.intent import parse_intent
-from tests.voice.evalset import RATE, TUNING, demo_destinations, load_set, render
+from tests.voice.evalset import RATE, TUNING, demo_destinations, family_of, load_families, render
 
 
 def features(f: tuple[float, ...], n_words: int) -> list[float]:
     return list(calibration_features(f, n_words))
 
 
-def collect() -> list[dict]:
-    s = load_set(TUNING)
+def collect(family: str = "all") -> list[dict]:
     names = demo_destinations()
     rec = PocketSphinxRecognizer(names)
-    rng = np.random.default_rng(s.seed)
     rows = []
-    for noise, snr in s.conditions():
-        for item in (*s.commands, *s.out_of_grammar):
-            r = rec.recognize_pcm(render(item, noise, snr, rng), RATE)
-            intent = parse_intent(r.heard, names) if r.heard else None
-            x = features(rec.last_features, len(r.heard.split())) if r.heard else None
-            rows.append(
-                {"snr": snr, "voice": item.voice, "expected": item.expected, "intent": intent, "x": x}
-            )
+    for s in load_families(TUNING, family):
+        rng = np.random.default_rng(s.seed)
+        for noise, snr in s.conditions():
+            for item in (*s.commands, *s.out_of_grammar):
+                r = rec.recognize_pcm(render(item, noise, snr, rng), RATE)
+                intent = parse_intent(r.heard, names) if r.heard else None
+                x = features(rec.last_features, len(r.heard.split())) if r.heard else None
+                rows.append(
+                    {"snr": snr, "voice": item.voice, "expected": item.expected, "intent": intent, "x": x}
+                )
+    rec.close()
     return rows
 
 
@@ -84,34 +86,47 @@ def tally(rows, accept) -> dict[str, tuple[float, float]]:
     return out
 
 
+def accepter(tq: float, ts: float, tn: float, key: str = "p"):
+    """Accept a decode at the questions / state-changing margin / navigation thresholds."""
+
+    def accept(r) -> bool:
+        a = r["intent"].action
+        return r[key] >= (tn if a == "navigate" else tq + ts if a in STATE_CHANGING else tq)
+
+    return accept
+
+
 def grid(rows, key: str = "p"):
     best = []
     for tq, ts, tn in itertools.product(
         np.arange(0.3, 0.81, 0.05), np.arange(0.05, 0.21, 0.05), np.arange(0.3, 0.81, 0.05)
     ):
-
-        def accept(r, tq=tq, ts=ts, tn=tn):
-            a = r["intent"].action
-            return r[key] >= (tn if a == "navigate" else tq + ts if a in STATE_CHANGING else tq)
-
-        o = tally(rows, accept)
+        o = tally(rows, accepter(tq, ts, tn, key))
         if o["all"][1] >= 0.9 and o["clean"][1] >= 0.75:
             best.append((float(np.mean([o[k][0] for k in o if k != "all"])), tq, ts, tn, o))
     return sorted(best, key=lambda b: -b[0])
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    import argparse
     import pickle
-    import sys
 
-    if len(sys.argv) > 2 and sys.argv[1] == "--load":  # refit on features saved by an earlier run
-        with open(sys.argv[2], "rb") as f:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--family", choices=["espeak", "flite", "all"], default="all", help="synthesizer")
+    parser.add_argument("--load", metavar="PKL", help="refit on features saved by an earlier run")
+    parser.add_argument(
+        "save", nargs="?", metavar="PKL", help="keep the decoded features for further analysis"
+    )
+    args = parser.parse_args(argv)
+    if args.load:
+        with open(args.load, "rb") as f:
             rows = pickle.load(f)
     else:
-        rows = collect()
-    if len(sys.argv) == 2:  # keep the decoded features for further analysis
-        with open(sys.argv[1], "wb") as f:
+        rows = collect(args.family)
+    if args.save:
+        with open(args.save, "wb") as f:
             pickle.dump(rows, f)
+    print(f"{len(rows)} decodes, voices: {', '.join(sorted({r['voice'] for r in rows}))}")
     model = fit(rows)
     for r in rows:
         r["p"] = predict(model, r["x"]) if r["x"] is not None and r["intent"] is not None else 0.0
@@ -120,11 +135,15 @@ def main() -> None:
     print("CALIBRATION_SCALE =", tuple(round(float(v), 4) for v in sd))
     print("CALIBRATION_WEIGHTS =", tuple(round(float(v), 4) for v in w[:-1]))
     print("CALIBRATION_BIAS =", round(float(w[-1]), 4))
-    for score, tq, ts, tn, o in grid(rows)[:5]:
+    best = grid(rows)
+    for score, tq, ts, tn, o in best[:5]:
         print(
             f"{score:.3f} questions {tq:.2f} state +{ts:.2f} navigate {tn:.2f}: "
             + "  ".join(f"{k} {a:.0%}/{b:.0%}" for k, (a, b) in o.items())
         )
+    for fam in sorted({family_of(r["voice"]) for r in rows}) if best else ():  # the best, per family
+        o = tally([r for r in rows if family_of(r["voice"]) == fam], accepter(*best[0][1:4]))
+        print(f"  {fam}: " + "  ".join(f"{k} {a:.0%}/{b:.0%}" for k, (a, b) in o.items()))
     wrong = [
         r["p"]
         for r in rows
