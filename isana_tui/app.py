@@ -21,6 +21,7 @@ from isana.errors import IsanaError
 from isana_tui.app_actions import ActionsMixin
 from isana_tui.app_settings import SettingsMixin
 from isana_tui.facts import main_facts
+from isana_tui.hands_free_input import HandsFreeInput
 from isana_tui.screens.field import PROGRESS_PREFIX, FieldScreen, progress_interval_s
 from isana_tui.screens.help import HelpScreen
 from isana_tui.screens.main import MainScreen
@@ -79,6 +80,8 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         self._recognizer: Any = None
         #: the recognizer, kept from one push to talk to the next (reopened on a new map)
         self.voice_input = VoiceInput()
+        #: hands-free listening (l), over the same recognizer
+        self.hands_free = HandsFreeInput(self.voice_input)
         self.recognising = False
         self._place_text: str | None = None
         self._pending_notice: str | None = None
@@ -201,6 +204,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
             self.bump_tone.close()
         if self._recognizer is not None:
             self._recognizer.cancel()  # a microphone still open when the app quits
+        self.hands_free.stop()
         self.voice_input.close()
         session = getattr(self, "session", None)
         if session is not None:
@@ -276,7 +280,7 @@ class IsanaApp(SettingsMixin, ActionsMixin, App[int]):
         else:
             title = f"ISANA trainer, {name}. Press h for help."
         lines = main_facts(s.engine, s.state, title=title, speech=self.speech_name,
-                           listening=self.listening,
+                           listening=self.listening, hands_free=self.hands_free.on,
                            last_said=self.transcript[-1].text if self.transcript else None,
                            place_text=self._place_text)
         if isinstance(s, FieldSession):

@@ -11,6 +11,7 @@ from isana.errors import BackendUnavailable, IsanaError
 from isana_tui.screens.prompt import PromptScreen
 
 if TYPE_CHECKING:
+    from isana_tui.hands_free_input import HandsFreeInput
     from isana_tui.session import FieldSession, SessionOptions, TrainerSession
     from isana_tui.voice_input import VoiceInput
 
@@ -37,6 +38,7 @@ class ActionsMixin:
     min_confidence: float | None
     _recognizer: Any
     voice_input: VoiceInput
+    hands_free: HandsFreeInput
     _tone: Any
     bump_tone: Any
     _last_bump_s: float | None
@@ -160,8 +162,44 @@ class ActionsMixin:
         self._prompt(f"Which map place are you at? e.g. room 601's door (saved to {csv_path}; "
                      "Escape cancels)", done)
 
+    def action_hands_free(self) -> None:
+        """Hands-free listening on or off: "isana, <command>" is heard at any time."""
+        hands_free = self.hands_free
+        if hands_free.on:
+            hands_free.stop()
+            self.session.notice("Hands-free listening off. Press v to talk, or l to listen again.")
+            self.refresh_main()
+            return
+        if self.listening or self.recognising:
+            self.session.notice("Push to talk is in use: press v to finish it first.")
+            self.refresh_main()
+            return
+        call = self.call_from_thread  # type: ignore[attr-defined]
+        try:
+            hands_free.start(self.session, self.asr_name, lambda r: call(self._heard_hands_free, r),
+                             vosk_model=self.vosk_model, min_confidence=self.min_confidence,
+                             on_error=lambda e: call(self.say_error, f"Voice input failed: {e}"))
+        except (BackendUnavailable, IsanaError, ImportError) as err:
+            self.say_error(f"Hands-free listening is unavailable: {err}. Press colon to type a command.")
+            return
+        self.session.notice("Hands-free listening on. Say ISANA, then a command. Press l to stop.")
+        self.refresh_main()
+
+    def _heard_hands_free(self, result: Any) -> None:
+        """A hands-free utterance, back on the UI thread: run when it began with the wake word."""
+        from isana_tui.hands_free_input import act_on_wake
+
+        act_on_wake(self.session, result)
+        if result.woke:  # overheard conversation changes nothing on the screen
+            self.refresh_main()
+
     def action_listen(self) -> None:
         """Push to talk: the first press starts listening, the second recognises."""
+        if self.hands_free.on:
+            self.session.notice("Hands-free listening is on: say ISANA, then a command, or press l "
+                                "to turn it off.")
+            self.refresh_main()
+            return
         if self.recognising:
             self.session.notice("Still recognising the last command.")
             self.refresh_main()

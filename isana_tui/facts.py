@@ -25,7 +25,7 @@ def obstacle_facts(engine: Engine, state: EngineState, limit: int = 3) -> list[s
 
 
 def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, listening: bool,
-               last_said: str | None, place_text: str | None) -> list[str]:
+               last_said: str | None, place_text: str | None, hands_free: bool = False) -> list[str]:
     """Every fact of the trainer's main screen, one a line, most stable first.
 
     The heading is a compass point only, so the line changes only when that point does (a
@@ -73,7 +73,9 @@ def main_facts(engine: Engine, state: EngineState, *, title: str, speech: str, l
         obstacles = obstacle_facts(engine, state, limit=1)
         facts.extend(obstacles)
     verbosity = VERBOSITY_NAMES[min(max(engine.settings.verbosity, 0), 2)]
-    facts.append(f"Speech: {speech}; verbosity {verbosity}" + ("; listening" if listening else ""))
+    voice = "; listening" if listening else ""
+    voice += "; hands-free: say ISANA, then a command" if hands_free else ""
+    facts.append(f"Speech: {speech}; verbosity {verbosity}{voice}")
     facts.append(f"Said: {last_said}" if last_said else "Said: nothing yet")
     return facts
 

@@ -81,6 +81,7 @@ KEYS: tuple[KeyInfo, ...] = (
     KeyInfo(("colon",), "type a command, as you would say it", "app", "command"),
     KeyInfo(("k",), "mark this place with a name", "app", "mark"),
     KeyInfo(("v",), "push to talk: press, speak, press again", "app", "listen"),
+    KeyInfo(("l",), "hands-free listening on or off: say ISANA, then a command", "app", "hands_free"),
     KeyInfo(("n",), "record a control point here (for aligning a building)", "app",
             "control_point"),
     KeyInfo(("b",), "trainer: open another building and choose where to start", "app",

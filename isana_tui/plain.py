@@ -144,6 +144,10 @@ class PlainConsole:
 
     def handle(self, raw: str) -> bool:
         """One input line; False when the user quits."""
+        with self.voice.lock:  # hands-free results wait until the line is handled
+            return self._handle(raw)
+
+    def _handle(self, raw: str) -> bool:
         from isana.guidance.cane import command_for_key
 
         text = raw.strip()
@@ -168,6 +172,8 @@ class PlainConsole:
         ride = self._ride_key(low)
         if key == "v":
             self.voice.toggle()
+        elif key == "l":
+            self.voice.toggle_hands_free()
         elif ride is not None:
             self.session.press(ride)
         elif key in ("up", "down"):

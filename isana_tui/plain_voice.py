@@ -1,4 +1,5 @@
-"""Voice input for the plain console: ``v`` is push to talk, ``hear FILE.wav`` a recorded command.
+"""Voice input for the plain console: ``v`` is push to talk, ``l`` hands-free listening, ``hear
+FILE.wav`` a recorded command.
 
 The same path as the app's ``v`` (:mod:`isana_tui.voice_input`): one recognizer kept between
 utterances, a destination it may have misheard said back ("Room 105. Say yes or press Enter."),
@@ -10,10 +11,12 @@ console in CI.
 from __future__ import annotations
 
 import argparse
+import threading
 from collections.abc import Callable
 from typing import Any
 
 from isana.errors import BackendUnavailable, IsanaError
+from isana_tui.hands_free_input import HandsFreeInput, act_on_wake
 from isana_tui.voice_input import VoiceInput, act_on
 
 __all__ = ["PlainVoice"]
@@ -33,14 +36,46 @@ class PlainVoice:
         self.voice_input = VoiceInput()
         self._stream_factory = stream_factory
         self._talk: Any = None
+        #: hands-free results arrive on a worker thread: the console holds this while it handles
+        #: a line, and so does the delivery, so the session is never changed from two threads
+        self.lock = threading.RLock()
+        self.hands_free = HandsFreeInput(self.voice_input, stream_factory)
 
     def _recognizer(self) -> Any:
         return self.voice_input.for_session(
             self.session, self.asr_name, vosk_model=self.vosk_model, min_confidence=self.min_confidence
         )
 
+    def toggle_hands_free(self) -> None:
+        """``l``: hands-free listening on or off ("isana, <command>" at any time)."""
+        if self.hands_free.on:
+            self.hands_free.stop()
+            self.line("Hands-free listening off.")
+            return
+        if self._talk is not None:
+            self.line("Push to talk is recording: type v to finish it first.")
+            return
+        try:
+            self.hands_free.start(
+                self.session, self.asr_name, self._heard_hands_free, vosk_model=self.vosk_model,
+                min_confidence=self.min_confidence,
+                on_error=lambda err: self.line(f"Voice input failed: {err}"),
+            )
+        except (BackendUnavailable, IsanaError, ImportError) as err:
+            self.line(f"Hands-free listening is unavailable: {err}. Type the command instead.")
+            return
+        self.line("Hands-free listening on. Say ISANA, then a command. Type l to stop.")
+
+    def _heard_hands_free(self, result: Any) -> None:
+        with self.lock:
+            if act_on_wake(self.session, result):
+                self.session.advance()
+
     def toggle(self) -> None:
         """``v``: the first starts listening, the second recognises what was said."""
+        if self.hands_free.on:
+            self.line("Hands-free listening is on: say ISANA, then a command, or type l to turn it off.")
+            return
         if self._talk is None:
             try:
                 from isana.hmi.asr.microphone import PushToTalk
@@ -84,4 +119,5 @@ class PlainVoice:
         if self._talk is not None:
             self._talk.cancel()
             self._talk = None
+        self.hands_free.stop()
         self.voice_input.close()

@@ -213,6 +213,9 @@ class Grammar:
     room_suffixes: tuple[str, ...] = ()
     #: Unit words for 10, 100, 1000 (``[numbers] units``): numbers also read by place value.
     units: tuple[str, ...] = ()
+    #: Recognizers hear a command only after a wake word ("isana, where am i"): hands-free
+    #: listening, where most of what the microphone hears is conversation (:mod:`isana.hmi.asr.wake`).
+    wake_required: bool = False
 
     def sentences(self, action: str) -> list[tuple[str, ...]]:
         """Every word sequence of one action (``<destination>`` left as a slot)."""

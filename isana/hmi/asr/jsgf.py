@@ -86,7 +86,7 @@ def render_jsgf(
     garbage: Sequence[str] = (),
     garbage_weight: float = 0.01,
 ) -> str:
-    """A JSGF grammar: optional wake word, optional politeness, one command.
+    """A JSGF grammar: wake word (optional unless ``grammar.wake_required``), politeness, one command.
 
     With ``garbage`` words (one per phone), a phone loop competes with the commands at weight
     ``garbage_weight``: speech the commands explain worse than a string of phones is decoded as
@@ -120,7 +120,7 @@ def render_jsgf(
     parts = []
     if wake:
         lines.append(f"<wake> = {_alternatives(wake)};")
-        parts.append("[<wake>]")
+        parts.append("<wake>" if grammar.wake_required else "[<wake>]")
     if before:
         lines.append(f"<before> = {_alternatives(before)};")
         parts.append("[<before>]")
@@ -184,7 +184,8 @@ def vosk_phrases(
 ) -> list[str]:
     """The grammar spelled out as phrases for ``KaldiRecognizer(model, rate, json.dumps(list))``.
 
-    Fillers are left out (they would multiply the list); the wake word is an optional prefix;
+    Fillers are left out (they would multiply the list); the wake word is an optional prefix
+    (every phrase's, when ``grammar.wake_required``);
     ``"[unk]"`` lets Vosk say "something else" so out-of-grammar speech is rejected. Phrases
     with a word ``known`` rejects (not in the model's vocabulary) are left out.
     """
@@ -200,8 +201,8 @@ def vosk_phrases(
                 base.extend(" ".join(p for p in (head, d, tail) if p) for d in dest)
             else:
                 base.append(" ".join(seq))
-    phrases = list(base)
-    if wake:
+    phrases = [] if grammar.wake_required and grammar.wake else list(base)
+    if wake or grammar.wake_required:
         for w in grammar.wake[:1]:
             phrases.extend(" ".join((*w, p)) for p in base)
     if unknown:
