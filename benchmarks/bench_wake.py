@@ -9,9 +9,10 @@ one continuous noise (babble, HVAC, street) at 20 / 10 / 5 dB SNR. The stream is
 
 Systems, in the same run on the same audio:
 
-- ``required``: the shipped hands-free recognizer, built on the grammar with the wake word
-  required (:func:`isana.hmi.asr.wake.wake_grammar`);
-- ``optional``: the push-to-talk recognizer (wake word optional) behind the same filter.
+- ``optional``: as shipped: the push-to-talk recognizer (wake word optional in its grammar)
+  behind the filter, so one recognizer serves both ways of talking;
+- ``required``: a recognizer built on the grammar with the wake word required
+  (:func:`isana.hmi.asr.wake.wake_grammar`) behind the same filter.
 
     python benchmarks/bench_wake.py [--set tuning|heldout] [--family espeak|flite|all] [--limit N]
 
@@ -172,7 +173,7 @@ def main() -> None:
         )
     names = demo_destinations()
     systems = {}
-    for name in args.only or ("required", "optional"):
+    for name in args.only or ("optional", "required"):
         grammar = wake_grammar() if name == "required" else load_grammar()
         systems[name] = WakeFilter(PocketSphinxRecognizer(names, grammar), load_grammar())
     print(

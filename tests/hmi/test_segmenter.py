@@ -90,3 +90,16 @@ def test_nothing_is_cut_before_the_floor_is_known() -> None:
     assert seg.floor_db() is None
     assert seg.push(np.full(RATE // 2, 5000, dtype=np.int16)) == []
     assert seg.floor_db() is None
+
+
+def test_digital_silence_between_words_is_not_taken_for_the_room() -> None:
+    """A gated input writes exact zeros: the floor stays the room's, so room tone is not speech."""
+    rng = np.random.default_rng(6)
+    zeros = np.zeros(RATE // 2)
+    pcm = _stream([
+        _room(1.5, 30, rng), _speechlike(0.8, 3000, rng), zeros, _room(1.5, 30, rng),
+        _speechlike(0.8, 3000, rng), zeros, _room(1.5, 30, rng),
+    ])
+    cuts = _cut(pcm)
+    assert len(cuts) == 2, [(c.start_sample / RATE, c.end_sample / RATE) for c in cuts]
+    assert all(c.pcm.size < 2.2 * RATE for c in cuts)

@@ -2,7 +2,8 @@
 
 Push to talk hands the recognizer one utterance; listening hands-free means finding them in an
 endless stream: a stretch of frames well above the room's noise floor starts one, a pause ends
-it. The floor is the 10th percentile of the last seconds' frame energies, so the rule follows
+it. The floor is the 10th percentile of the last seconds' frame energies (digital silence left
+out: a muted or gated input says nothing about the room), so the rule follows
 the room (quiet office, humming plant room, a street) instead of a fixed level; an utterance's
 end also follows its own loudness, so babble that stays above the floor does not hold it open.
 Pure arithmetic on sample counts: no clock, no device; the same stream gives the same cuts.
@@ -20,6 +21,8 @@ from isana.hmi.asr.audio import DECODER_RATE_HZ
 __all__ = ["SegmenterSettings", "Utterance", "UtteranceSegmenter"]
 
 _FRAME_S = 0.02
+#: frames at or below this (samples within about one step of zero) are digital silence
+_DIGITAL_SILENCE_DB = 3.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,7 +35,8 @@ class SegmenterSettings:
     min_loud_s: float = 0.12
     #: quiet (below the end bar) this long ends an utterance
     end_pause_s: float = 0.6
-    #: the end bar: this far above the floor, and no lower than this far below the peak
+    #: the end bar: this far above the floor, and no lower than this far below the peak (but
+    #: never above the start bar)
     end_above_floor_db: float = 8.0
     end_below_peak_db: float = 25.0
     #: kept before the first loud frame (soft onsets, the recognizer's own end pointing)
@@ -111,7 +115,8 @@ class UtteranceSegmenter:
         self._frames_seen += 1
         energy_db = float(10.0 * np.log10(np.mean(frame.astype(np.float64) ** 2) + 1.0))
         floor = self.floor_db()
-        self._energies.append(energy_db)
+        if energy_db > _DIGITAL_SILENCE_DB:  # a muted or gated input is not the room's floor
+            self._energies.append(energy_db)
         if floor is None:
             return None
         if self._utterance is None:
@@ -128,7 +133,12 @@ class UtteranceSegmenter:
             return None
         self._utterance.append(frame)
         self._peak_db = max(self._peak_db, energy_db)
-        bar = max(floor + s.end_above_floor_db, self._peak_db - s.end_below_peak_db)
+        # quiet: below the peak's bar, but never a bar above the one that starts speech (soft
+        # word ends between the two would end one utterance and start the next)
+        bar = min(
+            max(floor + s.end_above_floor_db, self._peak_db - s.end_below_peak_db),
+            floor + s.start_above_floor_db,
+        )
         self._quiet_frames = self._quiet_frames + 1 if energy_db < bar else 0
         if self._quiet_frames * _FRAME_S >= s.end_pause_s:
             return self._finish()
