@@ -350,8 +350,10 @@ def evaluate(recognizer, evalset: EvalSet, conditions=None, limit: int | None = 
 
 def score(tally: Tally, item: Item, rec, where: str) -> None:
     got = rec.intent
-    if got is not None and got.action == "navigate" and not rec.confirm_first and got != item.expected:
-        tally.wrong_destination_unconfirmed += 1
+    unconfirmed = (
+        got is not None and got.action == "navigate" and not rec.confirm_first and got != item.expected
+    )
+    tally.wrong_destination_unconfirmed += unconfirmed
     if item.expected is None:
         tally.oog += 1
         tally.rejected_oog += got is None
@@ -370,4 +372,5 @@ def score(tally: Tally, item: Item, rec, where: str) -> None:
         tally.failures.append(
             f"[{where}] {item.voice} {item.rate_wpm}wpm p{item.pitch}: {item.text!r} "
             f"heard {rec.heard!r} ({rec.confidence:.2f}) -> {got}"
+            + (" STARTED UNCONFIRMED" if unconfirmed else "")
         )

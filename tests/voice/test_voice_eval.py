@@ -146,3 +146,39 @@ def test_the_whole_held_out_set(recognizer) -> None:
     assert tallies["all"].rejection >= 0.93, report
     assert tallies["all"].wake_right >= 37, report
     assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"
+
+
+@pytest.fixture(scope="module")
+def flite_held_out(recognizer):
+    return evaluate(recognizer, load_set(HELDOUT, "flite"))
+
+
+@needs_espeak  # the babble bed
+@needs_flite
+@pytest.mark.slow
+def test_the_whole_flite_held_out_set(flite_held_out) -> None:
+    tallies = flite_held_out
+    report = "\n".join(tallies["all"].failures)
+    # measured (docs/VOICE.md, third session; shipped at abe3c8f): clean 31/32, 20 dB 79/96, 10 dB
+    # 56/96, 5 dB 52/96; 160/200 out-of-grammar rejected; wake-word commands 33/60; 3 wrong
+    # destinations started unconfirmed (main at cef70bd: 30/32, 63/96, 34/96, 27/96; 174/200; 20/60; 2)
+    assert tallies["clean"].accuracy >= 0.93, report
+    assert tallies["20 dB"].accuracy >= 0.79, report
+    assert tallies["10 dB"].accuracy >= 0.55, report
+    assert tallies["5 dB"].accuracy >= 0.51, report
+    assert tallies["all"].rejection >= 0.77, report
+    assert tallies["all"].wake_right >= 30, report
+    assert tallies["all"].wrong_destination_unconfirmed <= 3, report
+    assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"
+
+
+@needs_espeak
+@needs_flite
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="KNOWN: in flite's voices 'take me to paris' is heard 'take me to stairs' at 0.98 and started "
+    "without confirmation (docs/VOICE.md, third session)",
+)
+def test_no_wrong_destination_starts_unconfirmed_in_flite_voices(flite_held_out) -> None:
+    assert flite_held_out["all"].wrong_destination_unconfirmed == 0, "\n".join(flite_held_out["all"].failures)
