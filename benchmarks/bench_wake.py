@@ -24,6 +24,7 @@ decoded and the real-time factor (decode CPU time / stream time; < 0.1 = faster 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass, field
@@ -35,7 +36,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer  # noqa: E402
-from isana.hmi.asr.segmenter import UtteranceSegmenter  # noqa: E402
+from isana.hmi.asr.segmenter import SegmenterSettings, UtteranceSegmenter  # noqa: E402
 from isana.hmi.asr.wake import WakeFilter, starts_with_wake, wake_grammar  # noqa: E402
 from isana.intent import Intent, load_grammar  # noqa: E402
 from tests.voice.evalset import HELDOUT, NOISES, RATE, TUNING, demo_destinations, load_set, pink, synthesize  # noqa: E402
@@ -102,8 +103,16 @@ def build_stream(evalset, noise: str, snr_db: float | None, rng: np.random.Gener
     return np.clip(np.round(x), -32768, 32767).astype(np.int16), said
 
 
-def run(listener: WakeFilter, pcm: np.ndarray, said: list[Said], tally: Tally, where: str) -> None:
-    segmenter = UtteranceSegmenter(RATE)
+def run(
+    listener: WakeFilter,
+    pcm: np.ndarray,
+    said: list[Said],
+    tally: Tally,
+    where: str,
+    *,
+    settings: SegmenterSettings | None = None,
+) -> None:
+    segmenter = UtteranceSegmenter(RATE, settings)
     acted_on: dict[int, Intent] = {}
     cuts = []
     for i in range(0, pcm.size, _BLOCK):
@@ -160,17 +169,20 @@ def main() -> None:
     ap.add_argument("--limit", type=int, default=None, help="first N commands and sentences only")
     ap.add_argument("--only", action="append", choices=("required", "optional"))
     ap.add_argument("--misses", action="store_true")
+    ap.add_argument("--start-db", type=float, default=None, help="segmenter: start above the floor (dB)")
+    ap.add_argument("--pause-s", type=float, default=None, help="segmenter: pause that ends an utterance")
     args = ap.parse_args()
+    changes: dict[str, float] = {}
+    if args.start_db is not None:
+        changes["start_above_floor_db"] = args.start_db
+    if args.pause_s is not None:
+        changes["end_pause_s"] = args.pause_s
+    settings = SegmenterSettings(**changes) if changes else None
     evalset = load_set(TUNING if args.set == "tuning" else HELDOUT, args.family)
     if args.limit:
-        evalset = type(evalset)(
-            evalset.name,
-            evalset.seed,
-            evalset.commands[: args.limit],
-            evalset.out_of_grammar[: args.limit],
-            evalset.noises,
-            evalset.snrs_db,
-        )
+        n = args.limit
+        oog = evalset.out_of_grammar[:n]
+        evalset = dataclasses.replace(evalset, commands=evalset.commands[:n], out_of_grammar=oog)
     names = demo_destinations()
     systems = {}
     for name in args.only or ("optional", "required"):
@@ -191,7 +203,8 @@ def main() -> None:
         for c, (noise, snr) in enumerate(evalset.conditions()):
             key = "clean" if snr is None else f"{snr:g} dB"
             pcm, said = build_stream(evalset, noise, snr, np.random.default_rng([evalset.seed, c]))
-            run(listener, pcm, said, totals.setdefault(key, Tally()), f"{name} {noise} {snr}")
+            tally = totals.setdefault(key, Tally())
+            run(listener, pcm, said, tally, f"{name} {noise} {snr}", settings=settings)
         for key, t in totals.items():
             rtf = t.decode_s / max(t.audio_s, 1e-9)
             print(

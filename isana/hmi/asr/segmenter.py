@@ -30,11 +30,11 @@ class SegmenterSettings:
     """When speech starts and ends, relative to the room's floor and the utterance's own peak."""
 
     #: a frame this far above the floor is loud; loud frames start an utterance
-    start_above_floor_db: float = 12.0
+    start_above_floor_db: float = 9.0
     #: this much loud time (within the pre-roll) before it counts as speech, not a click
     min_loud_s: float = 0.12
     #: quiet (below the end bar) this long ends an utterance
-    end_pause_s: float = 0.6
+    end_pause_s: float = 0.45
     #: the end bar: this far above the floor, and no lower than this far below the peak (but
     #: never above the start bar)
     end_above_floor_db: float = 8.0
