@@ -484,3 +484,145 @@ def test_end_pointing_narrows_only_when_the_floor_is_near_the_speech():
     assert endpoint_within_db(babble, 20.0) == pytest.approx(10.0)
     noisy = np.r_[np.full(50, 68.0), np.full(100, 75.0)]  # the floor nearly as loud as the speech
     assert endpoint_within_db(noisy, 20.0) == ENDPOINT_MIN_DB
+
+
+# ------------------------------------------------------------------ the speaker's span in babble
+
+
+def _babble_scene(text: str, voice: str, snr_db: float, lead_s: float = 0.8) -> tuple[np.ndarray, int, int]:
+    """A command with three other espeak-ng voices talking before, under and after it.
+
+    (int16 samples at 16 kHz, first and last sample of the command). The other voices are
+    ``snr_db`` below the command's speech power, as in tests/voice's babble.
+    """
+    import io
+
+    def say(words: str, who: str, rate: int = 160) -> np.ndarray:
+        raw = subprocess.run(
+            ["espeak-ng", "-v", who, "-s", str(rate), "--stdout", words], capture_output=True, check=True
+        ).stdout
+        with wave.open(io.BytesIO(raw)) as w:
+            r, frames = w.getframerate(), w.readframes(w.getnframes())
+        return to_pcm16(np.frombuffer(frames[: len(frames) // 2 * 2], dtype=np.int16), r).astype(np.float64)
+
+    speech = say(text, voice)
+    voiced = np.abs(speech) > 100
+    speech = speech[int(np.argmax(voiced)) : voiced.size - int(np.argmax(voiced[::-1]))]
+    pad = int(lead_s * 16_000)
+    n = speech.size + 2 * pad
+    others = np.zeros(n)
+    sentences = (
+        "the meeting was moved to thursday afternoon because of the weather",
+        "we should buy some more bread and milk on the way home tonight",
+        "he said the train was late again and nobody told the passengers why",
+    )
+    for k, (words, who) in enumerate(zip(sentences, ("en-gb", "en-us+f2", "en-gb-x-rp"))):
+        y = say(words, who, 170)
+        others += np.resize(np.roll(y / y.std(), 4000 * k), n)
+    x = np.random.default_rng(1).normal(0, 20, n)
+    x[pad : pad + speech.size] += speech
+    x += others / others.std() * np.sqrt(np.mean(speech**2) / 10 ** (snr_db / 10))
+    return np.clip(np.round(x), -32768, 32767).astype(np.int16), pad, pad + speech.size
+
+
+def _voices_floor(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Frame energies (10 ms, dB) of other voices talking: a level that comes and goes by syllables."""
+    t = np.arange(n) / 100.0
+    syllables = 3.0 * np.sin(2 * np.pi * 3.3 * t) + 2.0 * np.sin(2 * np.pi * 1.7 * t + 1.0)
+    return 50.0 + syllables + rng.normal(0, 1.0, n)
+
+
+def test_speaker_span_keeps_the_loudest_stretch_and_not_the_other_voices_around_it():
+    from isana.hmi.asr.frontend import speaker_span
+
+    rng = np.random.default_rng(4)
+    energy = _voices_floor(300, rng)  # three seconds of other voices
+    energy[40:55] += 9.0  # a burst of another voice in the lead-in, 0.15 s, 9 dB up
+    energy[260:270] += 10.0  # and one in the tail
+    energy[120:200] = 64.0 + rng.normal(0, 1.5, 80)  # the speaker, 14 dB above the others
+    energy[150:160] = 52.0  # a pause between two words
+    span = speaker_span(energy)
+    assert span is not None
+    assert 112 <= span[0] <= 122 and 198 <= span[1] <= 208  # the command, its pause included
+    quiet = energy - np.r_[np.full(120, 30.0), np.zeros(80), np.full(100, 30.0)]  # a quiet room
+    assert speaker_span(quiet) is None  # the peak-relative end pointing decides there
+    assert speaker_span(np.zeros(0)) is None
+
+
+def test_speaker_span_leaves_steady_noise_to_the_peak_relative_rule():
+    from isana.hmi.asr.frontend import speaker_span
+
+    rng = np.random.default_rng(6)
+    steady = 50.0 + rng.normal(0, 1.0, 300)  # a fan: the level outside the speech does not move
+    steady[120:200] = 64.0 + rng.normal(0, 1.5, 80)
+    assert speaker_span(steady) is None
+    moving = _voices_floor(300, rng)
+    moving[120:200] = 64.0 + rng.normal(0, 1.5, 80)
+    assert speaker_span(moving) is not None
+
+
+def test_speaker_span_is_relative_to_the_recording_not_its_level():
+    from isana.hmi.asr.frontend import speaker_span
+
+    rng = np.random.default_rng(5)
+    energy = _voices_floor(250, rng) - 5.0
+    energy[100:170] += 17.0
+    span = speaker_span(energy)
+    assert span is not None and span == speaker_span(energy + 20.0)  # 20 dB louder, same span
+
+
+@needs_espeak
+def test_speaker_span_on_real_speech_in_babble_ends_where_the_command_does():
+    from isana.hmi.asr.audio import frame_energy_db
+    from isana.hmi.asr.frontend import highpass, speaker_span
+
+    close = 0
+    texts = ("take me to room six oh one", "where am i", "repeat", "what is around me", "cancel", "help")
+    for text in texts:
+        pcm, start, end = _babble_scene(text, VOICE, 10.0)
+        span = speaker_span(frame_energy_db(highpass(pcm, 250.0)))
+        assert span is not None  # the other voices are within 30 dB: the rule applies
+        first_s, last_s = span[0] / 100, span[1] / 100 + 0.0256
+        # the old rule kept the other voices from 0.8 s before to 0.8 s after on most of these
+        close += abs(first_s - start / 16_000) < 0.25 and abs(last_s - end / 16_000) < 0.25
+    assert close >= 5, close
+
+
+@needs_espeak
+def test_a_command_with_other_voices_before_it_is_decoded_from_the_speakers_span_only():
+    pytest.importorskip("pocketsphinx")
+    from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
+
+    new = PocketSphinxRecognizer(DESTS)
+    old = PocketSphinxRecognizer(DESTS, speaker_span=False)  # first to last frame near the peak
+    try:
+        pcm, _start, _end = _babble_scene("repeat", VOICE, 10.0)
+        heard_old = old.recognize_pcm(pcm, 16_000).heard
+        got = new.recognize_pcm(pcm, 16_000)
+        assert got.intent == Intent("repeat"), (got.heard, got.confidence)
+        assert heard_old != "repeat"  # the other voices' lead-in became words ("route to 102")
+        pcm, _start, _end = _babble_scene("cancel", VOICE, 10.0)
+        assert new.recognize_pcm(pcm, 16_000).intent == Intent("cancel")
+    finally:
+        new.close()
+        old.close()
+
+
+@needs_espeak
+def test_clean_speech_is_end_pointed_as_before():
+    pytest.importorskip("pocketsphinx")
+    from isana.hmi.asr.audio import frame_energy_db
+    from isana.hmi.asr.frontend import highpass, speaker_span
+    from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
+
+    new = PocketSphinxRecognizer(DESTS)
+    old = PocketSphinxRecognizer(DESTS, speaker_span=False)
+    try:
+        for text in ("where am i", "take me to room six oh one"):
+            pcm, rate = speak(text)
+            assert speaker_span(frame_energy_db(highpass(to_pcm16(pcm, rate), 250.0))) is None
+            a, b = new.recognize_pcm(pcm, rate), old.recognize_pcm(pcm, rate)
+            assert (a.heard, a.confidence) == (b.heard, b.confidence)
+    finally:
+        new.close()
+        old.close()

@@ -12,7 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["CALIBRATION_CLIP", "MAIN_2026_12_25", "SHIPPED", "Calibration", "calibration_features"]
+__all__ = [
+    "CALIBRATION_CLIP",
+    "FLOOR_AWARE_2026_12_25",
+    "MAIN_2026_12_25",
+    "SHIPPED",
+    "Calibration",
+    "calibration_features",
+]
 
 #: Each standardized feature is clipped to this many deviations: beyond the range it was fitted
 #: on (a studio-quiet recording's 75 dB SNR, where the tuning set's cleanest is about 45 dB) a
@@ -73,12 +80,12 @@ MAIN_2026_12_25 = Calibration(
     sure_above=0.97,
 )
 
-#: Shipped: refitted (``python -m tests.voice.tune_confidence``) on the decodes with the shaped
-#: room-tone pad and the floor-aware end pointing: best mean accuracy 0.742 over clean / 20 / 10 /
-#: 5 dB (84 / 80 / 72 / 61 %) at 91 % of the other speech rejected (86 % clean); thresholds 0.50 /
-#: +0.05 / 0.45 (+0.10 scored 0.734); the highest wrong navigation scored 0.80, so 0.97 stays the
-#: bar for "sure". Leave-one-voice-out: 0.714.
-SHIPPED = Calibration(
+#: Shipped from b876258 until the speaker span (kept so the benchmark can measure it): refitted on
+#: the espeak-ng decodes with the shaped room-tone pad and the floor-aware end pointing: best mean
+#: accuracy 0.742 over clean / 20 / 10 / 5 dB (84 / 80 / 72 / 61 %) at 91 % of the other speech
+#: rejected (86 % clean); thresholds 0.50 / +0.05 / 0.45 (+0.10 scored 0.734); the highest wrong
+#: navigation scored 0.80, so 0.97 stays the bar for "sure". Leave-one-voice-out: 0.714.
+FLOOR_AWARE_2026_12_25 = Calibration(
     mean=(-0.57, -0.3379, -0.4569, 0.8749, 0.8599, 1.0718),
     scale=(0.1661, 0.111, 0.1327, 0.1794, 0.2292, 0.6222),
     weights=(0.8892, 0.0372, 1.3112, 0.759, 0.3092, -1.2156),
@@ -86,5 +93,22 @@ SHIPPED = Calibration(
     min_confidence=0.50,
     state_margin=0.05,
     navigate=0.45,
+    sure_above=0.97,
+)
+
+#: Shipped: refitted (``python -m tests.voice.tune_confidence --family all``) on the decodes of
+#: every family of the tuning set (espeak-ng and flite, 1170) with the speaker span in babble
+#: (:func:`isana.hmi.asr.frontend.speaker_span`): best mean accuracy 0.773 over clean / 20 / 10 /
+#: 5 dB (92 / 88 / 71 / 58 %) at 90 % of the other speech rejected (82 % clean); the same script on
+#: the front end before the span: 0.751. Thresholds 0.45 / +0.05 / 0.50; the highest wrong
+#: navigation scored 0.86, so 0.97 stays the bar for "sure". Leave-one-voice-out: 0.758 (0.740).
+SHIPPED = Calibration(
+    mean=(-0.5281, -0.317, -0.4293, 0.8964, 0.7913, 1.0092),
+    scale=(0.1923, 0.1128, 0.15, 0.1616, 0.2326, 0.6263),
+    weights=(0.7952, 0.2267, 1.3938, 0.8813, 0.401, -0.9284),
+    bias=0.5988,
+    min_confidence=0.45,
+    state_margin=0.05,
+    navigate=0.50,
     sure_above=0.97,
 )

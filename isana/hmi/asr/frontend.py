@@ -4,6 +4,9 @@ All work on 16 kHz mono int16 (the decoder's input) and return the same.
 
 - :func:`highpass`: mains hum and fan rumble carry no speech but dominate the cepstral mean.
 - :func:`suppress_stationary_noise`: spectral subtraction of a steady noise (off by default).
+- :func:`speaker_span`: where the speaker holding the push-to-talk key talks when other voices
+  fill the rest of the recording (babble): the stretch of most energy above a bar between the
+  recording's floor and its loudest speech, so babble in the lead-in and tail is not decoded.
 - :func:`pad_with_room_tone`: quiet before and after the speech, *shaped like the recording's own
   quietest part*. The decoder needs silence around a command (speech clipped by an early
   push-to-talk release must still start and end in silence), but a flat (white) pad in a room with
@@ -17,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["highpass", "pad_with_room_tone", "suppress_stationary_noise"]
+__all__ = ["highpass", "pad_with_room_tone", "speaker_span", "suppress_stationary_noise"]
 
 RATE_HZ = 16_000
 #: Frames the quiet part of a recording is measured on (32 ms, half overlapping).
@@ -25,6 +28,71 @@ _WIN, _HOP = 512, 256
 #: The room tone's level: the 10th percentile of the frames' deviation, kept within these bounds
 #: (digital silence gets a faint hiss; a loud floor is not copied at full strength).
 _TONE_MIN, _TONE_MAX = 3.0, 300.0
+
+
+#: Speaker span (:func:`speaker_span`): energy smoothed over this many 10 ms frames (150 ms: a
+#: syllable; other voices' short bursts average out); the bar at this share of the way from the
+#: floor (10th percentile) to the loudest speech (99th); used only when the smoothed loudest
+#: speech is less than SPAN_FLOOR_DB above the floor (a quiet room keeps the peak-relative rule).
+SPAN_SMOOTH_FRAMES = 15
+SPAN_BAR_SHARE = 0.4
+SPAN_FLOOR_DB = 30.0
+#: ... and only when the level outside that stretch moves (its median at least this far above its
+#: 10th percentile: other voices come and go); steady noise (fans, hiss, pink: 0.5-1.3 dB) keeps
+#: the peak-relative rule, which cut soft word ends less there (tuning set, pink 10 and 5 dB).
+SPAN_MIN_SPREAD_DB = 2.0
+#: Kept either side of the stretch (the peak-relative rule keeps 0.2 s, which in babble is 0.2 s
+#: of other voices).
+SPAN_MARGIN_S = 0.1
+
+
+def speaker_span(
+    energy_db: np.ndarray,
+    *,
+    smooth_frames: int = SPAN_SMOOTH_FRAMES,
+    bar_share: float = SPAN_BAR_SHARE,
+    floor_db: float = SPAN_FLOOR_DB,
+    min_spread_db: float = SPAN_MIN_SPREAD_DB,
+) -> tuple[int, int] | None:
+    """(first, last) 10 ms frame of the speaker's stretch, or None when the floor is far below.
+
+    In a recording whose floor is near the speech (other voices, loud noise), first-to-last frame
+    above a bar keeps every burst of the other voices that reaches it, before and after the
+    command: with babble at 10 dB the whole recording was decoded and other voices became words
+    ("pardon" -> "go to information desk"). Here the frame energies are smoothed over
+    ``smooth_frames``, the bar set ``bar_share`` of the way from the floor (10th percentile) to
+    the loudest speech (99th), and the span is the contiguous stretch with the largest sum of
+    (smoothed energy - bar): the command, with the pauses between its words (short dips below the
+    bar cost less than its words bring), but not a burst of babble beyond a longer gap. Levels are
+    the recording's own. None (the peak-relative rule of
+    :func:`isana.hmi.asr.audio.trim_to_loudest_speaker` decides) when the smoothed loudest speech
+    is ``floor_db`` or more above the floor (a quiet room), or when the level outside the stretch
+    is steady (its median less than ``min_spread_db`` above its 10th percentile: fans, hiss).
+    """
+    from scipy.ndimage import uniform_filter1d
+
+    if energy_db.size == 0:
+        return None
+    power = 10.0 ** (energy_db.astype(np.float64) / 10.0)
+    smooth = 10.0 * np.log10(uniform_filter1d(power, max(int(smooth_frames), 1)) + 1e-9)
+    peak, floor = np.percentile(smooth, [99, 10])
+    if peak - floor >= floor_db:
+        return None
+    gain = smooth - (floor + bar_share * (peak - floor))
+    # the largest-sum contiguous stretch (Kadane)
+    best, best_a, best_b, run, run_a = -np.inf, 0, 0, 0.0, 0
+    for i, v in enumerate(gain.tolist()):
+        if run <= 0.0:
+            run, run_a = v, i
+        else:
+            run += v
+        if run > best:
+            best, best_a, best_b = run, run_a, i
+    edge = int(SPAN_MARGIN_S * 100)
+    outside = np.r_[smooth[: max(best_a - edge, 0)], smooth[best_b + edge + 1 :]]
+    if outside.size < 2 * edge or float(np.subtract(*np.percentile(outside, [50, 10]))) < min_spread_db:
+        return None
+    return best_a, best_b
 
 
 def highpass(pcm: np.ndarray, cutoff_hz: float) -> np.ndarray:

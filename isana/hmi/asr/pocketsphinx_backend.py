@@ -19,6 +19,9 @@ Decoder settings and why (measured with ``benchmarks/bench_asr.py``, see docs/VO
 - energy end pointing: only the span within 20 dB of the loudest speech (the speaker at the
   microphone) is decoded, and in noise only frames 15 dB above the floor count (the bar between
   10 and 20 dB below the loudest); other voices and noise around the command would become words.
+  With other people talking (the floor within 30 dB of the speech and moving), the span is the
+  speaker's loudest stretch instead (:func:`isana.hmi.asr.frontend.speaker_span`): first-to-last
+  loud frame kept every burst of babble that reached the bar.
 - confidence, in [0, 1]: by default *calibrated*, a logistic model (fitted on the tuning set by
   ``tests/voice/tune_confidence.py``) of the decode's scores: *worst word* (the lowest per-second
   acoustic score of a word relative to the best senone of each frame), *path* and *word* scores
@@ -45,7 +48,8 @@ from isana.hmi.asr.audio import DECODER_RATE_HZ, frame_energy_db, to_pcm16, trim
 from isana.hmi.asr.base import Recognition, RecognizerBase
 from isana.hmi.asr.calibration import SHIPPED, Calibration, calibration_features
 from isana.hmi.asr.decision import AcceptPolicy
-from isana.hmi.asr.frontend import highpass, pad_with_room_tone, suppress_stationary_noise
+from isana.hmi.asr.frontend import SPAN_MARGIN_S, highpass, pad_with_room_tone, suppress_stationary_noise
+from isana.hmi.asr.frontend import speaker_span as find_speaker_span
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
 from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
 from isana.hmi.asr.verifier import LoopVerifier, competitor_words, margin_confidence, path_score_per_frame
@@ -166,6 +170,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         calibration: Calibration = SHIPPED,
         room_tone: str = "shaped",
         endpoint_above_floor_db: float | None = ENDPOINT_ABOVE_FLOOR_DB,
+        speaker_span: bool = True,
     ) -> None:
         try:
             import pocketsphinx
@@ -182,6 +187,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         self.confidence_mode = _choice("confidence", confidence, CONFIDENCE_MODES)
         self.room_tone = _choice("room_tone", room_tone, ROOM_TONES)
         self.endpoint_db, self.endpoint_above_floor_db = endpoint_db, endpoint_above_floor_db
+        self.speaker_span = bool(speaker_span)
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
         self.denoise = float(denoise)
@@ -255,10 +261,7 @@ class PocketSphinxRecognizer(RecognizerBase):
             # nothing above the floor (silence, steady hiss): no command, and no decoding either
             return Recognition("", None, 0.0, duration_s=duration_s)
         if self.endpoint_db is not None:
-            within = self.endpoint_db
-            if self.endpoint_above_floor_db is not None:
-                within = endpoint_within_db(own, within, self.endpoint_above_floor_db)
-            pcm = trim_to_loudest_speaker(pcm, within)
+            pcm = self._end_point(pcm, own)
         pcm = pad_with_room_tone(pcm, self.pad_s, white=self.room_tone == "white")
         self._energy_db = _frame_energy_db(pcm)
         heard, confidence = self._decode(pcm.tobytes())
@@ -273,6 +276,17 @@ class PocketSphinxRecognizer(RecognizerBase):
         return Recognition(
             heard, intent, confidence, heard=heard, duration_s=duration_s, confirm_first=confirm
         )
+
+    def _end_point(self, pcm: np.ndarray, own: np.ndarray) -> np.ndarray:
+        """The speaker's part of the recording (see the module docstring: energy end pointing)."""
+        span = find_speaker_span(own) if self.speaker_span else None
+        if span is not None:
+            keep = int(SPAN_MARGIN_S * _FRAMES_PER_S)
+            return pcm[max(span[0] - keep, 0) * 160 : min((span[1] + keep) * 160 + 410, pcm.size)]
+        within = float(self.endpoint_db or 0.0)
+        if self.endpoint_above_floor_db is not None:
+            within = endpoint_within_db(own, within, self.endpoint_above_floor_db)
+        return trim_to_loudest_speaker(pcm, within)
 
     def _margin_confidence(self, raw: bytes) -> float:
         """The grammar's path score minus the competing loop's, per frame, as a confidence."""
