@@ -626,3 +626,19 @@ def test_clean_speech_is_end_pointed_as_before():
     finally:
         new.close()
         old.close()
+
+
+@needs_espeak
+def test_the_fixed_bar_end_pointing_is_left_as_it_was():
+    pytest.importorskip("pocketsphinx")
+    from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
+
+    fixed = PocketSphinxRecognizer(DESTS, endpoint_above_floor_db=None)  # as main at cef70bd
+    fixed_old = PocketSphinxRecognizer(DESTS, endpoint_above_floor_db=None, speaker_span=False)
+    try:
+        pcm, _start, _end = _babble_scene("repeat", VOICE, 10.0)
+        a, b = fixed.recognize_pcm(pcm, 16_000), fixed_old.recognize_pcm(pcm, 16_000)
+        assert (a.heard, a.confidence) == (b.heard, b.confidence)
+    finally:
+        fixed.close()
+        fixed_old.close()

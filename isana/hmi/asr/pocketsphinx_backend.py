@@ -279,7 +279,10 @@ class PocketSphinxRecognizer(RecognizerBase):
 
     def _end_point(self, pcm: np.ndarray, own: np.ndarray) -> np.ndarray:
         """The speaker's part of the recording (see the module docstring: energy end pointing)."""
-        span = find_speaker_span(own) if self.speaker_span else None
+        # the span is part of the floor-aware end pointing: a fixed bar (endpoint_above_floor_db
+        # None, main at cef70bd as the benchmark's "start") decodes as it did
+        floor_aware = self.endpoint_above_floor_db is not None
+        span = find_speaker_span(own) if self.speaker_span and floor_aware else None
         if span is not None:
             keep = int(SPAN_MARGIN_S * _FRAMES_PER_S)
             return pcm[max(span[0] - keep, 0) * 160 : min((span[1] + keep) * 160 + 410, pcm.size)]
