@@ -10,6 +10,9 @@ seed as on its own). The systems, in the same run on the same audio:
 - ``isana``: the recognizer as shipped (hum high-pass, speech-presence check, energy end pointing,
   calibrated confidence, per-action thresholds, confirmation of destinations that could be a
   mishearing);
+- ``session``: the recognizer as shipped on main at c328898 (2026-12-25, start of the third
+  session: no speaker span, the espeak-only refit, the wake word counted in the length score,
+  destinations sure above 0.97 started unasked);
 - ``start``: the recognizer as shipped on main at cef70bd (2026-12-25, before this round of
   issue 20: white room-tone pad, end pointing at a fixed 20 dB, that day's calibration and
   thresholds, its decoder settings);
@@ -41,7 +44,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from isana.hmi.asr.calibration import MAIN_2026_12_25  # noqa: E402
+from isana.hmi.asr.calibration import FLOOR_AWARE_2026_12_25, MAIN_2026_12_25  # noqa: E402
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer  # noqa: E402
 from tests.voice.evalset import HELDOUT, TUNING, EvalSet, demo_destinations, evaluate, load_families  # noqa: E402
 
@@ -88,6 +91,9 @@ def systems(names: Sequence[str]) -> dict:
     """name -> recognizer factory, the shipped one first."""
     return {
         "isana": lambda: PocketSphinxRecognizer(names),
+        "session": lambda: PocketSphinxRecognizer(
+            names, calibration=FLOOR_AWARE_2026_12_25, speaker_span=False, wake_in_length=True
+        ),
         "start": lambda: PocketSphinxRecognizer(
             names,
             calibration=MAIN_2026_12_25,
@@ -109,7 +115,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--limit", type=int, default=None, help="first N commands and sentences only")
     parser.add_argument(
         "--only",
-        choices=["isana", "start", "acoustic", "before"],
+        choices=["isana", "session", "start", "acoustic", "before"],
         action="append",
         default=None,
         help="measure only this system (repeatable)",

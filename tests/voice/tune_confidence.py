@@ -23,6 +23,7 @@ import numpy as np
 from isana.hmi.asr.calibration import CALIBRATION_CLIP, calibration_features
 from isana.hmi.asr.decision import STATE_CHANGING
 from isana.hmi.asr.pocketsphinx_backend import PocketSphinxRecognizer
+from isana.hmi.asr.wake import command_word_count
 from isana.intent import parse_intent
 from tests.voice.evalset import RATE, TUNING, demo_destinations, family_of, load_families, render
 
@@ -41,7 +42,7 @@ def collect(family: str = "all") -> list[dict]:
             for item in (*s.commands, *s.out_of_grammar):
                 r = rec.recognize_pcm(render(item, noise, snr, rng), RATE)
                 intent = parse_intent(r.heard, names) if r.heard else None
-                x = features(rec.last_features, len(r.heard.split())) if r.heard else None
+                x = features(rec.last_features, command_word_count(r.heard, rec.grammar)) if r.heard else None
                 rows.append(
                     {"snr": snr, "voice": item.voice, "expected": item.expected, "intent": intent, "x": x}
                 )

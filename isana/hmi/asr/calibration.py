@@ -17,6 +17,7 @@ __all__ = [
     "FLOOR_AWARE_2026_12_25",
     "MAIN_2026_12_25",
     "SHIPPED",
+    "SPAN_2026_12_25",
     "Calibration",
     "calibration_features",
 ]
@@ -96,13 +97,14 @@ FLOOR_AWARE_2026_12_25 = Calibration(
     sure_above=0.97,
 )
 
-#: Shipped: refitted (``python -m tests.voice.tune_confidence --family all``) on the decodes of
+#: Shipped from 5fed5be until the wake word left the length score (kept so the benchmark can
+#: measure it): refitted (``python -m tests.voice.tune_confidence --family all``) on the decodes of
 #: every family of the tuning set (espeak-ng and flite, 1170) with the speaker span in babble
 #: (:func:`isana.hmi.asr.frontend.speaker_span`): best mean accuracy 0.773 over clean / 20 / 10 /
 #: 5 dB (92 / 88 / 71 / 58 %) at 90 % of the other speech rejected (82 % clean); the same script on
 #: the front end before the span: 0.751. Thresholds 0.45 / +0.05 / 0.50; the highest wrong
 #: navigation scored 0.86, so 0.97 stays the bar for "sure". Leave-one-voice-out: 0.758 (0.740).
-SHIPPED = Calibration(
+SPAN_2026_12_25 = Calibration(
     mean=(-0.5281, -0.317, -0.4293, 0.8964, 0.7913, 1.0092),
     scale=(0.1923, 0.1128, 0.15, 0.1616, 0.2326, 0.6263),
     weights=(0.7952, 0.2267, 1.3938, 0.8813, 0.401, -0.9284),
@@ -111,4 +113,26 @@ SHIPPED = Calibration(
     state_margin=0.05,
     navigate=0.50,
     sure_above=0.97,
+)
+
+
+#: Shipped: refitted (``python -m tests.voice.tune_confidence --family all``, 1170 decodes of both
+#: families) with the length score counting the command's words only (a leading wake word left
+#: out, :func:`isana.hmi.asr.wake.command_word_count`: "hey isana how far is it" had scored as a
+#: six-word guess). Best mean accuracy 0.764 over clean / 20 / 10 / 5 dB (92 / 88 / 71 / 56 %) at
+#: 90 % of the other speech rejected (79 % clean), thresholds 0.45 / +0.10 / 0.50 (+0.05: 0.762);
+#: leave-one-voice-out 0.756. **No destination starts unasked** (``sure_above`` 1.01, beyond any
+#: confidence): the tuning set's highest wrong navigation scored 0.865, but flite's awb saying
+#: "take me to paris" was heard as "take me to stairs" at 0.98-0.99 (a name outside the map that
+#: sounds like one on it: no score of the whole utterance, and no closeness between the map's
+#: own names, can tell), so every destination heard by PocketSphinx is said back first.
+SHIPPED = Calibration(
+    mean=(-0.5281, -0.317, -0.4293, 0.8964, 0.7913, 0.9889),
+    scale=(0.1923, 0.1128, 0.15, 0.1616, 0.2326, 0.6216),
+    weights=(0.8314, 0.2422, 1.3801, 0.871, 0.4031, -0.886),
+    bias=0.5978,
+    min_confidence=0.45,
+    state_margin=0.10,
+    navigate=0.50,
+    sure_above=1.01,
 )

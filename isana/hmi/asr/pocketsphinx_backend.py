@@ -53,6 +53,7 @@ from isana.hmi.asr.frontend import speaker_span as find_speaker_span
 from isana.hmi.asr.jsgf import grammar_words, render_jsgf
 from isana.hmi.asr.pronounce import ARPABET, espeak_pronunciations
 from isana.hmi.asr.verifier import LoopVerifier, competitor_words, margin_confidence, path_score_per_frame
+from isana.hmi.asr.wake import command_word_count
 from isana.intent import Grammar, load_grammar, parse_intent
 from isana.intent.confusion import destination_confusability
 
@@ -171,6 +172,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         room_tone: str = "shaped",
         endpoint_above_floor_db: float | None = ENDPOINT_ABOVE_FLOOR_DB,
         speaker_span: bool = True,
+        wake_in_length: bool = False,
     ) -> None:
         try:
             import pocketsphinx
@@ -188,6 +190,8 @@ class PocketSphinxRecognizer(RecognizerBase):
         self.room_tone = _choice("room_tone", room_tone, ROOM_TONES)
         self.endpoint_db, self.endpoint_above_floor_db = endpoint_db, endpoint_above_floor_db
         self.speaker_span = bool(speaker_span)
+        #: count a leading wake word in the length score (as fits before 2026-12-25's third session did)
+        self.wake_in_length = bool(wake_in_length)
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
         self.denoise = float(denoise)
@@ -268,7 +272,9 @@ class PocketSphinxRecognizer(RecognizerBase):
         if heard and self._verifier is not None:
             confidence = self._margin_confidence(pcm.tobytes())
         elif heard and self.confidence_mode == "calibrated":
-            confidence = self.calibration.confidence(self.last_features, len(heard.split()))
+            # the wake word is not part of the command: "hey isana how far is it" is 4 words long
+            n_words = len(heard.split()) if self.wake_in_length else command_word_count(heard, self.grammar)
+            confidence = self.calibration.confidence(self.last_features, n_words)
         intent = parse_intent(heard, self.destinations, self.grammar) if heard else None
         if not self.policy.accepts(intent, confidence):
             return Recognition("", None, confidence, heard=heard, duration_s=duration_s)

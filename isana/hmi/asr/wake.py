@@ -19,7 +19,7 @@ from isana.hmi.asr.base import Recognition, Recognizer, RecognizerBase
 from isana.intent.grammar import Grammar, load_grammar
 from isana.intent.names import normalize_text
 
-__all__ = ["WakeFilter", "WakeResult", "starts_with_wake", "wake_grammar"]
+__all__ = ["WakeFilter", "WakeResult", "command_word_count", "starts_with_wake", "wake_grammar"]
 
 
 def wake_grammar(grammar: Grammar | None = None) -> Grammar:
@@ -38,6 +38,19 @@ def starts_with_wake(text: str, grammar: Grammar) -> bool:
     """True when ``text`` begins with one of the grammar's wake words ("hey isana where am i")."""
     tokens = normalize_text(text)
     return any(w and tokens[: len(w)] == w for w in grammar.wake)
+
+
+def command_word_count(text: str, grammar: Grammar) -> int:
+    """Words of ``text`` after a leading wake word (at least 1): "hey isana how far is it" has 4.
+
+    The calibrated confidence doubts long hypotheses (out-of-grammar speech forced onto the
+    grammar mostly becomes a long one); the wake word is not part of the command it introduces.
+    """
+    tokens = normalize_text(text)
+    for w in sorted(grammar.wake, key=len, reverse=True):
+        if w and tokens[: len(w)] == w:
+            return max(len(tokens) - len(w), 1)
+    return max(len(tokens), 1)
 
 
 @dataclass(frozen=True, slots=True)
