@@ -100,6 +100,7 @@ def systems(names: Sequence[str]) -> dict:
             room_tone="white",
             settings=START_SETTINGS,
             endpoint_above_floor_db=None,
+            wake_in_length=True,
         ),
         "acoustic": lambda: PocketSphinxRecognizer(
             names, confidence="acoustic", endpoint_db=None, room_tone="white", settings=START_SETTINGS

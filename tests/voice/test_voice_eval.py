@@ -136,15 +136,16 @@ def test_the_whole_held_out_set(recognizer) -> None:
     tallies = evaluate(recognizer, load_set(HELDOUT))
     report = "\n".join(tallies["all"].failures)
     assert tallies["all"].wrong_destination_unconfirmed == 0, report
-    # measured (docs/VOICE.md, shaped room tone + floor-aware end pointing + refit): clean 26/32,
-    # 20 dB 72/96, 10 dB 54/96, 5 dB 49/96; 191/200 out-of-grammar rejected; wake-word commands
-    # 40/60 (main at cef70bd: 25/32, 64/96, 41/96, 29/96; 195/200; 29/60)
+    # measured (docs/VOICE.md, third session: speaker span, wake-free length score, both-family
+    # refit): clean 26/32, 20 dB 77/96, 10 dB 60/96, 5 dB 48/96; 195/200 out-of-grammar rejected;
+    # wake-word commands 44/60 (main at c328898, the session's start: 26/32, 72/96, 54/96, 49/96;
+    # 191/200; 40/60)
     assert tallies["clean"].accuracy >= 0.78, report
-    assert tallies["20 dB"].accuracy >= 0.72, report
-    assert tallies["10 dB"].accuracy >= 0.53, report
-    assert tallies["5 dB"].accuracy >= 0.48, report
-    assert tallies["all"].rejection >= 0.93, report
-    assert tallies["all"].wake_right >= 37, report
+    assert tallies["20 dB"].accuracy >= 0.77, report
+    assert tallies["10 dB"].accuracy >= 0.59, report
+    assert tallies["5 dB"].accuracy >= 0.47, report
+    assert tallies["all"].rejection >= 0.95, report
+    assert tallies["all"].wake_right >= 41, report
     assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"
 
 
@@ -159,26 +160,16 @@ def flite_held_out(recognizer):
 def test_the_whole_flite_held_out_set(flite_held_out) -> None:
     tallies = flite_held_out
     report = "\n".join(tallies["all"].failures)
-    # measured (docs/VOICE.md, third session; shipped at abe3c8f): clean 31/32, 20 dB 79/96, 10 dB
-    # 56/96, 5 dB 52/96; 160/200 out-of-grammar rejected; wake-word commands 33/60; 3 wrong
-    # destinations started unconfirmed (main at cef70bd: 30/32, 63/96, 34/96, 27/96; 174/200; 20/60; 2)
+    # measured (docs/VOICE.md, third session, shipped: speaker span, wake-free length score,
+    # both-family refit, every destination asked back): clean 31/32, 20 dB 79/96, 10 dB 56/96,
+    # 5 dB 51/96; 165/200 out-of-grammar rejected; wake-word commands 35/60; no wrong destination
+    # started unasked (main at c328898: 31/32, 79/96, 56/96, 52/96; 160/200; 33/60; 3 wrong
+    # destinations started unasked: 'take me to paris' heard 'take me to stairs' at 0.98-0.99)
     assert tallies["clean"].accuracy >= 0.93, report
     assert tallies["20 dB"].accuracy >= 0.79, report
     assert tallies["10 dB"].accuracy >= 0.55, report
-    assert tallies["5 dB"].accuracy >= 0.51, report
-    assert tallies["all"].rejection >= 0.77, report
-    assert tallies["all"].wake_right >= 30, report
-    assert tallies["all"].wrong_destination_unconfirmed <= 3, report
+    assert tallies["5 dB"].accuracy >= 0.50, report
+    assert tallies["all"].rejection >= 0.80, report
+    assert tallies["all"].wake_right >= 32, report
+    assert tallies["all"].wrong_destination_unconfirmed == 0, report
     assert tallies["all"].rtf < 0.1, f"decoding at {tallies['all'].rtf:.3f} x real time (CPU)"
-
-
-@needs_espeak
-@needs_flite
-@pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="KNOWN: in flite's voices 'take me to paris' is heard 'take me to stairs' at 0.98 and started "
-    "without confirmation (docs/VOICE.md, third session)",
-)
-def test_no_wrong_destination_starts_unconfirmed_in_flite_voices(flite_held_out) -> None:
-    assert flite_held_out["all"].wrong_destination_unconfirmed == 0, "\n".join(flite_held_out["all"].failures)
