@@ -96,11 +96,7 @@ class HandsFree:
     def stop(self, timeout_s: float = 5.0) -> None:
         """Close the microphone; the utterance being said is decoded, then the worker ends."""
         stream, self._stream = self._stream, None
-        if stream is not None:
-            try:
-                stream.stop()
-            finally:
-                stream.close()
+        microphone.close_stream(stream)
         worker, self._worker = self._worker, None
         if worker is not None:
             self._blocks.put(None)

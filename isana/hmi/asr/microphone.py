@@ -17,7 +17,7 @@ from isana.errors import BackendUnavailable, UsageError
 from isana.hmi.asr.audio import DECODER_RATE_HZ
 from isana.hmi.asr.base import Recognition, Recognizer
 
-__all__ = ["InputStream", "PushToTalk", "sounddevice_stream"]
+__all__ = ["InputStream", "PushToTalk", "close_stream", "sounddevice_stream"]
 
 #: Shortest recording worth decoding; shorter presses are answered as not understood.
 MIN_RECORDING_S = 0.2
@@ -32,6 +32,16 @@ class InputStream(Protocol):
 
 
 StreamFactory = Callable[[int, Callable[[np.ndarray, int, Any, Any], None]], InputStream]
+
+
+def close_stream(stream: InputStream | None) -> None:
+    """Stop and close an input stream (closed even when stopping fails); None is nothing to do."""
+    if stream is None:
+        return
+    try:
+        stream.stop()
+    finally:
+        stream.close()
 
 
 def sounddevice_stream(device: int | str | None = None) -> StreamFactory:
@@ -119,10 +129,7 @@ class PushToTalk:
         if stream is None:
             raise UsageError("push-to-talk is not recording; call start() first")
         self._stream = None
-        try:
-            stream.stop()
-        finally:
-            stream.close()
+        close_stream(stream)
         with self._lock:
             samples = np.concatenate(self._blocks) if self._blocks else np.zeros(0, dtype=np.int16)
             self._blocks = []
@@ -133,10 +140,6 @@ class PushToTalk:
     def cancel(self) -> None:
         """Stop recording and throw the audio away."""
         stream, self._stream = self._stream, None
-        if stream is not None:
-            try:
-                stream.stop()
-            finally:
-                stream.close()
+        close_stream(stream)
         with self._lock:
             self._blocks = []
