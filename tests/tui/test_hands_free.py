@@ -14,14 +14,14 @@ import pytest
 pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
 
 
-def _talk(*phrases: str) -> np.ndarray:
-    """The phrases in espeak-ng's default voice with 1.5 s of faint room tone around each."""
+def _talk(*phrases: str, voice: str = "en-gb") -> np.ndarray:
+    """The phrases in an espeak-ng voice with 1.5 s of faint room tone around each."""
     from tests.voice.evalset import synthesize
 
     rng = np.random.default_rng(11)
     parts = [rng.normal(0, 30, 24_000)]
     for phrase in phrases:
-        parts += [synthesize(phrase, "en-gb", 150), rng.normal(0, 30, 24_000)]
+        parts += [synthesize(phrase, voice, 150), rng.normal(0, 30, 24_000)]
     return np.clip(np.concatenate(parts), -32768, 32767).astype(np.int16)
 
 
@@ -105,3 +105,25 @@ async def test_the_app_l_key_listens_hands_free_and_says_so_on_the_screen(tmp_pa
         assert any(t.startswith("Hands-free listening off") for t in said())
         assert not app.hands_free.on
     assert not any("did not understand" in t for t in said()), said()
+
+
+async def test_hands_free_a_destination_is_said_back_and_a_bare_yes_starts_it(tmp_path):
+    """"isana go to the lobby" is asked back; "yes" without the wake word answers it."""
+    pytest.importorskip("pocketsphinx")
+    from isana_tui.app import IsanaApp
+    from isana_tui.session import SessionOptions
+
+    app = IsanaApp(SessionOptions(log_path=str(tmp_path / "s.jsonl"), from_place="Restroom"), speech=None,
+                   no_speech=True, clock=lambda: 1000.0)
+    app.hands_free.stream_factory = _factory(_talk("isana go to the lobby", "yes", voice="en-us"))
+    said = lambda: [line.text for line in app.transcript]  # noqa: E731
+    async with app.run_test() as pilot:
+        await pilot.press("l")
+        for _ in range(150):
+            await pilot.pause(0.1)
+            if app.session.state.mode == "navi":
+                break
+        assert any("Say yes or press Enter" in t for t in said()), said()
+        assert app.session.state.mode == "navi", said()
+        await pilot.press("l")
+        await pilot.pause()
