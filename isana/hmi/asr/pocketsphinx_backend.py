@@ -190,8 +190,7 @@ class PocketSphinxRecognizer(RecognizerBase):
         self.room_tone = _choice("room_tone", room_tone, ROOM_TONES)
         self.endpoint_db, self.endpoint_above_floor_db = endpoint_db, endpoint_above_floor_db
         self.speaker_span = bool(speaker_span)
-        #: count a leading wake word in the length score (as fits before 2026-12-25's third session did)
-        self.wake_in_length = bool(wake_in_length)
+        self.wake_in_length = bool(wake_in_length)  # the length score counts a leading wake word
         self.pad_s = float(pad_s)
         self.highpass_hz = float(highpass_hz)
         self.denoise = float(denoise)
