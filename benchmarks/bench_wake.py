@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import sys
 import time
 from dataclasses import dataclass, field
@@ -156,10 +157,16 @@ def run(
                 tally.misses.append(f"[{where}] acted on {s.text!r} (said without the wake word): {got}")
 
 
+@functools.cache
 def _is_command(text: str) -> bool:
     from isana.intent import parse_intent
 
-    return parse_intent(text, demo_destinations()) is not None
+    return parse_intent(text, _names()) is not None
+
+
+@functools.cache
+def _names() -> tuple[str, ...]:
+    return tuple(demo_destinations())
 
 
 def main() -> None:
