@@ -3,6 +3,7 @@ place, opening another building, control points, push to talk, and the replay co
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -174,16 +175,22 @@ class ActionsMixin:
             self.session.notice("Push to talk is in use: press v to finish it first.")
             self.refresh_main()
             return
-        call = self.call_from_thread  # type: ignore[attr-defined]
         try:
-            hands_free.start(self.session, self.asr_name, lambda r: call(self._heard_hands_free, r),
+            hands_free.start(self.session, self.asr_name,
+                             lambda r: self._from_worker(self._heard_hands_free, r),
                              vosk_model=self.vosk_model, min_confidence=self.min_confidence,
-                             on_error=lambda e: call(self.say_error, f"Voice input failed: {e}"))
+                             on_error=lambda e: self._from_worker(self.say_error, f"Voice input failed: {e}"))
         except (BackendUnavailable, IsanaError, ImportError) as err:
             self.say_error(f"Hands-free listening is unavailable: {err}. Press colon to type a command.")
             return
         self.session.notice("Hands-free listening on. Say ISANA, then a command. Press l to stop.")
         self.refresh_main()
+
+    def _from_worker(self, method: Callable[..., Any], *args: Any) -> None:
+        """Runs ``method`` on the UI thread; nothing once the app has closed (a last utterance
+        decoded while it quit)."""
+        with contextlib.suppress(RuntimeError):
+            self.call_from_thread(method, *args)  # type: ignore[attr-defined]
 
     def _heard_hands_free(self, result: Any) -> None:
         """A hands-free utterance, back on the UI thread: run when it began with the wake word."""
