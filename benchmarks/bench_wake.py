@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import functools
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -54,6 +54,8 @@ class Said:
     end: int
     text: str
     expected: Intent | None
+    #: a command said without the wake word (it must not be acted on)
+    bare: bool = False
 
 
 @dataclass
@@ -73,29 +75,29 @@ class Tally:
 
 def build_stream(evalset, noise: str, snr_db: float | None, rng: np.random.Generator):
     """The condition's recording and what was said where."""
-    pieces: list[tuple[str, Intent | None, np.ndarray, float]] = []
+    # (text, what it should do, said without the wake word, the item whose voice says it)
+    pieces: list[tuple[str, Intent | None, bool, Any]] = []
     for k, item in enumerate(evalset.commands):
-        text = item.text if starts_with_wake(item.text, load_grammar()) else f"{_WAKES[k % 3]} {item.text}"
-        speech = synthesize(text, item.voice, item.rate_wpm, item.pitch)
-        pieces.append((text, item.expected, speech, item.room_tone_dbfs))
-        if not starts_with_wake(item.text, load_grammar()):
-            bare = synthesize(item.text, item.voice, item.rate_wpm, item.pitch)
-            pieces.append((item.text, None, bare, item.room_tone_dbfs))
-    for item in evalset.out_of_grammar:
-        speech = synthesize(item.text, item.voice, item.rate_wpm, item.pitch)
-        pieces.append((item.text, None, speech, item.room_tone_dbfs))
+        if starts_with_wake(item.text, load_grammar()):
+            pieces.append((item.text, item.expected, False, item))
+            continue
+        pieces.append((f"{_WAKES[k % 3]} {item.text}", item.expected, False, item))
+        pieces.append((item.text, None, True, item))
+    pieces.extend((item.text, None, False, item) for item in evalset.out_of_grammar)
+    audio = [synthesize(text, i.voice, i.rate_wpm, i.pitch) for text, _, _, i in pieces]
     order = rng.permutation(len(pieces))
     gaps = rng.uniform(1.0, 2.5, size=len(pieces) + 1)
-    n = int(sum(p[2].size for p in pieces) + gaps.sum() * RATE) + RATE
-    tone_dbfs = float(np.median([p[3] for p in pieces]))
+    n = int(sum(a.size for a in audio) + gaps.sum() * RATE) + RATE
+    tone_dbfs = float(np.median([p[3].room_tone_dbfs for p in pieces]))
     x = pink(n, rng) * 32768.0 * 10 ** (tone_dbfs / 20)
     said: list[Said] = []
     at = int(gaps[0] * RATE)
     speech_power: list[float] = []
     for j, k in enumerate(order):
-        text, expected, speech, _ = pieces[k]
+        text, expected, bare, _ = pieces[k]
+        speech = audio[k]
         x[at : at + speech.size] += speech
-        said.append(Said(at, at + speech.size, text, expected))
+        said.append(Said(at, at + speech.size, text, expected, bare))
         speech_power.append(float(np.mean(speech**2)))
         at += speech.size + int(gaps[j + 1] * RATE)
     if snr_db is not None:
@@ -146,8 +148,7 @@ def run(
             if got != s.expected:
                 tally.misses.append(f"[{where}] {s.text!r} -> {got}")
         if s.expected is None:
-            bare = not s.text.startswith(_WAKES) and _is_command(s.text)
-            if bare:
+            if s.bare:
                 tally.bare_said += 1
                 tally.bare_acted += got is not None
             else:
@@ -155,18 +156,6 @@ def run(
                 tally.other_acted += got is not None
             if got is not None:
                 tally.misses.append(f"[{where}] acted on {s.text!r} (said without the wake word): {got}")
-
-
-@functools.cache
-def _is_command(text: str) -> bool:
-    from isana.intent import parse_intent
-
-    return parse_intent(text, _names()) is not None
-
-
-@functools.cache
-def _names() -> tuple[str, ...]:
-    return tuple(demo_destinations())
 
 
 def main() -> None:

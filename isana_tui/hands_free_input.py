@@ -43,13 +43,13 @@ class HandsFreeInput:
         Raises what ``open_recognizer`` and the microphone raise (BackendUnavailable, IsanaError).
         """
         from isana.hmi.asr.hands_free import HandsFree
-        from isana.hmi.asr.wake import WakeFilter, WakeResult, starts_with_wake
+        from isana.hmi.asr.wake import WakeFilter, WakeResult, grammar_of, starts_with_wake
 
         def listen(samples: Any, rate_hz: int) -> WakeResult:
             recognizer = self.voice_input.for_session(
                 session, backend, vosk_model=vosk_model, min_confidence=min_confidence
             )
-            grammar = recognizer_grammar(recognizer)
+            grammar = grammar_of(recognizer)
             if session.state.pending is not None:
                 # "Say yes or press Enter": a bare yes / no answers; other talk stays unanswered
                 r = recognizer.recognize_pcm(samples, rate_hz)
@@ -67,17 +67,6 @@ class HandsFreeInput:
         listener, self._listener = self._listener, None
         if listener is not None:
             listener.stop()
-
-
-def recognizer_grammar(recognizer: Any) -> Any:
-    """The grammar a recognizer (or the view it wraps) was built on: its wake words."""
-    from isana.intent import load_grammar
-
-    for r in (recognizer, getattr(recognizer, "inner", None)):
-        grammar = getattr(r, "grammar", None)
-        if grammar is not None:
-            return grammar
-    return load_grammar()
 
 
 def act_on_wake(session: Any, result: Any) -> bool:

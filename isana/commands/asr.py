@@ -123,12 +123,12 @@ def _hands_free(recognizer, wav, as_json: bool) -> None:
     """Every utterance of a long recording, as hands-free listening cuts and hears it."""
     from isana.hmi.asr.audio import DECODER_RATE_HZ, read_wav, to_pcm16
     from isana.hmi.asr.segmenter import UtteranceSegmenter
-    from isana.hmi.asr.wake import WakeFilter
+    from isana.hmi.asr.wake import WakeFilter, grammar_of
 
     samples, rate_hz = read_wav(wav)
     pcm = to_pcm16(samples, rate_hz, DECODER_RATE_HZ)
     segmenter = UtteranceSegmenter(DECODER_RATE_HZ)
-    listener = WakeFilter(recognizer, getattr(recognizer, "grammar", None) or _english())
+    listener = WakeFilter(recognizer, grammar_of(recognizer))
     found = 0
     for cut in [*segmenter.push(pcm), *segmenter.flush()]:
         found += 1
@@ -139,9 +139,3 @@ def _hands_free(recognizer, wav, as_json: bool) -> None:
     if not found:
         print(f"isana asr: {wav}: no speech found above the recording's noise floor", file=sys.stderr,
               flush=True)
-
-
-def _english():
-    from isana.intent import load_grammar
-
-    return load_grammar()

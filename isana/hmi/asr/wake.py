@@ -19,7 +19,7 @@ from isana.hmi.asr.base import Recognition, Recognizer, RecognizerBase
 from isana.intent.grammar import Grammar, load_grammar
 from isana.intent.names import normalize_text
 
-__all__ = ["WakeFilter", "WakeResult", "command_word_count", "starts_with_wake", "wake_grammar"]
+__all__ = ["WakeFilter", "WakeResult", "command_word_count", "grammar_of", "starts_with_wake", "wake_grammar"]
 
 
 def wake_grammar(grammar: Grammar | None = None) -> Grammar:
@@ -32,6 +32,15 @@ def wake_grammar(grammar: Grammar | None = None) -> Grammar:
     if not g.wake:
         raise ValueError(f"{g.path}: [wake] words is empty, so hands-free listening has no wake word")
     return replace(g, wake_required=True)
+
+
+def grammar_of(recognizer: object) -> Grammar:
+    """The grammar a recognizer (or the view it wraps, e.g. the yes/no filter) was built on."""
+    for r in (recognizer, getattr(recognizer, "inner", None)):
+        grammar = getattr(r, "grammar", None)
+        if isinstance(grammar, Grammar):
+            return grammar
+    return load_grammar()
 
 
 def starts_with_wake(text: str, grammar: Grammar) -> bool:
